@@ -1,0 +1,182 @@
+"""Contact force fields of the rigid support (PHYSICS.md sect. 6) and their boundary integrals.
+
+A boundary point with reference position r = x - x0 lies at distance
+
+    d(r) = dc + a . r,        dc = (p0 - o) . n,   a = P^T n,
+
+from the support, and moves with v(r) = v0 + dP/dt r.  Every traction is a power of
+d times a polynomial of degree <= 1 in r, so the total force, the moment tensor
+M = int q (x) r dA and the dissipation rate all reduce to the
+boundary moments  I0 = int d^-k dA,  I1 = int d^-k r dA,  I2 = int d^-k r (x) r dA,
+which :mod:`boundary_integrals` evaluates exactly (closed forms on straight edges,
+Legendre forms on the circle).  Moments are a tuple (I0, I1x, I1y, I2xx, I2xy, I2yy).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from contractile_gym.physics import layout as L
+from contractile_gym.physics.boundary_integrals import circle_moments, edge_moments
+from contractile_gym.physics.linalg2 import mtv
+
+
+@njit(cache=True)
+def boundary_moments(prm, iprm, verts, dc, ax, ay, k):
+    """(I0, I1x, I1y, I2xx, I2xy, I2yy) of d^-k over the reference boundary."""
+    if iprm[L.I_SHAPE] == L.SHAPE_DISK:
+        rad = prm[L.P_RADIUS]
+        na = math.sqrt(ax * ax + ay * ay)
+        rho = rad * na
+        ex = -ax / na  # direction (reference frame) of the point nearest the support
+        ey = -ay / na
+        j0, u1, u2 = circle_moments(dc - rho, rho, k)
+        cos1 = j0 - u1  # int cos(phi) d^-k dphi
+        cos2 = j0 - 2.0 * u1 + u2  # int cos^2
+        sin2 = 2.0 * u1 - u2  # int sin^2
+        r2 = rad * rad
+        r3 = r2 * rad
+        return (
+            rad * j0,
+            r2 * cos1 * ex,
+            r2 * cos1 * ey,
+            r3 * (cos2 * ex * ex + sin2 * ey * ey),
+            r3 * (cos2 - sin2) * ex * ey,
+            r3 * (cos2 * ey * ey + sin2 * ex * ex),
+        )
+    nv = iprm[L.I_NVERT]
+    i0 = i1x = i1y = i2xx = i2xy = i2yy = 0.0
+    for i in range(nv):
+        rax = verts[i, 0]
+        ray = verts[i, 1]
+        j = i + 1 if i + 1 < nv else 0
+        ex = verts[j, 0] - rax
+        ey = verts[j, 1] - ray
+        length = math.sqrt(ex * ex + ey * ey)
+        da = dc + ax * rax + ay * ray
+        db = dc + ax * verts[j, 0] + ay * verts[j, 1]
+        m0, m1, m2 = edge_moments(da, db, k)
+        m0 *= length
+        m1 *= length
+        m2 *= length
+        i0 += m0
+        i1x += rax * m0 + ex * m1
+        i1y += ray * m0 + ey * m1
+        i2xx += rax * rax * m0 + 2.0 * rax * ex * m1 + ex * ex * m2
+        i2xy += rax * ray * m0 + (rax * ey + ex * ray) * m1 + ex * ey * m2
+        i2yy += ray * ray * m0 + 2.0 * ray * ey * m1 + ey * ey * m2
+    return (i0, i1x, i1y, i2xx, i2xy, i2yy)
+
+
+@njit(cache=True)
+def min_distance(prm, iprm, verts, dc, ax, ay):
+    """Distance of the boundary point nearest the support."""
+    if iprm[L.I_SHAPE] == L.SHAPE_DISK:
+        return dc - prm[L.P_RADIUS] * math.sqrt(ax * ax + ay * ay)
+    d = math.inf
+    for i in range(iprm[L.I_NVERT]):
+        d = min(d, dc + ax * verts[i, 0] + ay * verts[i, 1])
+    return d
+
+
+@njit(cache=True, inline="always")
+def support_frame(prm, p0, pm):
+    """Normal n, tangent tau, dc and a = P^T n of the support for a body at (p0, P)."""
+    n = (prm[L.P_NX], prm[L.P_NY])
+    tau = (-n[1], n[0])
+    dc = (p0[0] - prm[L.P_OX]) * n[0] + (p0[1] - prm[L.P_OY]) * n[1]
+    a = mtv(pm, n)
+    return n, tau, dc, a
+
+
+@njit(cache=True, inline="always")
+def _linear(m, c0, c):
+    """(int d^-k (c0 + c.r) dA, int d^-k (c0 + c.r) r dA) from moments m."""
+    s0 = c0 * m[0] + c[0] * m[1] + c[1] * m[2]
+    s1x = c0 * m[1] + m[3] * c[0] + m[4] * c[1]
+    s1y = c0 * m[2] + m[4] * c[0] + m[5] * c[1]
+    return s0, s1x, s1y
+
+
+@njit(cache=True, inline="always")
+def _quadratic(m, c0, c, e0, e):
+    """int d^-k (c0 + c.r)(e0 + e.r) dA from moments m."""
+    return (
+        c0 * e0 * m[0]
+        + c0 * (e[0] * m[1] + e[1] * m[2])
+        + e0 * (c[0] * m[1] + c[1] * m[2])
+        + c[0] * (m[3] * e[0] + m[4] * e[1])
+        + c[1] * (m[4] * e[0] + m[5] * e[1])
+    )
+
+
+@njit(cache=True)
+def contact_wrench(prm, iprm, verts, p0, pm, v0, pd):
+    """Total contact force f, moment tensor M and dissipation rate of a body.
+
+    Returns ``(f, M, dissipation, dmin)``; when ``dmin <= 0`` the body has reached the
+    support (forbidden) and the other values are zeros.
+    """
+    n, tau, dc, a = support_frame(prm, p0, pm)
+    dmin = min_distance(prm, iprm, verts, dc, a[0], a[1])
+    if not dmin > 0.0:
+        return (0.0, 0.0), (0.0, 0.0, 0.0, 0.0), 0.0, dmin
+    # normal traction q_n(r): conservative part
+    coef = prm[L.P_ALPHA_R] + prm[L.P_BETA_R]
+    m = boundary_moments(prm, iprm, verts, dc, a[0], a[1], iprm[L.I_NU_R])
+    qn0 = coef * m[0]
+    qn1x = coef * m[1]
+    qn1y = coef * m[2]
+    beta_a = prm[L.P_BETA_A]
+    if beta_a != 0.0:
+        m = boundary_moments(prm, iprm, verts, dc, a[0], a[1], iprm[L.I_NU_A])
+        qn0 -= beta_a * m[0]
+        qn1x -= beta_a * m[1]
+        qn1y -= beta_a * m[2]
+    dissipation = 0.0
+    beta_d = prm[L.P_BETA_D]
+    if beta_d != 0.0:  # impact damping, normal velocity w0 + w.r
+        w0 = n[0] * v0[0] + n[1] * v0[1]
+        w = mtv(pd, n)
+        m = boundary_moments(prm, iprm, verts, dc, a[0], a[1], iprm[L.I_NU_D])
+        s0, s1x, s1y = _linear(m, w0, w)
+        qn0 -= beta_d * s0
+        qn1x -= beta_d * s1x
+        qn1y -= beta_d * s1y
+        dissipation += beta_d * _quadratic(m, w0, w, w0, w)
+    qt0 = qt1x = qt1y = 0.0
+    beta_f = prm[L.P_BETA_F]
+    if beta_f != 0.0:  # viscous friction, tangential velocity t0 + t.r
+        t0 = tau[0] * v0[0] + tau[1] * v0[1]
+        tv = mtv(pd, tau)
+        m = boundary_moments(prm, iprm, verts, dc, a[0], a[1], iprm[L.I_NU_F])
+        s0, s1x, s1y = _linear(m, t0, tv)
+        qt0 = -beta_f * s0
+        qt1x = -beta_f * s1x
+        qt1y = -beta_f * s1y
+        dissipation += beta_f * _quadratic(m, t0, tv, t0, tv)
+    f = (qn0 * n[0] + qt0 * tau[0], qn0 * n[1] + qt0 * tau[1])
+    mt = (
+        n[0] * qn1x + tau[0] * qt1x,
+        n[0] * qn1y + tau[0] * qt1y,
+        n[1] * qn1x + tau[1] * qt1x,
+        n[1] * qn1y + tau[1] * qt1y,
+    )
+    return f, mt, dissipation, dmin
+
+
+@njit(cache=True)
+def contact_potential(prm, iprm, verts, p0, pm):
+    """W = int w(d) dA, the potential of repulsion and adhesion."""
+    n, tau, dc, a = support_frame(prm, p0, pm)
+    kr = iprm[L.I_NU_R]
+    w = (prm[L.P_ALPHA_R] + prm[L.P_BETA_R]) / (kr - 1.0) * boundary_moments(
+        prm, iprm, verts, dc, a[0], a[1], kr - 1
+    )[0]
+    beta_a = prm[L.P_BETA_A]
+    if beta_a != 0.0:
+        ka = iprm[L.I_NU_A]
+        w -= beta_a / (ka - 1.0) * boundary_moments(prm, iprm, verts, dc, a[0], a[1], ka - 1)[0]
+    return w

@@ -1,0 +1,189 @@
+"""Equations of motion of the affine body in reduced coordinates (PHYSICS.md 3, 8).
+
+Translation:   m d2p0/dt2 = m g + f                                     (10)
+Deformation:   sum_j (dP_i . dP_j E) q''_j = dP_i . (M - vol S - Pddot0 E)   (11)
+projected on the tangents dP_i = dP/dq_i of {det P = 1}, which removes the pressure.
+The relaxed shape G follows eq. (24) (couple mode), a prescribed law, or is frozen.
+Two integrals ride along: the dissipated energy and the actuator work.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from contractile_gym.physics import layout as L
+from contractile_gym.physics.contact import contact_wrench
+from contractile_gym.physics.drives import (
+    MODE_COUPLE,
+    MODE_FROZEN,
+    MODE_PRESCRIBED,
+    drive_mode,
+    external_couple,
+    prescribed_contraction,
+)
+from contractile_gym.physics.kinematics import (
+    coordinate_rates_of,
+    matrix_of,
+    quadratic_acceleration,
+    stretch,
+    stretch_dch,
+    stretch_dka,
+    stretch_rate,
+)
+from contractile_gym.physics.linalg2 import (
+    IDENTITY,
+    ROT90,
+    ddot,
+    inv,
+    mm,
+    rot,
+    sym,
+)
+from contractile_gym.physics.material import contraction_rate, elastic_rate, reactive_couple, solve3
+
+ZERO2 = (0.0, 0.0, 0.0, 0.0)
+
+
+@njit(cache=True, inline="always")
+def body_matrices(y, rigid):
+    """(R, U, P, dP/dt) of a state row."""
+    th = y[L.Q_TH]
+    thd = y[L.V_TH]
+    r = rot(th)
+    if rigid:
+        u = IDENTITY
+        ud = ZERO2
+    else:
+        u = stretch(y[L.Q_KA], y[L.Q_CH])
+        ud = stretch_rate(y[L.Q_KA], y[L.Q_CH], y[L.V_KA], y[L.V_CH])
+    ju = mm(ROT90, u)
+    pd = mm(r, (thd * ju[0] + ud[0], thd * ju[1] + ud[1], thd * ju[2] + ud[2], thd * ju[3] + ud[3]))
+    return r, u, mm(r, u), pd
+
+
+@njit(cache=True, inline="always")
+def tangents(y, r, u, rigid):
+    """dP/dq_i for the shape coordinates (theta[, kappa, chi]) in the lab frame."""
+    d_th = mm(r, mm(ROT90, u))
+    if rigid:
+        return d_th, ZERO2, ZERO2
+    ka = y[L.Q_KA]
+    ch = y[L.Q_CH]
+    return d_th, mm(r, stretch_dka(ka, ch)), mm(r, stretch_dch(ka, ch))
+
+
+@njit(cache=True, inline="always")
+def euler_tensor(prm):
+    return (prm[L.P_E11], prm[L.P_E12], prm[L.P_E12], prm[L.P_E22])
+
+
+@njit(cache=True)
+def relaxed_shape(t, y, prm, iprm, drv, pm, pd):
+    """(G, X = dG/dt G^-1, Q, L_e = dF/dt F^-1) of a soft body at time t."""
+    kind = iprm[L.I_DRIVE]
+    mode = drive_mode(kind)
+    if mode == MODE_PRESCRIBED:
+        g, x = prescribed_contraction(t, kind, drv)
+    else:
+        g = matrix_of(y[L.G_TH], y[L.G_KA], y[L.G_CH])
+        x = ZERO2
+    pinv = inv(pm)
+    ginv = inv(g)
+    f = mm(pm, ginv)
+    lp = mm(pd, pinv)
+    c1 = prm[L.P_C1]
+    mu = prm[L.P_MU]
+    muv = prm[L.P_MUV]
+    if mode == MODE_COUPLE:
+        q = external_couple(t, drv)
+        x = contraction_rate(f, lp, q, c1, mu, muv)
+    le = elastic_rate(pd, pinv, f, inv(f), x)
+    if mode == MODE_PRESCRIBED:
+        q = reactive_couple(f, le, x, c1, mu, muv)
+    elif mode == MODE_FROZEN:
+        q = ZERO2
+    return g, x, q, le
+
+
+@njit(cache=True)
+def rhs(t, y, prm, iprm, verts, drv, ydot):
+    """Fill ydot = dy/dt; return the nearest distance to the support.
+
+    A non-positive return value means the state is inadmissible (the body reached
+    the support, or chi <= 0); ydot is then meaningless and the step must be retried.
+    """
+    rigid = iprm[L.I_RIGID] == 1
+    if not rigid and not y[L.Q_CH] > 0.0:
+        return -1.0
+    r, u, pm, pd = body_matrices(y, rigid)
+    p0 = (y[L.Q_X], y[L.Q_Y])
+    v0 = (y[L.V_X], y[L.V_Y])
+    fc, mc, dissipation, dmin = contact_wrench(prm, iprm, verts, p0, pm, v0, pd)
+    if not dmin > 0.0:
+        return dmin
+    mass = prm[L.P_MASS]
+    ydot[L.Q_X] = y[L.V_X]
+    ydot[L.Q_Y] = y[L.V_Y]
+    ydot[L.Q_TH] = y[L.V_TH]
+    ydot[L.V_X] = prm[L.P_GX] + fc[0] / mass
+    ydot[L.V_Y] = prm[L.P_GY] + fc[1] / mass
+
+    eul = euler_tensor(prm)
+    d_th, d_ka, d_ch = tangents(y, r, u, rigid)
+    if rigid:
+        w = quadratic_acceleration(0.0, 1.0, y[L.V_TH], 0.0, 0.0)
+        inertial = mm(mm(r, w), eul)
+        ydot[L.V_TH] = (ddot(d_th, mc) - ddot(d_th, inertial)) / ddot(d_th, mm(d_th, eul))
+        ydot[L.Q_KA] = ydot[L.Q_CH] = ydot[L.V_KA] = ydot[L.V_CH] = 0.0
+        ydot[L.G_TH] = ydot[L.G_KA] = ydot[L.G_CH] = 0.0
+        ydot[L.Z_DISSIPATED] = dissipation
+        ydot[L.Z_WORK] = 0.0
+        return dmin
+
+    ydot[L.Q_KA] = y[L.V_KA]
+    ydot[L.Q_CH] = y[L.V_CH]
+    w = quadratic_acceleration(y[L.Q_KA], y[L.Q_CH], y[L.V_TH], y[L.V_KA], y[L.V_CH])
+    inertial = mm(mm(r, w), eul)
+    g, x, q, le = relaxed_shape(t, y, prm, iprm, drv, pm, pd)
+    vol = prm[L.P_VOL]
+    mu = prm[L.P_MU]
+    c1 = prm[L.P_C1]
+    pinv = inv(pm)
+    ginv = inv(g)
+    f = mm(pm, ginv)
+    dsym = sym(le)
+    # generalized force of coordinate i: dP_i . (M - Pddot0 E - vol S)
+    #   dP_i . S = mu D . (dP_i P^-1) + 2 c1 F . (dP_i G^-1)   (the pressure drops out)
+    b = (
+        _shape_force(d_th, mc, inertial, dsym, pinv, f, ginv, vol, mu, c1),
+        _shape_force(d_ka, mc, inertial, dsym, pinv, f, ginv, vol, mu, c1),
+        _shape_force(d_ch, mc, inertial, dsym, pinv, f, ginv, vol, mu, c1),
+    )
+    m_th = mm(d_th, eul)
+    m_ka = mm(d_ka, eul)
+    m_ch = mm(d_ch, eul)
+    acc = solve3(
+        (ddot(d_th, m_th), ddot(d_th, m_ka), ddot(d_th, m_ch)),
+        (ddot(d_ka, m_th), ddot(d_ka, m_ka), ddot(d_ka, m_ch)),
+        (ddot(d_ch, m_th), ddot(d_ch, m_ka), ddot(d_ch, m_ch)),
+        b,
+    )
+    ydot[L.V_TH] = acc[0]
+    ydot[L.V_KA] = acc[1]
+    ydot[L.V_CH] = acc[2]
+    if drive_mode(iprm[L.I_DRIVE]) == MODE_COUPLE:
+        gth, gka, gch = coordinate_rates_of(y[L.G_TH], y[L.G_KA], y[L.G_CH], mm(x, g))
+        ydot[L.G_TH] = gth
+        ydot[L.G_KA] = gka
+        ydot[L.G_CH] = gch
+    else:
+        ydot[L.G_TH] = ydot[L.G_KA] = ydot[L.G_CH] = 0.0
+    ydot[L.Z_DISSIPATED] = dissipation + vol * (mu * ddot(dsym, dsym) + prm[L.P_MUV] * ddot(x, x))
+    ydot[L.Z_WORK] = vol * ddot(q, x)
+    return dmin
+
+
+@njit(cache=True, inline="always")
+def _shape_force(dp, mc, inertial, dsym, pinv, f, ginv, vol, mu, c1):
+    stress = mu * ddot(dsym, mm(dp, pinv)) + 2.0 * c1 * ddot(f, mm(dp, ginv))
+    return ddot(dp, mc) - ddot(dp, inertial) - vol * stress

@@ -1,0 +1,296 @@
+"""Adaptive linearly implicit time stepping: the Rosenbrock-W method ROS34PW2.
+
+ROS34PW2 (Rang & Angermann 2005) has 4 stages, order 3 with an embedded order-2
+solution for step control, and is L-stable and stiffly accurate, so the stiff contact
+(repulsion ~ d^-(k+1), friction and damping up to 1e10 Pa s/m, relaxing in
+microseconds) is damped rather than resolved.  The mechanical unknowns (q, qdot) are
+treated implicitly with a finite-difference Jacobian refreshed every step; the relaxed
+shape and the energy integrals ride along explicitly (a W-method keeps its order
+with such a partial Jacobian).
+
+A step is rejected and retried smaller when the error estimate exceeds the tolerance,
+when any stage would put a boundary point at d <= 0 (or chi <= 0), or when anything
+becomes non-finite.  A body that cannot go on gets a status code; it never returns
+garbage.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from contractile_gym.physics import layout as L
+from contractile_gym.physics.drives import MODE_COUPLE, drive_mode
+from contractile_gym.physics.dynamics import rhs
+
+GAMMA = 0.435866521508459
+ALPHA = (
+    (0.0, 0.0, 0.0),
+    (0.87173304301691801, 0.0, 0.0),
+    (0.84457060015369423, -0.11299064236484185, 0.0),
+    (0.0, 0.0, 1.0),
+)
+GAMMAS = (
+    (0.0, 0.0, 0.0),
+    (-0.87173304301691801, 0.0, 0.0),
+    (-0.90338057013044082, 0.054180672388095326, 0.0),
+    (0.24212380706095346, -1.2232505839045147, 0.54526025533510214),
+)
+B = (0.24212380706095346, -1.2232505839045147, 1.5452602553351020, 0.435866521508459)
+B_HAT = (0.37810903145819369, -0.096042292212423178, 0.5, 0.2179332607542295)
+C = (0.0, 0.87173304301691801, 0.73157995778885238, 1.0)
+
+SAFETY = 0.9
+GROW_MAX = 5.0
+SHRINK_MIN = 0.2
+INADMISSIBLE_SHRINK = 0.25
+H_MIN = 1e-14
+FD_STEP = 1e-7
+
+
+@njit(cache=True)
+def _lu_factor(a, piv, n):
+    """In-place LU with partial pivoting of the leading n x n block; False if singular."""
+    for k in range(n):
+        p = k
+        big = abs(a[k, k])
+        for i in range(k + 1, n):
+            if abs(a[i, k]) > big:
+                big = abs(a[i, k])
+                p = i
+        if not big > 0.0:
+            return False
+        piv[k] = p
+        if p != k:
+            for j in range(n):
+                a[k, j], a[p, j] = a[p, j], a[k, j]
+        for i in range(k + 1, n):
+            a[i, k] /= a[k, k]
+            for j in range(k + 1, n):
+                a[i, j] -= a[i, k] * a[k, j]
+    return True
+
+
+@njit(cache=True)
+def _lu_solve(a, piv, n, b):
+    for k in range(n):
+        p = piv[k]
+        if p != k:
+            b[k], b[p] = b[p], b[k]
+    for i in range(n):
+        for j in range(i):
+            b[i] -= a[i, j] * b[j]
+    for i in range(n - 1, -1, -1):
+        for j in range(i + 1, n):
+            b[i] -= a[i, j] * b[j]
+        b[i] /= a[i, i]
+
+
+@njit(cache=True)
+def absolute_tolerances(prm, iprm, tol, atol):
+    """Per-component absolute tolerances, scaled by the contact length d0.
+
+    Positions are resolved relative to d0 (the contact scale), shape coordinates
+    relative to d0 / L, velocities relative to sqrt(|g| d0), energies to m |g| d0.
+    """
+    d0 = prm[L.P_D0]
+    size = prm[L.P_LENGTH]
+    g = math.sqrt(prm[L.P_GX] ** 2 + prm[L.P_GY] ** 2)
+    vs = math.sqrt(g * d0) if g > 0.0 else d0
+    es = prm[L.P_MASS] * (g * d0 + vs * vs)
+    for i in range(2):
+        atol[L.Q_X + i] = tol * d0
+        atol[L.V_X + i] = tol * vs
+    for i in range(3):
+        atol[L.Q_TH + i] = tol * d0 / size
+        atol[L.V_TH + i] = tol * vs / size
+        atol[L.G_TH + i] = tol * d0 / size
+    atol[L.Z_DISSIPATED] = tol * es
+    atol[L.Z_WORK] = tol * es
+
+
+@njit(cache=True)
+def _finite(v, n):
+    for i in range(n):
+        if not math.isfinite(v[i]):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _jacobian(t, y, f0, prm, iprm, verts, drv, atol, tol, ndof, yst, f, jac):
+    """Forward-difference Jacobian of (qdot, qddot) w.r.t. (q, qdot); False if inadmissible.
+
+    An exact Jacobian matters here: the friction force depends steeply on position
+    (d^-(nu_f+1)), and a W matrix without that coupling forces tiny steps.
+    """
+    nn = 2 * ndof
+    for j in range(nn):
+        cj = _component(j, ndof)
+        for i in range(L.NY):
+            yst[i] = y[i]
+        dlt = FD_STEP * max(abs(y[cj]), atol[cj] / tol)
+        yst[cj] += dlt
+        if not rhs(t, yst, prm, iprm, verts, drv, f) > 0.0:
+            return False
+        for i in range(nn):
+            ci = _component(i, ndof)
+            jac[i, j] = (f[ci] - f0[ci]) / dlt
+    return True
+
+
+@njit(cache=True, inline="always")
+def _component(i, ndof):
+    """State index of the i-th implicit unknown: q_0..q_{n-1}, then qdot_0..qdot_{n-1}."""
+    return L.Q_X + i if i < ndof else L.V_X + i - ndof
+
+
+@njit(cache=True)
+def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters):
+    """Advance one body's state row ``y`` in place from t to t_end.
+
+    ``h`` is the first trial step (the last accepted step of a previous call).
+    Returns ``(t_reached, h_next, status)``; counters[0] += accepted steps,
+    counters[1] += rejected steps.
+    """
+    ny = L.NY
+    ndof = 3 if iprm[L.I_RIGID] == 1 else 5
+    nn = 2 * ndof
+    k = np.zeros((4, ny))
+    yst = np.empty(ny)
+    f = np.zeros(ny)
+    f0 = np.zeros(ny)
+    ynew = np.empty(ny)
+    atol = np.empty(ny)
+    jac = np.zeros((nn, nn))
+    wmat = np.zeros((nn, nn))
+    piv = np.zeros(nn, np.int64)
+    u = np.zeros(nn)
+    r = np.zeros(nn)
+    absolute_tolerances(prm, iprm, tol, atol)
+    couple = drive_mode(iprm[L.I_DRIVE]) == MODE_COUPLE
+
+    if not _finite(y, ny) or not (h > 0.0) or not math.isfinite(t_end):
+        return t, h, L.STATUS_BAD_INPUT
+    if not rhs(t, y, prm, iprm, verts, drv, f0) > 0.0 or not _finite(f0, ny):
+        return t, h, L.STATUS_BAD_INPUT
+
+    steps = 0
+    while t < t_end:
+        if steps >= max_steps:
+            return t, h, L.STATUS_TOO_MANY_STEPS
+        if h < H_MIN * max(1.0, abs(t)):
+            return t, h, L.STATUS_STEP_TOO_SMALL
+        hh = h
+        last = t + hh >= t_end
+        if last:
+            hh = t_end - t
+        hg = hh * GAMMA
+        ok = _jacobian(t, y, f0, prm, iprm, verts, drv, atol, tol, ndof, yst, f, jac)
+        if ok:
+            for i in range(nn):
+                for j in range(nn):
+                    wmat[i, j] = (1.0 if i == j else 0.0) - hg * jac[i, j]
+            ok = _lu_factor(wmat, piv, nn)
+        if ok:
+            for s in range(4):
+                # stage value and its derivative (stage 0 reuses f(y))
+                if s == 0:
+                    for i in range(ny):
+                        f[i] = f0[i]
+                else:
+                    for i in range(ny):
+                        acc = y[i]
+                        for j in range(s):
+                            acc += ALPHA[s][j] * k[j, i]
+                        yst[i] = acc
+                    if not rhs(t + C[s] * hh, yst, prm, iprm, verts, drv, f) > 0.0:
+                        ok = False
+                        break
+                    if not _finite(f, ny):
+                        ok = False
+                        break
+                # (I - h gamma J) k_s = h f(Y_s) + h J sum_j gamma_sj k_j on (q, qdot);
+                # the other components (G, energy integrals) are explicit: k_s = h f.
+                for i in range(nn):
+                    ci = _component(i, ndof)
+                    acc = 0.0
+                    for j in range(s):
+                        acc += GAMMAS[s][j] * k[j, ci]
+                    u[i] = acc
+                for i in range(nn):
+                    acc = f[_component(i, ndof)]
+                    for j in range(nn):
+                        acc += jac[i, j] * u[j]
+                    r[i] = hh * acc
+                _lu_solve(wmat, piv, nn, r)
+                for i in range(ny):
+                    k[s, i] = hh * f[i]
+                for i in range(nn):
+                    k[s, _component(i, ndof)] = r[i]
+        err = math.inf
+        if ok:
+            err = 0.0
+            for i in range(ny):
+                acc = y[i]
+                e = 0.0
+                for s in range(4):
+                    acc += B[s] * k[s, i]
+                    e += (B[s] - B_HAT[s]) * k[s, i]
+                ynew[i] = acc
+                if i >= L.G_TH and i <= L.G_CH and not couple:
+                    continue
+                err = max(err, abs(e) / (atol[i] + tol * max(abs(y[i]), abs(acc))))
+            ok = math.isfinite(err)
+        if ok and err <= 1.0:
+            # the accepted state must be admissible too; its derivative starts the next step
+            if rhs(t + hh, ynew, prm, iprm, verts, drv, f) > 0.0 and _finite(f, ny):
+                t = t_end if last else t + hh
+                for i in range(ny):
+                    y[i] = ynew[i]
+                    f0[i] = f[i]
+                steps += 1
+                counters[0] += 1
+                fac = GROW_MAX if err == 0.0 else min(GROW_MAX, SAFETY * err ** (-1.0 / 3.0))
+                if not last or fac < 1.0:
+                    h = hh * max(SHRINK_MIN, fac)
+                continue
+            ok = False
+        counters[1] += 1
+        if ok:
+            h = hh * max(SHRINK_MIN, min(1.0, SAFETY * err ** (-1.0 / 3.0)))
+        else:
+            h = hh * INADMISSIBLE_SHRINK
+    return t, h, L.STATUS_OK
+
+
+@njit(cache=True)
+def _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters, max_steps):
+    tb, hb, sb = advance_body(
+        t[b], t_end[b], state[b], prm[b], iprm[b], verts[b], drive[b], tol, h[b], max_steps,
+        counters[b],
+    )
+    t[b] = tb
+    h[b] = hb
+    status[b] = sb
+
+
+@njit(cache=True)
+def advance_serial(t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters, max_steps):
+    """Advance every body b from t[b] to t_end[b] (one thread)."""
+    for b in range(state.shape[0]):
+        if status[b] == L.STATUS_OK:
+            _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters,
+                         max_steps)
+
+
+@njit(cache=True, parallel=True)
+def advance_parallel(t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters,
+                     max_steps):
+    """Advance every body b from t[b] to t_end[b], bodies spread over threads."""
+    for b in prange(state.shape[0]):
+        if status[b] == L.STATUS_OK:
+            _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters,
+                         max_steps)

@@ -1,0 +1,139 @@
+"""2x2 matrix algebra on tuples, for numba.
+
+A matrix is the row-major tuple ``(a11, a12, a21, a22)``; a vector is ``(v1, v2)``.
+Tuples live in registers inside compiled code, so the hot loops allocate nothing.
+This module (with :mod:`kinematics`) is where the plane (2-D) restriction lives.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+IDENTITY = (1.0, 0.0, 0.0, 1.0)
+ROT90 = (0.0, -1.0, 1.0, 0.0)  # J: rotation by +pi/2, the generator of rotations
+
+
+@njit(cache=True, inline="always")
+def mm(a, b):
+    """Matrix product a b."""
+    return (
+        a[0] * b[0] + a[1] * b[2],
+        a[0] * b[1] + a[1] * b[3],
+        a[2] * b[0] + a[3] * b[2],
+        a[2] * b[1] + a[3] * b[3],
+    )
+
+
+@njit(cache=True, inline="always")
+def mtm(a, b):
+    """a^T b."""
+    return (
+        a[0] * b[0] + a[2] * b[2],
+        a[0] * b[1] + a[2] * b[3],
+        a[1] * b[0] + a[3] * b[2],
+        a[1] * b[1] + a[3] * b[3],
+    )
+
+
+@njit(cache=True, inline="always")
+def tr(a):
+    return a[0] + a[3]
+
+
+@njit(cache=True, inline="always")
+def det(a):
+    return a[0] * a[3] - a[1] * a[2]
+
+
+@njit(cache=True, inline="always")
+def transpose(a):
+    return (a[0], a[2], a[1], a[3])
+
+
+@njit(cache=True, inline="always")
+def inv(a):
+    d = a[0] * a[3] - a[1] * a[2]
+    return (a[3] / d, -a[1] / d, -a[2] / d, a[0] / d)
+
+
+@njit(cache=True, inline="always")
+def add(a, b):
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3])
+
+
+@njit(cache=True, inline="always")
+def sub(a, b):
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3])
+
+
+@njit(cache=True, inline="always")
+def scale(s, a):
+    return (s * a[0], s * a[1], s * a[2], s * a[3])
+
+
+@njit(cache=True, inline="always")
+def axpy(s, a, b):
+    """s a + b."""
+    return (s * a[0] + b[0], s * a[1] + b[1], s * a[2] + b[2], s * a[3] + b[3])
+
+
+@njit(cache=True, inline="always")
+def ddot(a, b):
+    """Frobenius product a . b = tr(a^T b)."""
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
+
+
+@njit(cache=True, inline="always")
+def sym(a):
+    o = 0.5 * (a[1] + a[2])
+    return (a[0], o, o, a[3])
+
+
+@njit(cache=True, inline="always")
+def dev(a):
+    h = 0.5 * (a[0] + a[3])
+    return (a[0] - h, a[1], a[2], a[3] - h)
+
+
+@njit(cache=True, inline="always")
+def mv(a, v):
+    return (a[0] * v[0] + a[1] * v[1], a[2] * v[0] + a[3] * v[1])
+
+
+@njit(cache=True, inline="always")
+def mtv(a, v):
+    """a^T v."""
+    return (a[0] * v[0] + a[2] * v[1], a[1] * v[0] + a[3] * v[1])
+
+
+@njit(cache=True, inline="always")
+def outer(u, v):
+    return (u[0] * v[0], u[0] * v[1], u[1] * v[0], u[1] * v[1])
+
+
+@njit(cache=True, inline="always")
+def rot(theta):
+    c = math.cos(theta)
+    s = math.sin(theta)
+    return (c, -s, s, c)
+
+
+@njit(cache=True)
+def expm_traceless(x, s):
+    """exp(s X) for a traceless X, exactly: X^2 = -det(X) I (Cayley-Hamilton)."""
+    delta = -(x[0] * x[3] - x[1] * x[2]) * s * s  # (sX)^2 = delta I
+    if delta > 1e-8:
+        r = math.sqrt(delta)
+        c = math.cosh(r)
+        f = math.sinh(r) / r
+    elif delta < -1e-8:
+        r = math.sqrt(-delta)
+        c = math.cos(r)
+        f = math.sin(r) / r
+    else:  # Taylor series, exact to round-off for |delta| < 1e-8
+        c = 1.0 + delta / 2.0 + delta * delta / 24.0
+        f = 1.0 + delta / 6.0 + delta * delta / 120.0
+    f *= s
+    return (c + f * x[0], f * x[1], f * x[2], c + f * x[3])

@@ -1,0 +1,248 @@
+"""Validated parameters of a body, its support and its drive, packed for the kernels.
+
+Everything here is plain Python + numpy: the dataclasses check their values when built
+(a wrong value raises ``ValueError`` naming the field), and :meth:`BodyModel.pack`
+turns them into one row of the arrays described in :mod:`layout`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from contractile_gym.physics import layout as L
+from contractile_gym.physics.shapes import Shape, calibrated_alpha_r, disk
+
+
+def _positive(name: str, value: float) -> None:
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+
+
+def _nonnegative(name: str, value: float) -> None:
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+
+
+def _exponent(name: str, value: int, minimum: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    if value > 24:
+        raise ValueError(f"{name} must be <= 24, got {value!r}")
+
+
+@dataclass(frozen=True)
+class Material:
+    """Body material. A rigid body ignores c1, mu and mu_v."""
+
+    density: float = 1.0e3  # kg/m^3 (per unit depth: kg/m^2 of area)
+    rigid: bool = False
+    c1: float = 6.0e4  # Pa, neo-Hookean modulus
+    mu: float = 1.0e2  # Pa s, viscosity
+    mu_v: float = 1.0e6  # Pa s, resistance to contraction
+
+    def __post_init__(self) -> None:
+        _positive("material.density", self.density)
+        if not isinstance(self.rigid, bool):
+            raise ValueError(f"material.rigid must be true or false, got {self.rigid!r}")
+        _positive("material.c1", self.c1)
+        _nonnegative("material.mu", self.mu)
+        _positive("material.mu_v", self.mu_v)
+
+
+@dataclass(frozen=True)
+class Contact:
+    """Contact force fields (PHYSICS.md sect. 6), coefficients in SI units.
+
+    ``alpha_r=None`` calibrates repulsion so that a square of edge
+    ``calibration_edge`` (default: the body size) and the body's density rests flat at d0.
+    """
+
+    d0: float = 0.002
+    nu_r: int = 8
+    alpha_r: float | None = None
+    calibration_edge: float | None = None
+    beta_r: float = 0.0  # adhesion, repulsive part (exponent nu_r)
+    beta_a: float = 0.0  # adhesion, attractive part
+    nu_a: int = 6
+    beta_d: float = 0.0  # impact damping
+    nu_d: int = 2
+    beta_f: float = 0.0  # viscous friction
+    nu_f: int = 2
+
+    def __post_init__(self) -> None:
+        _positive("contact.d0", self.d0)
+        _exponent("contact.nu_r", self.nu_r, 2)
+        _exponent("contact.nu_a", self.nu_a, 2)
+        _exponent("contact.nu_d", self.nu_d, 1)
+        _exponent("contact.nu_f", self.nu_f, 1)
+        if self.alpha_r is not None:
+            _positive("contact.alpha_r", self.alpha_r)
+        if self.calibration_edge is not None:
+            _positive("contact.calibration_edge", self.calibration_edge)
+        for name in ("beta_r", "beta_a", "beta_d", "beta_f"):
+            _nonnegative(f"contact.{name}", getattr(self, name))
+        if self.beta_a > 0 and self.nu_a >= self.nu_r:
+            raise ValueError("contact.nu_a must be < contact.nu_r (repulsion must win as d -> 0)")
+
+
+@dataclass(frozen=True)
+class Support:
+    """The rigid plane: a point on it and its unit normal, pointing to the body's side."""
+
+    point: tuple[float, float] = (0.0, 0.0)
+    normal: tuple[float, float] = (0.0, 1.0)
+
+    def __post_init__(self) -> None:
+        n = np.asarray(self.normal, dtype=float)
+        if n.shape != (2,) or not np.all(np.isfinite(n)) or not np.hypot(*n) > 0:
+            raise ValueError(f"support.normal must be a non-zero 2-vector, got {self.normal!r}")
+        p = np.asarray(self.point, dtype=float)
+        if p.shape != (2,) or not np.all(np.isfinite(p)):
+            raise ValueError(f"support.point must be a finite 2-vector, got {self.point!r}")
+        object.__setattr__(self, "normal", tuple(float(c) for c in n / np.hypot(*n)))
+        object.__setattr__(self, "point", tuple(float(c) for c in p))
+
+
+DRIVE_KINDS = {
+    "passive": L.DRIVE_PASSIVE,
+    "couple": L.DRIVE_COUPLE,
+    "rotating_contraction": L.DRIVE_ROTATING_CONTRACTION,
+    "contraction_rate": L.DRIVE_CONTRACTION_RATE,
+}
+
+
+@dataclass(frozen=True)
+class Drive:
+    """How the relaxed shape G is driven.
+
+    * ``passive``: G frozen at its initial value.
+    * ``couple``: Q(t) = Qc + sin(omega t + phase) Qa, with Qc = [[qc_a, qc_b], [qc_b, -qc_a]]
+      and Qa = [[qa_a, qa_b], [qa_b, -qa_a]] (Pa); G evolves by eq. (24).
+    * ``rotating_contraction`` (Fig. 9): G = R(a) diag(g, 1/g) R(a)^T with
+      g = 1 + (gamma0 - 1) sin(omega t + phase), a = axis0 + spin t.
+    * ``contraction_rate``: G(t) = exp((t - t0) X) G0 with X = [[x11, x12], [x21, -x11]] (1/s).
+    """
+
+    kind: str = "passive"
+    qc_a: float = 0.0
+    qc_b: float = 0.0
+    qa_a: float = 0.0
+    qa_b: float = 0.0
+    omega: float = 0.0
+    phase: float = 0.0
+    gamma0: float = 1.0
+    axis0: float = 0.0
+    spin: float = 0.0
+    x11: float = 0.0
+    x12: float = 0.0
+    x21: float = 0.0
+    g0: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 1.0)
+    t0: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.kind not in DRIVE_KINDS:
+            raise ValueError(f"drive.kind must be one of {sorted(DRIVE_KINDS)}, got {self.kind!r}")
+        for name in ("qc_a", "qc_b", "qa_a", "qa_b", "omega", "phase", "axis0", "spin",
+                     "x11", "x12", "x21", "t0"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v)):
+                raise ValueError(f"drive.{name} must be a finite number, got {v!r}")
+        if not (isinstance(self.gamma0, (int, float)) and 0.0 < self.gamma0 < 2.0):
+            raise ValueError(f"drive.gamma0 must lie in (0, 2) so that G stays positive, "
+                             f"got {self.gamma0!r}")
+        g0 = np.asarray(self.g0, dtype=float)
+        if g0.shape != (4,) or not np.all(np.isfinite(g0)) or abs(g0[0] * g0[3] - g0[1] * g0[2]
+                                                                    - 1.0) > 1e-9:
+            raise ValueError(f"drive.g0 must be a 2x2 matrix (row-major) with det 1, got "
+                             f"{self.g0!r}")
+
+    def pack(self) -> np.ndarray:
+        row = np.zeros(L.ND)
+        if self.kind == "couple":
+            row[[L.DR_QC_A, L.DR_QC_B, L.DR_QA_A, L.DR_QA_B]] = (
+                self.qc_a, self.qc_b, self.qa_a, self.qa_b)
+            row[L.DR_OMEGA] = self.omega
+            row[L.DR_PHASE] = self.phase
+        elif self.kind == "rotating_contraction":
+            row[L.DR_GAMMA0] = self.gamma0
+            row[L.DR_G_OMEGA] = self.omega
+            row[L.DR_G_PHASE] = self.phase
+            row[L.DR_AXIS0] = self.axis0
+            row[L.DR_SPIN] = self.spin
+        elif self.kind == "contraction_rate":
+            row[[L.DR_X11, L.DR_X12, L.DR_X21]] = (self.x11, self.x12, self.x21)
+            row[[L.DR_G11, L.DR_G12, L.DR_G21, L.DR_G22]] = self.g0
+            row[L.DR_T0] = self.t0
+        return row
+
+
+@dataclass(frozen=True)
+class BodyModel:
+    """A body on a support: shape, material, contact, gravity and drive."""
+
+    shape: Shape = field(default_factory=lambda: disk(1.0))
+    material: Material = field(default_factory=Material)
+    contact: Contact = field(default_factory=Contact)
+    support: Support = field(default_factory=Support)
+    gravity: tuple[float, float] = (0.0, -9.81)
+    drive: Drive = field(default_factory=Drive)
+
+    def __post_init__(self) -> None:
+        g = np.asarray(self.gravity, dtype=float)
+        if g.shape != (2,) or not np.all(np.isfinite(g)):
+            raise ValueError(f"gravity must be a finite 2-vector, got {self.gravity!r}")
+        if self.material.rigid and self.drive.kind != "passive":
+            raise ValueError("a rigid body cannot contract: drive.kind must be 'passive'")
+
+    @property
+    def mass(self) -> float:
+        return self.material.density * self.shape.area
+
+    @property
+    def alpha_r(self) -> float:
+        c = self.contact
+        if c.alpha_r is not None:
+            return float(c.alpha_r)
+        gnorm = float(np.hypot(*self.gravity))
+        if gnorm == 0.0:
+            raise ValueError("contact.alpha_r must be given when gravity is zero "
+                             "(the d0 calibration uses the weight)")
+        edge = c.calibration_edge if c.calibration_edge is not None else self.shape.size
+        return calibrated_alpha_r(self.material.density, edge, gnorm, c.d0, c.nu_r)
+
+    def pack(self, alpha_r: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                          np.ndarray]:
+        """(prm, iprm, verts, drive) rows for the kernels."""
+        m, c, s = self.material, self.contact, self.shape
+        prm = np.zeros(L.NP)
+        prm[L.P_RHO] = m.density
+        prm[L.P_MASS] = self.mass
+        prm[L.P_VOL] = s.area
+        e = m.density * s.second_moment()
+        prm[[L.P_E11, L.P_E12, L.P_E22]] = e[0, 0], e[0, 1], e[1, 1]
+        prm[L.P_C1] = m.c1
+        prm[L.P_MU] = m.mu
+        prm[L.P_MUV] = m.mu_v
+        prm[[L.P_GX, L.P_GY]] = self.gravity
+        prm[[L.P_OX, L.P_OY]] = self.support.point
+        prm[[L.P_NX, L.P_NY]] = self.support.normal
+        prm[L.P_ALPHA_R] = self.alpha_r if alpha_r is None else alpha_r
+        prm[L.P_BETA_R] = c.beta_r
+        prm[L.P_BETA_A] = c.beta_a
+        prm[L.P_BETA_D] = c.beta_d
+        prm[L.P_BETA_F] = c.beta_f
+        prm[L.P_RADIUS] = s.radius
+        prm[L.P_LENGTH] = s.size
+        prm[L.P_D0] = c.d0
+        iprm = np.zeros(L.NI, dtype=np.int64)
+        iprm[L.I_SHAPE] = L.SHAPE_DISK if s.kind == "disk" else L.SHAPE_POLYGON
+        iprm[L.I_NVERT] = len(s.vertices)
+        iprm[L.I_RIGID] = int(m.rigid)
+        iprm[[L.I_NU_R, L.I_NU_A, L.I_NU_D, L.I_NU_F]] = c.nu_r, c.nu_a, c.nu_d, c.nu_f
+        iprm[L.I_DRIVE] = DRIVE_KINDS[self.drive.kind]
+        verts = np.zeros((L.MAXV, 2))
+        verts[: len(s.vertices)] = s.vertices
+        return prm, iprm, verts, self.drive.pack()

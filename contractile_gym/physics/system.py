@@ -1,0 +1,89 @@
+"""A batch of bodies advanced together: the Python face of the compiled core.
+
+>>> batch = BodyBatch([model] * 64, np.stack([state] * 64))
+>>> batch.advance(0.02)          # one compiled call moves all 64 bodies by 0.02 s
+>>> obs = batch.observe()        # energies, P, G, Q, ... one row per body
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from contractile_gym.physics import layout as L
+from contractile_gym.physics.energy import observe_batch
+from contractile_gym.physics.integrator import advance_parallel, advance_serial
+from contractile_gym.physics.params import BodyModel
+
+DEFAULT_TOL = 1e-6
+DEFAULT_MAX_STEPS = 10_000_000
+PARALLEL_MIN_BODIES = 8  # below this, thread start-up costs more than it saves
+
+STATUS_MESSAGES = {
+    L.STATUS_STEP_TOO_SMALL: "the step size underflowed (the tolerance cannot be met "
+    "without reaching the support)",
+    L.STATUS_TOO_MANY_STEPS: "the step budget (max_steps) was exhausted",
+    L.STATUS_NONFINITE: "the state became non-finite",
+    L.STATUS_BAD_INPUT: "the input state or drive is non-finite or inadmissible",
+}
+
+
+class IntegrationError(RuntimeError):
+    """Raised when a body cannot be advanced; its state is left at the last good time."""
+
+
+class BodyBatch:
+    """N bodies, each with its own parameters, state, drive and clock."""
+
+    def __init__(
+        self,
+        models: Sequence[BodyModel],
+        states: np.ndarray,
+        t0: float | np.ndarray = 0.0,
+        tol: float = DEFAULT_TOL,
+        max_steps: int = DEFAULT_MAX_STEPS,
+    ) -> None:
+        if not 0 < tol < 1:
+            raise ValueError(f"tol must lie in (0, 1), got {tol!r}")
+        n = len(models)
+        states = np.array(states, dtype=float, ndmin=2)
+        if states.shape != (n, L.NY):
+            raise ValueError(f"states must have shape ({n}, {L.NY}), got {states.shape}")
+        packed = [m.pack() for m in models]
+        self.models = list(models)
+        self.prm = np.stack([p[0] for p in packed])
+        self.iprm = np.stack([p[1] for p in packed])
+        self.verts = np.stack([p[2] for p in packed])
+        self.drive = np.stack([p[3] for p in packed])
+        self.state = states
+        self.t = np.broadcast_to(np.asarray(t0, dtype=float), (n,)).copy()
+        self.tol = float(tol)
+        self.max_steps = int(max_steps)
+        self.h = np.full(n, 1e-4)  # first trial step; afterwards the last accepted one
+        self.status = np.zeros(n, dtype=np.int64)
+        self.counters = np.zeros((n, 2), dtype=np.int64)  # accepted, rejected steps
+
+    def __len__(self) -> int:
+        return self.state.shape[0]
+
+    def advance(self, duration: float | np.ndarray, raise_on_failure: bool = True) -> np.ndarray:
+        """Advance every body by ``duration`` seconds (scalar or per body) in one call.
+
+        Returns the status per body (0 = ok).  Bodies that failed earlier stay put.
+        """
+        t_end = self.t + np.broadcast_to(np.asarray(duration, dtype=float), self.t.shape)
+        kernel = advance_parallel if len(self) >= PARALLEL_MIN_BODIES else advance_serial
+        kernel(self.t, t_end, self.state, self.prm, self.iprm, self.verts, self.drive,
+               self.tol, self.h, self.status, self.counters, self.max_steps)
+        if raise_on_failure and np.any(self.status != L.STATUS_OK):
+            bad = np.flatnonzero(self.status != L.STATUS_OK)
+            b = int(bad[0])
+            raise IntegrationError(
+                f"{len(bad)} of {len(self)} bodies could not be advanced; body {b} stopped at "
+                f"t = {self.t[b]:.6g} s: {STATUS_MESSAGES[int(self.status[b])]}")
+        return self.status
+
+    def observe(self) -> np.ndarray:
+        """Observation rows (N, energy.NO): energies, P, dP/dt, G, Q, power, ..."""
+        return observe_batch(self.t, self.state, self.prm, self.iprm, self.verts, self.drive)
