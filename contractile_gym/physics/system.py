@@ -12,7 +12,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from contractile_gym.physics import layout as L
-from contractile_gym.physics.energy import observe_batch
+from contractile_gym.physics.energy import O_GRAVITY, O_KINETIC, observe_batch
 from contractile_gym.physics.integrator import advance_parallel, advance_serial
 from contractile_gym.physics.params import BodyModel
 
@@ -87,3 +87,19 @@ class BodyBatch:
     def observe(self) -> np.ndarray:
         """Observation rows (N, energy.NO): energies, P, dP/dt, G, Q, power, ..."""
         return observe_batch(self.t, self.state, self.prm, self.iprm, self.verts, self.drive)
+
+    def set_density(self, body: int, density: float) -> None:
+        """Change one body's density (the paper's detachment "trick"), velocities kept.
+
+        The jump of kinetic and gravity energy this causes is booked as external work,
+        so the energy balance stays exact.
+        """
+        if not density > 0:
+            raise ValueError(f"density must be > 0, got {density!r}")
+        before = self.observe()[body]
+        ratio = density / self.prm[body, L.P_RHO]
+        for idx in (L.P_RHO, L.P_MASS, L.P_E11, L.P_E12, L.P_E22):
+            self.prm[body, idx] *= ratio
+        after = self.observe()[body]
+        self.state[body, L.Z_WORK] += (after[O_KINETIC] + after[O_GRAVITY]
+                                       - before[O_KINETIC] - before[O_GRAVITY])
