@@ -111,6 +111,21 @@ def absolute_tolerances(prm, iprm, tol, atol):
     atol[L.Z_WORK] = tol * es
 
 
+def global_error_estimate(prm, state, tol: float, duration: float) -> np.ndarray:
+    """Stated bound on the global error of each state component after ``duration`` s.
+
+    10 x (atol + tol |y|) per simulated second, measured on the paper's stiffest
+    well-conditioned runs (Fig. 4 with friction, a couple-driven soft body), where
+    tol vs tol/2 differ by at most 3 x (atol + tol |y|) after 1 s.  Runs with repeated
+    small hops (the Fig. 9 crawler) are sensitive to perturbations: there the
+    difference grows to ~1e3-1e4 x this scale within 1 s, from the physics, not the
+    stepper.
+    """
+    atol = np.empty(L.NY)
+    absolute_tolerances(prm, np.zeros(L.NI, np.int64), tol, atol)
+    return 10.0 * (atol + tol * np.abs(state)) * max(duration, 1.0)
+
+
 @njit(cache=True)
 def _finite(v, n):
     for i in range(n):

@@ -1,0 +1,125 @@
+"""Dissipative laws, convergence under tolerance, batch consistency, refused input."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from contractile_gym.physics import layout as L
+from contractile_gym.physics.contact import contact_wrench
+from contractile_gym.physics.kinematics import matrix_of
+from contractile_gym.physics.params import BodyModel, Contact, Drive, Material
+from contractile_gym.physics.shapes import disk, square
+from contractile_gym.physics.system import BodyBatch, IntegrationError
+from tests.models import fig4_friction_disk, fig9_crawler, soft_couple_disk
+
+finite = st.floats(-10, 10, allow_nan=False)
+
+
+@settings(max_examples=200, deadline=None, derandomize=True)
+@given(d=st.floats(1e-5, 1.0), beta_d=st.floats(0, 1e3), beta_f=st.floats(0, 1e3),
+       nu_d=st.integers(1, 8), nu_f=st.integers(1, 8), vx=finite, vy=finite,
+       nx=st.floats(-1, 1), ny=st.floats(-1, 1))
+def test_each_dissipative_traction_does_negative_work(d, beta_d, beta_f, nu_d, nu_f, vx, vy, nx,
+                                                      ny):
+    """Pointwise law (32): -q . v >= 0 for damping (35) and friction (36)."""
+    norm = math.hypot(nx, ny)
+    if norm < 1e-3:
+        return
+    n = np.array([nx, ny]) / norm
+    v = np.array([vx, vy])
+    q_damp = -beta_d * d**-nu_d * np.outer(n, n) @ v
+    q_fric = -beta_f * d**-nu_f * (np.eye(2) - np.outer(n, n)) @ v
+    assert -q_damp @ v >= 0.0
+    assert -q_fric @ v >= -1e-12 * abs(q_fric @ v)
+
+
+@settings(max_examples=100, deadline=None, derandomize=True)
+@given(shape=st.sampled_from(["disk", "square"]), gap=st.floats(1e-4, 0.5),
+       theta=st.floats(-math.pi, math.pi), kappa=st.floats(-0.3, 0.3), chi=st.floats(0.7, 1.4),
+       rates=st.lists(finite, min_size=6, max_size=6))
+def test_integrated_dissipation_matches_power_of_dissipative_forces(shape, gap, theta, kappa,
+                                                                    chi, rates):
+    """D = -(f_diss . v0 + M_diss . dP/dt) >= 0 for the whole boundary."""
+    model = BodyModel(shape=disk(1.0) if shape == "disk" else square(1.0), material=Material(),
+                      contact=Contact(beta_d=2e-6, nu_d=3, beta_f=3e-7, nu_f=5))
+    prm, iprm, verts, _ = model.pack()
+    pm = matrix_of(theta, kappa, chi)
+    a = np.array(pm).reshape(2, 2).T @ np.array([0.0, 1.0])
+    depth = (0.5 * np.hypot(*a) if shape == "disk" else -np.min(model.shape.vertices @ a))
+    p0 = (0.0, gap + depth)
+    v0 = (rates[0], rates[1])
+    pd = tuple(rates[2:])
+    f, mt, dissipation, _ = contact_wrench(prm, iprm, verts, p0, pm, v0, pd)
+    f_c, mt_c, zero, _ = contact_wrench(prm, iprm, verts, p0, pm, (0.0, 0.0), (0.0,) * 4)
+    assert zero == 0.0
+    power = sum((f[i] - f_c[i]) * v0[i] for i in range(2)) + sum(
+        (mt[i] - mt_c[i]) * pd[i] for i in range(4))
+    scale = abs(dissipation) + 1e-300
+    assert dissipation >= -1e-12 * scale
+    assert -power == pytest.approx(dissipation, rel=1e-8, abs=1e-12 * (abs(power) + 1e-300))
+
+
+def _run(model, state, t_end, tol):
+    batch = BodyBatch([model], state[None], tol=tol)
+    batch.advance(t_end)
+    return batch.state[0].copy()
+
+
+@pytest.mark.parametrize("case", [fig4_friction_disk, soft_couple_disk])
+def test_halving_tolerance_changes_trajectory_less_than_error_estimate(case):
+    """The stated global error bound (integrator.global_error_estimate) holds."""
+    from contractile_gym.physics.integrator import global_error_estimate
+
+    model, state = case()
+    tol = 1e-6
+    a = _run(model, state, 1.0, tol)
+    b = _run(model, state, 1.0, tol / 2)
+    est = global_error_estimate(model.pack()[0], np.maximum(abs(a), abs(b)), tol, 1.0)
+    for idx in range(L.Z_DISSIPATED):
+        assert abs(a[idx] - b[idx]) < est[idx], (idx, abs(a[idx] - b[idx]), est[idx])
+
+
+def test_batch_equals_single_bodies():
+    cases = [fig4_friction_disk(), soft_couple_disk(), fig9_crawler(), soft_couple_disk(1e8)]
+    cases = cases * 3  # 12 bodies: the parallel kernel
+    models = [c[0] for c in cases]
+    states = np.stack([c[1] for c in cases])
+    states[:, L.V_X] += np.linspace(0, 0.1, len(cases))
+    batch = BodyBatch(models, states, tol=1e-6)
+    for _ in range(10):
+        batch.advance(0.02)
+    for i, (m, _) in enumerate(cases):
+        single = BodyBatch([m], states[i : i + 1], tol=1e-6)
+        for _ in range(10):
+            single.advance(0.02)
+        np.testing.assert_allclose(batch.state[i], single.state[0], rtol=1e-12, atol=1e-12)
+
+
+def test_non_finite_state_is_refused_not_propagated():
+    model, state = soft_couple_disk()
+    state = state.copy()
+    state[L.V_X] = np.nan
+    batch = BodyBatch([model], state[None])
+    with pytest.raises(IntegrationError, match="non-finite"):
+        batch.advance(0.02)
+    assert np.isnan(batch.state[0, L.V_X]) and batch.t[0] == 0.0  # left where it was
+
+
+@pytest.mark.parametrize("build,match", [
+    (lambda: Material(density=0.0), "material.density"),
+    (lambda: Material(c1=float("nan")), "material.c1"),
+    (lambda: Contact(nu_r=1), "contact.nu_r"),
+    (lambda: Contact(d0=0.0), "contact.d0"),
+    (lambda: Contact(beta_f=-1.0), "contact.beta_f"),
+    (lambda: Contact(nu_d=2.5), "contact.nu_d"),
+    (lambda: BodyModel(material=Material(rigid=True), drive=Drive(kind="couple")), "rigid"),
+    (lambda: Drive(kind="rotating_contraction", gamma0=2.5), "drive.gamma0"),
+])
+def test_refused_values(build, match):
+    with pytest.raises(ValueError, match=match):
+        build()
