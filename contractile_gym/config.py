@@ -1,0 +1,463 @@
+"""Run configurations: a YAML file (or a dict) checked and turned into physics objects.
+
+The schema is documented in ``docs/config.md``.  :func:`load_config` refuses anything it
+does not understand - unknown keys, wrong types, out-of-range values, two forms of one
+coefficient - with a :class:`ConfigError` whose message names the full key path.
+
+>>> cfg = load_config("configs/examples/rigid_disk_drop.yaml")
+>>> cfg.model, cfg.state0, cfg.run.t_end      # BodyModel, initial state row, seconds
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from numbers import Integral, Real
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from contractile_gym.physics import shapes
+from contractile_gym.physics.params import BodyModel, Contact, Drive, Material, Support
+from contractile_gym.physics.state import initial_state
+from contractile_gym.physics.system import DEFAULT_MAX_STEPS, DEFAULT_TOL
+
+__all__ = [
+    "ConfigError",
+    "DensityRamp",
+    "InitialConditions",
+    "RunConfig",
+    "RunSettings",
+    "load_config",
+    "read_yaml",
+]
+
+
+class ConfigError(ValueError):
+    """A configuration that cannot be used; the message names the offending key path."""
+
+
+# --------------------------------------------------------------------------- objects
+
+
+@dataclass(frozen=True)
+class InitialConditions:
+    """Keyword arguments of :func:`contractile_gym.physics.state.initial_state`."""
+
+    position: tuple[float, float] = (0.0, 0.0)
+    clearance: float | None = None
+    angle: float = 0.0
+    velocity: tuple[float, float] = (0.0, 0.0)
+    angular_velocity: float = 0.0
+    kappa: float = 0.0
+    chi: float = 1.0
+    kappa_rate: float = 0.0
+    chi_rate: float = 0.0
+    relaxed_shape: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class DensityRamp:
+    """From ``start`` on, the density is raised by ``rate * interval`` every ``interval``."""
+
+    start: float
+    rate: float  # kg/m^3/s
+    interval: float  # s
+
+    def density(self, rho0: float, t: float) -> float:
+        """Density at time ``t`` (piecewise constant, steps at start + k * interval)."""
+        if t < self.start:
+            return rho0
+        steps = math.floor((t - self.start) / self.interval + 1e-9)
+        return rho0 + self.rate * steps * self.interval
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    t_end: float = 2.0
+    output_interval: float = 0.01
+    tol: float = DEFAULT_TOL
+    max_steps: int = DEFAULT_MAX_STEPS
+
+
+@dataclass(frozen=True, eq=False)
+class RunConfig:
+    """A validated run: the body model, its initial state and the run settings.
+
+    ``data`` is the normalised config (every key present, coefficients in SI form);
+    ``load_config(cfg.data)`` rebuilds the same run.
+    """
+
+    model: BodyModel
+    initial: InitialConditions
+    state0: np.ndarray
+    density_ramp: DensityRamp | None
+    run: RunSettings
+    alpha_r: float  # repulsion coefficient used (given, or calibrated from d0)
+    data: dict = field(repr=False)
+
+    def with_run(self, **settings: Any) -> RunConfig:
+        """A copy with some ``run`` keys replaced (``None`` values are ignored), re-validated."""
+        settings = {k: v for k, v in settings.items() if v is not None}
+        if not settings:
+            return self
+        data = copy.deepcopy(self.data)
+        data["run"].update(settings)
+        return load_config(data)
+
+
+# --------------------------------------------------------------------------- YAML
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that reads ``1e3`` as a float (YAML 1.2) and refuses duplicate keys."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*\.?[0-9_]*|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
+
+
+def _construct_mapping(loader: _Loader, node: yaml.MappingNode, deep: bool = False) -> dict:
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            line = key_node.start_mark.line + 1
+            raise ConfigError(f"duplicate key {key!r} (line {line})")
+        seen.add(key)
+    return loader.construct_mapping(node, deep=deep)
+
+
+_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+def read_yaml(path: str | Path) -> Any:
+    """Parse a YAML file; a missing or unparseable file raises :class:`ConfigError`."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as err:
+        raise ConfigError(f"cannot read config file {str(path)!r}: {err.strerror}") from None
+    try:
+        return yaml.load(text, Loader=_Loader)  # a SafeLoader subclass
+    except ConfigError as err:
+        raise ConfigError(f"config file {str(path)!r}: {err}") from None
+    except yaml.YAMLError as err:
+        raise ConfigError(f"config file {str(path)!r} is not valid YAML: {err}") from None
+
+
+# --------------------------------------------------------------------------- value checks
+
+
+def _section(value: Any, path: str, allowed: tuple[str, ...]) -> dict:
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise ConfigError(f"{path} must be a mapping, got {value!r}")
+    for key in value:
+        if key not in allowed:
+            where = f"{path}.{key}" if path else str(key)
+            raise ConfigError(f"unknown key {where!r} (allowed: {', '.join(allowed)})")
+    return dict(value)
+
+
+def _number(value: Any, path: str, *, gt: float | None = None, ge: float | None = None,
+            lt: float | None = None) -> float:
+    if isinstance(value, bool) or not isinstance(value, Real):
+        raise ConfigError(f"{path} must be a number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ConfigError(f"{path} must be finite, got {value!r}")
+    if gt is not None and not value > gt:
+        raise ConfigError(f"{path} must be > {gt:g}, got {value:g}")
+    if ge is not None and not value >= ge:
+        raise ConfigError(f"{path} must be >= {ge:g}, got {value:g}")
+    if lt is not None and not value < lt:
+        raise ConfigError(f"{path} must be < {lt:g}, got {value:g}")
+    return value
+
+
+def _integer(value: Any, path: str, *, gt: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, Integral) or not value > gt:
+        raise ConfigError(f"{path} must be an integer > {gt}, got {value!r}")
+    return int(value)
+
+
+def _vector(value: Any, path: str, n: int) -> tuple[float, ...]:
+    """A list of n numbers; for n = 4 a 2x2 nested list (row-major) is accepted too."""
+    if n == 4 and isinstance(value, (list, tuple)) and len(value) == 2 and all(
+            isinstance(row, (list, tuple)) for row in value):
+        value = [c for row in value for c in row]
+    if not isinstance(value, (list, tuple)) or len(value) != n:
+        raise ConfigError(f"{path} must be a list of {n} numbers, got {value!r}")
+    return tuple(_number(c, f"{path}[{i}]") for i, c in enumerate(value))
+
+
+def _boolean(value: Any, path: str) -> bool:
+    if not isinstance(value, bool):
+        raise ConfigError(f"{path} must be true or false, got {value!r}")
+    return value
+
+
+def _optional(value: Any, check, *args, **kwargs):
+    return None if value is None else check(value, *args, **kwargs)
+
+
+def _reraise(err: ValueError, renames: Mapping[str, str] = ()) -> ConfigError:
+    """A dataclass' ValueError as a ConfigError, its field prefixes renamed to config keys."""
+    msg = str(err)
+    for old, new in dict(renames).items():
+        msg = msg.replace(old, new)
+    return ConfigError(msg)
+
+
+# --------------------------------------------------------------------------- sections
+
+_TOP = ("body", "contact", "support", "gravity", "drive", "initial", "density_ramp", "run")
+_BODY = ("shape", "size", "vertices", "rigid", "density", "c1", "mu", "mu_v")
+_CONTACT_PLAIN = ("d0", "nu_r", "alpha_r", "calibration_edge", "nu_a", "nu_d", "nu_f")
+# coefficient -> its alternative form (value = coefficient / factor)
+_ALTERNATIVES = {"beta_r": "beta_r_over_alpha_r", "beta_a": "beta_a_over_alpha_r",
+                 "beta_d": "beta_d_at_d0", "beta_f": "beta_f_at_d0"}
+_CONTACT = _CONTACT_PLAIN + tuple(k for pair in _ALTERNATIVES.items() for k in pair)
+_DRIVE_FIELDS = {
+    "passive": (),
+    "couple": ("qc_a", "qc_b", "qa_a", "qa_b", "omega", "phase", "period"),
+    "rotating_contraction": ("gamma0", "omega", "phase", "axis0", "spin", "period"),
+    "contraction_rate": ("x11", "x12", "x21", "g0", "t0"),
+}
+_INITIAL = tuple(InitialConditions.__dataclass_fields__)
+_RAMP = ("start", "rate", "interval")
+_RUN = tuple(RunSettings.__dataclass_fields__)
+
+
+def _body(raw: Any) -> tuple[dict, shapes.Shape, Material]:
+    if raw is None:
+        raise ConfigError("body is required (a mapping such as {shape: disk, size: 1.0})")
+    b = _section(raw, "body", _BODY)
+    kind = b.get("shape", "disk")
+    if kind not in ("disk", "square", "polygon"):
+        raise ConfigError(f"body.shape must be one of disk, square, polygon, got {kind!r}")
+    out: dict[str, Any] = {"shape": kind}
+    try:
+        if kind == "polygon":
+            if "size" in b:
+                raise ConfigError("body.size is not used by a polygon (its vertices fix it)")
+            if "vertices" not in b:
+                raise ConfigError("body.vertices is required for body.shape 'polygon'")
+            v = b["vertices"]
+            if not isinstance(v, (list, tuple)):
+                raise ConfigError(f"body.vertices must be a list of [x, y] pairs, got {v!r}")
+            verts = [list(_vector(p, f"body.vertices[{i}]", 2)) for i, p in enumerate(v)]
+            shape = shapes.polygon(verts)
+            out["vertices"] = verts
+        else:
+            if "vertices" in b:
+                raise ConfigError(f"body.vertices is only for body.shape 'polygon', not {kind!r}")
+            size = _number(b.get("size", 1.0), "body.size", gt=0)
+            shape = shapes.disk(size) if kind == "disk" else shapes.square(size)
+            out["size"] = size
+    except ConfigError:
+        raise
+    except ValueError as err:
+        raise ConfigError(f"body.{'vertices' if kind == 'polygon' else 'size'}: {err}") from None
+    out["rigid"] = _boolean(b.get("rigid", False), "body.rigid")
+    out["density"] = _number(b.get("density", 1.0e3), "body.density", gt=0)
+    out["c1"] = _number(b.get("c1", 6.0e4), "body.c1", gt=0)
+    out["mu"] = _number(b.get("mu", 1.0e2), "body.mu", ge=0)
+    out["mu_v"] = _number(b.get("mu_v", 1.0e6), "body.mu_v", gt=0)
+    try:
+        material = Material(**{k: out[k] for k in ("density", "rigid", "c1", "mu", "mu_v")})
+    except ValueError as err:
+        raise _reraise(err, {"material.": "body."}) from None
+    return out, shape, material
+
+
+def _contact(raw: Any, shape: shapes.Shape, density: float, gravity: tuple[float, float]
+             ) -> tuple[dict, Contact, float]:
+    c = _section(raw, "contact", _CONTACT)
+    out: dict[str, Any] = {
+        "d0": _number(c.get("d0", 0.002), "contact.d0", gt=0),
+        "nu_r": _integer(c.get("nu_r", 8), "contact.nu_r", gt=1),
+        "alpha_r": _optional(c.get("alpha_r"), _number, "contact.alpha_r", gt=0),
+        "calibration_edge": _optional(c.get("calibration_edge"), _number,
+                                      "contact.calibration_edge", gt=0),
+        "nu_a": _integer(c.get("nu_a", 6), "contact.nu_a", gt=1),
+        "nu_d": _integer(c.get("nu_d", 2), "contact.nu_d", gt=0),
+        "nu_f": _integer(c.get("nu_f", 2), "contact.nu_f", gt=0),
+    }
+    for name in ("nu_r", "nu_a", "nu_d", "nu_f"):
+        if out[name] > 24:
+            raise ConfigError(f"contact.{name} must be <= 24, got {out[name]}")
+    # alpha_r first: the adhesion coefficients may be given as multiples of it
+    try:
+        alpha_r = out["alpha_r"]
+        if alpha_r is None:
+            if math.hypot(*gravity) == 0:
+                raise ConfigError("contact.alpha_r must be given when gravity is zero "
+                                  "(the d0 calibration uses the weight)")
+            edge = out["calibration_edge"] or shape.size
+            alpha_r = shapes.calibrated_alpha_r(density, edge, math.hypot(*gravity),
+                                                out["d0"], out["nu_r"])
+    except ConfigError:
+        raise
+    except ValueError as err:  # pragma: no cover - the inputs are checked above
+        raise ConfigError(f"contact.alpha_r: {err}") from None
+    factor = {"beta_r": alpha_r, "beta_a": alpha_r,
+              "beta_d": out["d0"] ** out["nu_d"], "beta_f": out["d0"] ** out["nu_f"]}
+    for name, alt in _ALTERNATIVES.items():
+        if name in c and alt in c:
+            raise ConfigError(f"contact.{name} and contact.{alt} are two forms of one "
+                              f"coefficient: give at most one")
+        if alt in c:
+            out[name] = _number(c[alt], f"contact.{alt}", ge=0) * factor[name]
+        else:
+            out[name] = _number(c.get(name, 0.0), f"contact.{name}", ge=0)
+    try:
+        contact = Contact(**out)
+    except ValueError as err:
+        raise _reraise(err) from None
+    return out, contact, float(alpha_r)
+
+
+def _support(raw: Any) -> tuple[dict, Support]:
+    s = _section(raw, "support", ("point", "normal"))
+    point = _vector(s.get("point", [0.0, 0.0]), "support.point", 2)
+    normal = _vector(s.get("normal", [0.0, 1.0]), "support.normal", 2)
+    try:
+        support = Support(point=point, normal=normal)
+    except ValueError as err:
+        raise _reraise(err) from None
+    return {"point": list(support.point), "normal": list(support.normal)}, support
+
+
+def _drive(raw: Any) -> tuple[dict, Drive]:
+    d = _section(raw, "drive", ("kind",) + tuple(sorted(
+        {k for keys in _DRIVE_FIELDS.values() for k in keys})))
+    kind = d.pop("kind", "passive")
+    if kind not in _DRIVE_FIELDS:
+        raise ConfigError(f"drive.kind must be one of {', '.join(_DRIVE_FIELDS)}, got {kind!r}")
+    allowed = _DRIVE_FIELDS[kind]
+    for key in d:
+        if key not in allowed:
+            raise ConfigError(f"drive.{key} is not used by drive.kind {kind!r} (allowed: "
+                              f"{', '.join(('kind',) + allowed)})")
+    out: dict[str, Any] = {"kind": kind}
+    if "period" in d:
+        if "omega" in d:
+            raise ConfigError("drive.omega and drive.period are two forms of one value: "
+                              "give at most one")
+        d["omega"] = 2.0 * math.pi / _number(d.pop("period"), "drive.period", gt=0)
+    for key, value in d.items():
+        out[key] = list(_vector(value, f"drive.{key}", 4)) if key == "g0" else _number(
+            value, f"drive.{key}")
+    try:
+        drive = Drive(**{k: tuple(v) if k == "g0" else v for k, v in out.items()})
+    except ValueError as err:
+        raise _reraise(err) from None
+    return out, drive
+
+
+def _initial(raw: Any, model: BodyModel) -> tuple[dict, InitialConditions, np.ndarray]:
+    i = _section(raw, "initial", _INITIAL)
+    prescribed = model.drive.kind in ("rotating_contraction", "contraction_rate")
+    if "relaxed_shape" in i and (model.material.rigid or prescribed):
+        why = "a rigid body" if model.material.rigid else f"drive.kind {model.drive.kind!r}"
+        raise ConfigError(f"initial.relaxed_shape is not used with {why} (G is fixed by it)")
+    defaults = InitialConditions()
+    values: dict[str, Any] = {}
+    for key in _INITIAL:
+        value = i.get(key, getattr(defaults, key))
+        path = f"initial.{key}"
+        if key in ("position", "velocity"):
+            values[key] = _vector(value, path, 2)
+        elif key == "relaxed_shape":
+            values[key] = _vector(value, path, 4)
+        elif key == "clearance":
+            values[key] = _optional(value, _number, path, gt=0)
+        else:
+            values[key] = _number(value, path, gt=0 if key == "chi" else None)
+    conditions = InitialConditions(**values)
+    try:
+        state0 = initial_state(model, **values)
+    except ValueError as err:
+        raise _reraise(err, {"initial state:": "initial:"}) from None
+    data = {k: list(v) if isinstance(v, tuple) else v for k, v in values.items()
+            if k != "relaxed_shape" or not (model.material.rigid or prescribed)}
+    return data, conditions, state0
+
+
+def _run(raw: Any) -> tuple[dict, RunSettings]:
+    r = _section(raw, "run", _RUN)
+    d = RunSettings()
+    settings = RunSettings(
+        t_end=_number(r.get("t_end", d.t_end), "run.t_end", gt=0),
+        output_interval=_number(r.get("output_interval", d.output_interval),
+                                "run.output_interval", gt=0),
+        tol=_number(r.get("tol", d.tol), "run.tol", gt=0, lt=1),
+        max_steps=_integer(r.get("max_steps", d.max_steps), "run.max_steps", gt=0),
+    )
+    return dict(settings.__dict__), settings
+
+
+def _density_ramp(raw: Any, output_interval: float) -> tuple[dict | None, DensityRamp | None]:
+    if raw is None:
+        return None, None
+    r = _section(raw, "density_ramp", _RAMP)
+    if "rate" not in r:
+        raise ConfigError("density_ramp.rate is required (kg/m^3/s)")
+    ramp = DensityRamp(
+        start=_number(r.get("start", 0.0), "density_ramp.start", ge=0),
+        rate=_number(r["rate"], "density_ramp.rate"),
+        interval=_optional(r.get("interval"), _number, "density_ramp.interval", gt=0)
+        or output_interval,
+    )
+    return dict(ramp.__dict__), ramp
+
+
+# --------------------------------------------------------------------------- entry point
+
+
+def load_config(source: Mapping | str | Path | RunConfig) -> RunConfig:
+    """Validate a run config given as a dict, a YAML file path, or an existing RunConfig.
+
+    Raises :class:`ConfigError` (a ``ValueError``) naming the key path of the first problem.
+    """
+    if isinstance(source, RunConfig):
+        return source
+    raw = read_yaml(source) if isinstance(source, (str, Path)) else source
+    if not isinstance(raw, Mapping):
+        raise ConfigError(f"a config must be a mapping with at least 'body', got {raw!r}")
+    top = _section(raw, "", _TOP)
+    gravity = _vector(top.get("gravity", [0.0, -9.81]), "gravity", 2)
+    body, shape, material = _body(top.get("body"))
+    contact_data, contact, alpha_r = _contact(top.get("contact"), shape, material.density,
+                                              gravity)
+    support_data, support = _support(top.get("support"))
+    drive_data, drive = _drive(top.get("drive"))
+    try:
+        model = BodyModel(shape=shape, material=material, contact=contact, support=support,
+                          gravity=gravity, drive=drive)
+    except ValueError as err:
+        raise _reraise(err) from None
+    initial_data, initial, state0 = _initial(top.get("initial"), model)
+    run_data, run = _run(top.get("run"))
+    ramp_data, ramp = _density_ramp(top.get("density_ramp"), run.output_interval)
+    if ramp is not None and ramp.rate < 0:
+        final = ramp.density(material.density, run.t_end)
+        if not final > 0:
+            raise ConfigError(f"density_ramp.rate: the density would fall to {final:g} kg/m^3 "
+                              f"(<= 0) before run.t_end")
+    data = {"body": body, "contact": contact_data, "support": support_data,
+            "gravity": list(gravity), "drive": drive_data, "initial": initial_data,
+            "density_ramp": ramp_data, "run": run_data}
+    return RunConfig(model=model, initial=initial, state0=state0, density_ramp=ramp, run=run,
+                     alpha_r=alpha_r, data=data)

@@ -1,0 +1,201 @@
+"""Run one body from a config and record its trajectory.
+
+>>> traj = simulate("configs/examples/rigid_disk_drop.yaml", t_end=0.5)
+>>> traj.p0[-1], traj.energy_residual[-1] / traj.energy_scale
+>>> traj.save_npz("run.npz"); Trajectory.load_npz("run.npz")
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+
+from contractile_gym.config import RunConfig, load_config
+from contractile_gym.physics import energy as E
+from contractile_gym.physics import layout as L
+from contractile_gym.physics.system import STATUS_MESSAGES, BodyBatch, IntegrationError
+
+__all__ = ["Trajectory", "simulate"]
+
+# Trajectory array -> observation column (energy.O_*) or state column (layout.*)
+_OBSERVED = {"energy_kinetic": E.O_KINETIC, "energy_gravity": E.O_GRAVITY,
+             "energy_elastic": E.O_ELASTIC, "energy_contact": E.O_CONTACT,
+             "dissipated": E.O_DISSIPATED, "external_work": E.O_WORK, "power": E.O_POWER,
+             "min_distance": E.O_MIN_DISTANCE}
+_MATRICES = {"P": E.O_P, "Pdot": E.O_PDOT, "G": E.O_G, "Q": E.O_Q}
+_STATE = {"angle": L.Q_TH, "angular_velocity": L.V_TH, "kappa": L.Q_KA, "chi": L.Q_CH}
+
+
+@dataclass
+class Trajectory:
+    """Samples of one run (n of them, t = 0 included), SI units, per unit depth.
+
+    Energies are J/m; ``dissipated`` and ``external_work`` are integrals since t = 0 (the
+    density ramp's energy jumps are booked as external work); ``power`` is the actuator
+    power vol Q . dG G^-1 (W/m).  Matrices are (n, 2, 2).
+    """
+
+    t: np.ndarray
+    p0: np.ndarray
+    v0: np.ndarray
+    P: np.ndarray
+    Pdot: np.ndarray
+    G: np.ndarray
+    Q: np.ndarray
+    energy_kinetic: np.ndarray
+    energy_gravity: np.ndarray
+    energy_elastic: np.ndarray
+    energy_contact: np.ndarray
+    dissipated: np.ndarray
+    external_work: np.ndarray
+    power: np.ndarray
+    min_distance: np.ndarray
+    angle: np.ndarray
+    angular_velocity: np.ndarray
+    kappa: np.ndarray
+    chi: np.ndarray
+    steps_accepted: int = 0
+    steps_rejected: int = 0
+    wall_time: float = 0.0
+    config: dict = field(default_factory=dict)
+    status: str = "ok"  # or why the run stopped early (raise_on_failure=False)
+
+    @property
+    def energy_total(self) -> np.ndarray:
+        """K + U + Phi + W (kinetic, gravity, elastic, contact potential)."""
+        return self.energy_kinetic + self.energy_gravity + self.energy_elastic + \
+            self.energy_contact
+
+    @property
+    def energy_residual(self) -> np.ndarray:
+        """Error of the balance  dE_total = external work - dissipation  since t = 0 (J/m)."""
+        return (self.energy_total - self.energy_total[0]) \
+            - (self.external_work - self.external_work[0]) \
+            + (self.dissipated - self.dissipated[0])
+
+    @property
+    def energy_scale(self) -> float:
+        """The largest term of the energy balance over the run (J/m).
+
+        max over t of  max(K + |U - U0| + Phi + |W - W0|, |work - work0|, dissipated - d0).
+        """
+        stored = (self.energy_kinetic + np.abs(self.energy_gravity - self.energy_gravity[0])
+                  + self.energy_elastic + np.abs(self.energy_contact - self.energy_contact[0]))
+        work = np.abs(self.external_work - self.external_work[0])
+        diss = self.dissipated - self.dissipated[0]
+        return float(np.max(np.maximum(np.maximum(stored, work), diss)))
+
+    @property
+    def relative_energy_residual(self) -> float:
+        """max |energy_residual| / energy_scale (the residual itself if the scale is 0)."""
+        scale = self.energy_scale
+        worst = float(np.max(np.abs(self.energy_residual)))
+        return worst / scale if scale > 0 else worst
+
+    def save_npz(self, path: str | Path) -> None:
+        """Write every array (compressed); the config goes in as the JSON string config_json."""
+        arrays = {f.name: np.asarray(getattr(self, f.name)) for f in fields(self)
+                  if f.name != "config"}
+        np.savez_compressed(path, config_json=np.asarray(json.dumps(self.config)), **arrays)
+
+    @classmethod
+    def load_npz(cls, path: str | Path) -> Trajectory:
+        """Read a file written by :meth:`save_npz`."""
+        with np.load(path, allow_pickle=False) as data:
+            values = {f.name: data[f.name] for f in fields(cls) if f.name != "config"}
+            values["config"] = json.loads(str(data["config_json"]))
+        for name, kind in (("steps_accepted", int), ("steps_rejected", int),
+                           ("wall_time", float), ("status", str)):
+            values[name] = kind(values[name])
+        return cls(**values)
+
+
+def _sample_times(t_end: float, dt: float) -> np.ndarray:
+    """0, dt, 2 dt, ..., t_end (the last interval shortened, never a sliver < 1e-9 dt)."""
+    n = max(1, math.ceil(t_end / dt - 1e-9))
+    return np.append(np.arange(n) * dt, t_end)
+
+
+def _event_times(cfg: RunConfig, samples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Times to stop at (samples and density steps, sorted) and which of them are samples."""
+    ramp, t_end = cfg.density_ramp, samples[-1]
+    steps = np.empty(0)
+    if ramp is not None and ramp.start < t_end:
+        k = np.arange(1, math.floor((t_end - ramp.start) / ramp.interval + 1e-9) + 1)
+        steps = ramp.start + k * ramp.interval
+    times = np.concatenate([samples, steps])
+    is_sample = np.concatenate([np.ones(len(samples), bool), np.zeros(len(steps), bool)])
+    order = np.argsort(times, kind="stable")
+    times, is_sample = times[order], is_sample[order]
+    # merge stops closer than a rounding error (a density step at a sample time)
+    keep = np.ones(len(times), bool)
+    close = np.diff(times) <= 1e-9 * max(t_end, 1.0)
+    for i in np.flatnonzero(close):
+        keep[i + 1] = False
+        is_sample[i] |= is_sample[i + 1]
+    return times[keep], is_sample[keep]
+
+
+def simulate(config: dict | str | Path | RunConfig, t_end: float | None = None,
+             tol: float | None = None, raise_on_failure: bool = True) -> Trajectory:
+    """Simulate the run described by ``config`` (see docs/config.md).
+
+    ``t_end`` and ``tol`` override ``run.t_end`` and ``run.tol``.  If the integrator fails,
+    :class:`~contractile_gym.physics.system.IntegrationError` is raised naming the time
+    reached; with ``raise_on_failure=False`` the trajectory up to that time is returned
+    instead, its last sample at the failure time and ``status`` saying why.
+    """
+    cfg = load_config(config).with_run(t_end=t_end, tol=tol)
+    run = cfg.run
+    batch = BodyBatch([cfg.model], cfg.state0[None], tol=run.tol, max_steps=run.max_steps)
+    rho = rho0 = cfg.model.material.density
+    times, is_sample = _event_times(cfg, _sample_times(run.t_end, run.output_interval))
+    ts, obs, states = [], [], []
+
+    def record() -> None:
+        ts.append(float(batch.t[0]))
+        obs.append(batch.observe()[0])
+        states.append(batch.state[0].copy())
+
+    record()
+    status = "ok"
+    start = time.perf_counter()
+    for target, sample in zip(times[1:], is_sample[1:], strict=True):
+        # run.max_steps budgets the whole run, not one interval
+        batch.max_steps = max(run.max_steps - int(batch.counters[0, 0]), 0)
+        code = int(batch.advance(target - batch.t[0], raise_on_failure=False)[0])
+        if code != L.STATUS_OK:
+            status = (f"stopped at t = {batch.t[0]:.6g} s of {run.t_end:g} s: "
+                      f"{STATUS_MESSAGES[code]}")
+            if raise_on_failure:
+                raise IntegrationError(f"simulation {status}")
+            record()
+            break
+        batch.t[0] = target  # the kernel lands on target; remove any rounding drift
+        if cfg.density_ramp is not None:
+            new = cfg.density_ramp.density(rho0, target)
+            if new != rho:
+                batch.set_density(0, new)
+                rho = new
+        if sample:
+            record()
+    wall = time.perf_counter() - start
+    obs_a, states_a, n = np.array(obs), np.array(states), len(obs)
+    return Trajectory(
+        t=np.array(ts),
+        p0=states_a[:, [L.Q_X, L.Q_Y]],
+        v0=states_a[:, [L.V_X, L.V_Y]],
+        **{k: obs_a[:, c:c + 4].reshape(n, 2, 2) for k, c in _MATRICES.items()},
+        **{k: obs_a[:, c] for k, c in _OBSERVED.items()},
+        **{k: states_a[:, c] for k, c in _STATE.items()},
+        steps_accepted=int(batch.counters[0, 0]),
+        steps_rejected=int(batch.counters[0, 1]),
+        wall_time=wall,
+        config=cfg.data,
+        status=status,
+    )

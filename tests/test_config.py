@@ -1,0 +1,313 @@
+"""Tests for contractile_gym.config, contractile_gym.simulate and the CLI's simulate command."""
+
+import copy
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from contractile_gym.cli import main
+from contractile_gym.config import ConfigError, load_config
+from contractile_gym.physics import layout as L
+from contractile_gym.physics.system import IntegrationError
+from contractile_gym.simulate import Trajectory, simulate
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "configs" / "examples"
+EXAMPLE_FILES = sorted(EXAMPLES.glob("*.yaml"))
+
+TRAJECTORY_KEYS = {
+    "t", "p0", "v0", "P", "Pdot", "G", "Q", "energy_kinetic", "energy_gravity",
+    "energy_elastic", "energy_contact", "dissipated", "external_work", "power", "min_distance",
+    "angle", "angular_velocity", "kappa", "chi", "steps_accepted", "steps_rejected",
+    "wall_time", "config_json",
+}
+
+BASE = {
+    "body": {"shape": "disk", "size": 1.0, "density": 1000.0},
+    "contact": {"d0": 0.002, "nu_r": 8},
+    "initial": {"clearance": 0.01},
+    "run": {"t_end": 0.05, "output_interval": 0.01},
+}
+
+
+def with_(path: str, value, base: dict = BASE) -> dict:
+    """A copy of ``base`` with the dotted key ``path`` set to ``value``."""
+    cfg = copy.deepcopy(base)
+    *parents, last = path.split(".")
+    node = cfg
+    for key in parents:
+        node = node.setdefault(key, {})
+    node[last] = value
+    return cfg
+
+
+# --------------------------------------------------------------------------- loading
+
+
+def test_example_files_exist():
+    names = {p.name for p in EXAMPLE_FILES}
+    assert {"rigid_disk_drop.yaml", "soft_crawler.yaml"} <= names
+
+
+@pytest.mark.parametrize("path", EXAMPLE_FILES, ids=lambda p: p.stem)
+def test_examples_load(path):
+    cfg = load_config(path)
+    assert cfg.state0.shape == (L.NY,)
+    assert cfg.alpha_r > 0
+    # the normalised data is a valid config of the same run
+    again = load_config(cfg.data)
+    np.testing.assert_array_equal(again.state0, cfg.state0)
+    for a, b in zip(again.model.pack(), cfg.model.pack(), strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_rigid_disk_drop_values():
+    cfg = load_config(EXAMPLES / "rigid_disk_drop.yaml")
+    c = cfg.model.contact
+    assert cfg.model.material.rigid and cfg.model.shape.kind == "disk"
+    assert math.isclose(c.beta_d, 1e-5, rel_tol=1e-12)
+    assert math.isclose(c.beta_f, 1.6e10 * 0.002**6, rel_tol=1e-12)  # 1.024e-6, "1e-6"
+    # lowest point 0.15 m up, 5 m/s horizontally
+    assert math.isclose(cfg.state0[L.Q_Y], 0.65, rel_tol=1e-12)
+    assert tuple(cfg.state0[[L.V_X, L.V_Y]]) == (5.0, 0.0)
+
+
+def test_soft_crawler_values():
+    cfg = load_config(EXAMPLES / "soft_crawler.yaml")
+    d = cfg.model.drive
+    assert d.kind == "rotating_contraction" and d.gamma0 == 1.2
+    assert math.isclose(d.omega, 2 * math.pi / 1.15, rel_tol=1e-12)
+    assert math.isclose(d.spin, 0.87 * math.pi / 1.15, rel_tol=1e-9)
+    assert math.isclose(cfg.state0[L.Q_Y], 0.5013, rel_tol=1e-12)
+
+
+@pytest.mark.parametrize("nu_d, nu_f", [(2, 2), (4, 6), (3, 1)])
+def test_coefficients_at_d0_are_converted(nu_d, nu_f):
+    cfg = load_config(with_("contact", {"d0": 0.003, "nu_d": nu_d, "beta_d_at_d0": 6.25e5,
+                                        "nu_f": nu_f, "beta_f_at_d0": 1.6e10}))
+    assert math.isclose(cfg.model.contact.beta_d, 6.25e5 * 0.003**nu_d, rel_tol=1e-14)
+    assert math.isclose(cfg.model.contact.beta_f, 1.6e10 * 0.003**nu_f, rel_tol=1e-14)
+
+
+def test_adhesion_over_alpha_r_and_calibration():
+    cfg = load_config(with_("contact", {"beta_r_over_alpha_r": 0.5, "beta_a_over_alpha_r": 2.0,
+                                        "nu_a": 6}))
+    d0, rho, g = 0.002, 1000.0, 9.81
+    assert math.isclose(cfg.alpha_r, rho * g * d0**8, rel_tol=1e-3)  # sect. 6: about rho g L d0^nu
+    assert cfg.model.contact.beta_r == 0.5 * cfg.alpha_r
+    assert cfg.model.contact.beta_a == 2.0 * cfg.alpha_r
+    given = load_config(with_("contact.alpha_r", 3.0e-19))
+    assert given.alpha_r == 3.0e-19 and given.model.alpha_r == 3.0e-19
+
+
+def test_period_and_normal_and_yaml_floats(tmp_path):
+    text = """
+body: {shape: square, size: 2, density: 1e3}
+support: {point: [0, 1], normal: [0, 2]}
+drive: {kind: couple, period: 0.4, qa_a: 950}
+initial: {clearance: 2e-3}
+"""
+    (tmp_path / "c.yaml").write_text(text)
+    cfg = load_config(tmp_path / "c.yaml")
+    assert cfg.model.material.density == 1000.0  # "1e3" is a float, not a string
+    assert cfg.model.support.normal == (0.0, 1.0)
+    assert math.isclose(cfg.model.drive.omega, 2 * math.pi / 0.4)
+    assert math.isclose(cfg.state0[L.Q_Y], 1.0 + 1.0 + 0.002)
+
+
+# --------------------------------------------------------------------------- refused configs
+
+REFUSED = [
+    # (config, text the message must contain)
+    (with_("colour", "red"), "unknown key 'colour'"),
+    (with_("contact.nu_x", 3), "unknown key 'contact.nu_x'"),
+    (with_("initial.spin", 1.0), "unknown key 'initial.spin'"),
+    (with_("body.density", "heavy"), "body.density must be a number, got 'heavy'"),
+    (with_("body.rigid", "yes"), "body.rigid"),
+    (with_("gravity", [0, -9.81, 0]), "gravity"),
+    (with_("support.point", "origin"), "support.point"),
+    (with_("body.density", -1), "body.density must be > 0, got -1"),
+    (with_("body.density", 0), "body.density must be > 0"),
+    (with_("body.density", float("nan")), "body.density"),
+    (with_("body.c1", 0), "body.c1"),
+    (with_("body.mu", -1), "body.mu"),
+    (with_("body.size", 0), "body.size"),
+    (with_("body.shape", "cube"), "body.shape"),
+    (with_("body.size", 1.0, {**BASE, "body": {"shape": "polygon",
+                                               "vertices": [[0, 0], [1, 0], [0, 1]]}}),
+     "body.size"),
+    (with_("body.vertices", [[0, 0], [0, 1], [1, 0]], {**BASE, "body": {"shape": "polygon"}}),
+     "body.vertices"),
+    (with_("body.vertices", [[0, 0], [1, 0], [0, 1]]), "body.vertices"),
+    (with_("contact.nu_r", 1), "contact.nu_r must be an integer > 1"),
+    (with_("contact.nu_r", 8.5), "contact.nu_r must be an integer > 1"),
+    (with_("contact.nu_r", True), "contact.nu_r"),
+    (with_("contact.nu_r", 30), "contact.nu_r"),
+    (with_("contact.nu_d", 0), "contact.nu_d"),
+    (with_("contact.d0", 0), "contact.d0 must be > 0"),
+    (with_("contact.d0", -0.002), "contact.d0"),
+    (with_("contact.alpha_r", 0), "contact.alpha_r"),
+    (with_("contact.beta_f", -1.0), "contact.beta_f"),
+    (with_("contact", {"beta_d": 1.0, "beta_d_at_d0": 2.5e5}), "contact.beta_d"),
+    (with_("contact", {"beta_f": 1.0, "beta_f_at_d0": 2.5e5}), "contact.beta_f"),
+    (with_("contact", {"beta_r": 1.0, "beta_r_over_alpha_r": 1.0}), "contact.beta_r"),
+    (with_("contact", {"beta_a": 1.0, "beta_a_over_alpha_r": 1.0}), "contact.beta_a"),
+    (with_("contact", {"beta_a": 1.0, "nu_a": 8}), "contact.nu_a"),
+    (with_("gravity", [0.0, 0.0]), "contact.alpha_r"),
+    (with_("support.normal", [0.0, 0.0]), "support.normal"),
+    (with_("drive", {"kind": "wiggle"}), "drive.kind"),
+    (with_("drive", {"kind": "couple", "omega": 1.0, "period": 1.0}), "drive.period"),
+    (with_("drive", {"kind": "couple", "gamma0": 1.2}), "drive.gamma0"),
+    (with_("drive", {"kind": "rotating_contraction", "gamma0": 2.5}), "drive.gamma0"),
+    (with_("drive", {"kind": "rotating_contraction", "period": 0}), "drive.period"),
+    (with_("drive", {"kind": "contraction_rate", "g0": [2, 0, 0, 1]}), "drive.g0"),
+    (with_("body.rigid", True, with_("drive", {"kind": "couple"})), "drive.kind"),
+    (with_("initial", {"position": [0.0, 0.3]}), "initial: the body starts at or below"),
+    (with_("initial", {"position": [0.0, -2.0]}), "initial: the body starts at or below"),
+    (with_("initial.clearance", -0.001), "initial.clearance"),
+    (with_("initial.chi", 0.0), "initial.chi"),
+    (with_("initial.relaxed_shape", [1, 1, 0, 2]), "initial.relaxed_shape"),
+    (with_("body.rigid", True, with_("initial.kappa", 0.1)), "initial.kappa"),
+    (with_("drive", {"kind": "rotating_contraction"}, with_("initial.relaxed_shape",
+                                                            [1, 0, 0, 1])),
+     "initial.relaxed_shape"),
+    (with_("run.t_end", 0), "run.t_end"),
+    (with_("run.output_interval", -0.1), "run.output_interval"),
+    (with_("run.tol", 1.5), "run.tol"),
+    (with_("run.max_steps", 0), "run.max_steps"),
+    (with_("density_ramp", {"start": 0.0}), "density_ramp.rate"),
+    (with_("density_ramp", {"rate": 1.0, "interval": 0}), "density_ramp.interval"),
+    (with_("density_ramp", {"rate": -1e5}), "density_ramp"),
+    ({"contact": {"d0": 0.002}}, "body"),
+    ([1, 2], "mapping"),
+    (with_("contact", [1, 2]), "contact must be a mapping"),
+]
+
+
+@pytest.mark.parametrize("cfg, message", REFUSED, ids=[m for _, m in REFUSED])
+def test_refused(cfg, message):
+    with pytest.raises(ConfigError) as err:
+        load_config(cfg)
+    assert message in str(err.value)
+    assert isinstance(err.value, ValueError)
+
+
+def test_missing_file(tmp_path):
+    path = tmp_path / "absent.yaml"
+    with pytest.raises(ConfigError, match="absent.yaml"):
+        load_config(path)
+    with pytest.raises(ConfigError, match="absent.yaml"):
+        load_config(str(path))
+
+
+@pytest.mark.parametrize("text", ["body: [shape: disk\n", "body:\n  shape: disk\n size: 1\n",
+                                  "body: {shape: disk}\nbody: {shape: square}\n"])
+def test_unparseable_file(tmp_path, text):
+    path = tmp_path / "broken.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match="broken.yaml"):
+        load_config(path)
+
+
+def test_empty_file(tmp_path):
+    path = tmp_path / "empty.yaml"
+    path.write_text("# nothing\n")
+    with pytest.raises(ConfigError, match="body"):
+        load_config(path)
+
+
+# --------------------------------------------------------------------------- simulate
+
+
+@pytest.mark.parametrize("path", EXAMPLE_FILES, ids=lambda p: p.stem)
+def test_simulate_round_trip(path, tmp_path):
+    traj = simulate(path, t_end=0.05)
+    assert traj.status == "ok"
+    np.testing.assert_allclose(traj.t, np.arange(len(traj.t)) * traj.t[1], atol=1e-15)
+    assert traj.t[0] == 0.0 and traj.t[-1] == 0.05
+    n = len(traj.t)
+    assert traj.P.shape == traj.G.shape == traj.Q.shape == (n, 2, 2)
+    assert traj.p0.shape == traj.v0.shape == (n, 2)
+    assert traj.steps_accepted > 0 and traj.wall_time > 0
+    assert traj.config["run"]["t_end"] == 0.05  # the override is recorded
+    assert traj.relative_energy_residual < 1e-5
+
+    out = tmp_path / "run.npz"
+    traj.save_npz(out)
+    with np.load(out) as data:
+        assert TRAJECTORY_KEYS <= set(data.files)
+    back = Trajectory.load_npz(out)
+    for key in TRAJECTORY_KEYS - {"config_json"}:
+        np.testing.assert_array_equal(getattr(back, key), getattr(traj, key), err_msg=key)
+    assert back.config == traj.config and back.status == "ok"
+    assert back.energy_scale == traj.energy_scale
+    np.testing.assert_array_equal(back.energy_residual, traj.energy_residual)
+    # the recorded config reproduces the run's start
+    np.testing.assert_array_equal(load_config(back.config).state0, load_config(path).state0)
+
+
+def test_last_interval_is_shortened():
+    traj = simulate(with_("run", {"t_end": 0.025, "output_interval": 0.01}))
+    np.testing.assert_allclose(traj.t, [0.0, 0.01, 0.02, 0.025], rtol=0, atol=1e-15)
+
+
+def test_density_ramp_is_booked_as_work():
+    cfg = with_("density_ramp", {"start": 0.01, "rate": 2.0e4, "interval": 0.005})
+    traj = simulate(cfg)
+    assert traj.external_work[-1] != 0.0  # a falling body gains K and loses U as rho grows
+    assert traj.relative_energy_residual < 1e-6
+    assert len(traj.t) == 6  # density steps do not add samples
+
+
+def test_integration_failure():
+    cfg = with_("run.max_steps", 3)
+    with pytest.raises(IntegrationError, match=r"stopped at t = .*\(max_steps\)"):
+        simulate(cfg)
+    traj = simulate(cfg, raise_on_failure=False)
+    assert "max_steps" in traj.status
+    assert traj.steps_accepted == 3 and traj.t[-1] < 0.05
+
+
+# --------------------------------------------------------------------------- CLI
+
+
+def test_cli_simulate(tmp_path, capsys):
+    out = tmp_path / "run.npz"
+    cfg = str(EXAMPLES / "rigid_disk_drop.yaml")
+    assert main(["simulate", cfg, "--t-end", "0.05", "--out", str(out)]) == 0
+    assert out.exists()
+    assert Trajectory.load_npz(out).t[-1] == 0.05
+    printed = capsys.readouterr().out
+    assert "0.05 s" in printed and "energy residual" in printed and "final position" in printed
+
+
+def test_cli_bad_config(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("body: {shape: disk, density: -5}\n")
+    code = main(["simulate", str(bad), "--t-end", "0.05", "--out", str(tmp_path / "r.npz")])
+    assert code != 0
+    err = capsys.readouterr().err
+    assert "body.density" in err and "Traceback" not in err
+    assert not (tmp_path / "r.npz").exists()
+
+
+def test_cli_missing_file(tmp_path, capsys):
+    assert main(["simulate", str(tmp_path / "none.yaml")]) != 0
+    assert "none.yaml" in capsys.readouterr().err
+
+
+def test_cli_bad_arguments(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["simulate", "x.yaml", "--t-end", "-1"])
+    assert exc.value.code != 0
+    with pytest.raises(SystemExit):
+        main([])
+
+
+def test_cli_integration_failure(tmp_path, capsys):
+    cfg = tmp_path / "short.yaml"
+    cfg.write_text("body: {shape: disk}\ninitial: {clearance: 0.01}\nrun: {max_steps: 3}\n")
+    assert main(["simulate", str(cfg), "--t-end", "0.05"]) == 1
+    err = capsys.readouterr().err
+    assert "max_steps" in err and "Traceback" not in err
