@@ -61,11 +61,19 @@ def observe(t, y, prm, iprm, verts, drv, out):
         out[O_Q + i] = q[i]
 
 
+@njit(cache=True)
+def observe_serial(t, state, prm, iprm, verts, drive):
+    """Observation rows (N, NO) of a batch, one thread (small batches)."""
+    out = np.empty((state.shape[0], NO))
+    for b in range(state.shape[0]):
+        observe(t[b], state[b], prm[b], iprm[b], verts[b], drive[b], out[b])
+    return out
+
+
 @njit(cache=True, parallel=True)
-def observe_batch(t, state, prm, iprm, verts, drive):
-    """Observation rows (N, NO) of a batch."""
-    n = state.shape[0]
-    out = np.empty((n, NO))
-    for b in prange(n):
+def observe_parallel(t, state, prm, iprm, verts, drive):
+    """Observation rows (N, NO) of a batch, bodies spread over threads."""
+    out = np.empty((state.shape[0], NO))
+    for b in prange(state.shape[0]):
         observe(t[b], state[b], prm[b], iprm[b], verts[b], drive[b], out[b])
     return out

@@ -12,7 +12,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from contractile_gym.physics import layout as L
-from contractile_gym.physics.energy import O_GRAVITY, O_KINETIC, observe_batch
+from contractile_gym.physics.energy import O_GRAVITY, O_KINETIC, observe_parallel, observe_serial
 from contractile_gym.physics.integrator import advance_parallel, advance_serial
 from contractile_gym.physics.params import BodyModel
 
@@ -86,7 +86,8 @@ class BodyBatch:
 
     def observe(self) -> np.ndarray:
         """Observation rows (N, energy.NO): energies, P, dP/dt, G, Q, power, ..."""
-        return observe_batch(self.t, self.state, self.prm, self.iprm, self.verts, self.drive)
+        kernel = observe_parallel if len(self) >= PARALLEL_MIN_BODIES else observe_serial
+        return kernel(self.t, self.state, self.prm, self.iprm, self.verts, self.drive)
 
     def set_density(self, body: int, density: float) -> None:
         """Change one body's density (the paper's detachment "trick"), velocities kept.
