@@ -112,51 +112,72 @@ def _quadratic(m, c0, c, e0, e):
     )
 
 
-@njit(cache=True)
-def contact_wrench(prm, iprm, verts, p0, pm, v0, pd):
-    """Total contact force f, moment tensor M and dissipation rate of a body.
+ZERO_MOMENTS = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
-    Returns ``(f, M, dissipation, dmin)``; when ``dmin <= 0`` the body has reached the
-    support (forbidden) and the other values are zeros.
+
+@njit(cache=True)
+def contact_moments(prm, iprm, verts, p0, pm):
+    """The position-only part of the contact: ``(dmin, m_rep, m_adh, m_damp, m_fric)``.
+
+    Boundary moments of the exponent of each field (repulsion, adhesion's attraction,
+    damping, friction); zeros for absent fields, and all zeros when ``dmin <= 0``.
     """
     n, tau, dc, a = support_frame(prm, p0, pm)
     dmin = min_distance(prm, iprm, verts, dc, a[0], a[1])
     if not dmin > 0.0:
-        return (0.0, 0.0), (0.0, 0.0, 0.0, 0.0), 0.0, dmin
-    # normal traction q_n(r): conservative part
+        return dmin, ZERO_MOMENTS, ZERO_MOMENTS, ZERO_MOMENTS, ZERO_MOMENTS
+    m_rep = boundary_moments(prm, iprm, verts, dc, a[0], a[1], iprm[L.I_NU_R])
+    m_adh = ZERO_MOMENTS
+    if prm[L.P_BETA_A] != 0.0:
+        m_adh = boundary_moments(prm, iprm, verts, dc, a[0], a[1], iprm[L.I_NU_A])
+    m_damp = ZERO_MOMENTS
+    if prm[L.P_BETA_D] != 0.0:
+        m_damp = boundary_moments(prm, iprm, verts, dc, a[0], a[1], iprm[L.I_NU_D])
+    m_fric = ZERO_MOMENTS
+    if prm[L.P_BETA_F] != 0.0:
+        if prm[L.P_BETA_D] != 0.0 and iprm[L.I_NU_F] == iprm[L.I_NU_D]:
+            m_fric = m_damp
+        else:
+            m_fric = boundary_moments(prm, iprm, verts, dc, a[0], a[1], iprm[L.I_NU_F])
+    return dmin, m_rep, m_adh, m_damp, m_fric
+
+
+@njit(cache=True)
+def wrench_from_moments(prm, moments, v0, pd):
+    """Total contact force f, moment tensor M and dissipation rate from the moments.
+
+    The tractions are linear in the velocity (v0, dP/dt), so once the moments are known
+    (they depend on position only) this is a few multiply-adds.
+    """
+    dmin, m_rep, m_adh, m_damp, m_fric = moments
+    n = (prm[L.P_NX], prm[L.P_NY])
+    tau = (-n[1], n[0])
+    # normal traction: repulsion and adhesion (conservative), then damping
     coef = prm[L.P_ALPHA_R] + prm[L.P_BETA_R]
-    m = boundary_moments(prm, iprm, verts, dc, a[0], a[1], iprm[L.I_NU_R])
-    qn0 = coef * m[0]
-    qn1x = coef * m[1]
-    qn1y = coef * m[2]
     beta_a = prm[L.P_BETA_A]
-    if beta_a != 0.0:
-        m = boundary_moments(prm, iprm, verts, dc, a[0], a[1], iprm[L.I_NU_A])
-        qn0 -= beta_a * m[0]
-        qn1x -= beta_a * m[1]
-        qn1y -= beta_a * m[2]
+    qn0 = coef * m_rep[0] - beta_a * m_adh[0]
+    qn1x = coef * m_rep[1] - beta_a * m_adh[1]
+    qn1y = coef * m_rep[2] - beta_a * m_adh[2]
     dissipation = 0.0
     beta_d = prm[L.P_BETA_D]
     if beta_d != 0.0:  # impact damping, normal velocity w0 + w.r
         w0 = n[0] * v0[0] + n[1] * v0[1]
         w = mtv(pd, n)
-        m = boundary_moments(prm, iprm, verts, dc, a[0], a[1], iprm[L.I_NU_D])
-        s0, s1x, s1y = _linear(m, w0, w)
+        s0, s1x, s1y = _linear(m_damp, w0, w)
         qn0 -= beta_d * s0
         qn1x -= beta_d * s1x
         qn1y -= beta_d * s1y
-        dissipation += beta_d * _quadratic(m, w0, w, w0, w)
+        dissipation += beta_d * _quadratic(m_damp, w0, w, w0, w)
     qt0 = qt1x = qt1y = 0.0
     beta_f = prm[L.P_BETA_F]
     if beta_f != 0.0:  # viscous friction, tangential velocity t0 + t.r
         t0 = tau[0] * v0[0] + tau[1] * v0[1]
         tv = mtv(pd, tau)
-        m = boundary_moments(prm, iprm, verts, dc, a[0], a[1], iprm[L.I_NU_F])
-        s0, s1x, s1y = _linear(m, t0, tv)
+        s0, s1x, s1y = _linear(m_fric, t0, tv)
         qt0 = -beta_f * s0
         qt1x = -beta_f * s1x
         qt1y = -beta_f * s1y
-        dissipation += beta_f * _quadratic(m, t0, tv, t0, tv)
+        dissipation += beta_f * _quadratic(m_fric, t0, tv, t0, tv)
     f = (qn0 * n[0] + qt0 * tau[0], qn0 * n[1] + qt0 * tau[1])
     mt = (
         n[0] * qn1x + tau[0] * qt1x,
@@ -164,7 +185,21 @@ def contact_wrench(prm, iprm, verts, p0, pm, v0, pd):
         n[1] * qn1x + tau[1] * qt1x,
         n[1] * qn1y + tau[1] * qt1y,
     )
-    return f, mt, dissipation, dmin
+    return f, mt, dissipation
+
+
+@njit(cache=True)
+def contact_wrench(prm, iprm, verts, p0, pm, v0, pd):
+    """Total contact force f, moment tensor M and dissipation rate of a body.
+
+    Returns ``(f, M, dissipation, dmin)``; when ``dmin <= 0`` the body has reached the
+    support (forbidden) and the other values are zeros.
+    """
+    moments = contact_moments(prm, iprm, verts, p0, pm)
+    if not moments[0] > 0.0:
+        return (0.0, 0.0), (0.0, 0.0, 0.0, 0.0), 0.0, moments[0]
+    f, mt, dissipation = wrench_from_moments(prm, moments, v0, pd)
+    return f, mt, dissipation, moments[0]
 
 
 @njit(cache=True)

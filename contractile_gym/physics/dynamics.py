@@ -12,7 +12,7 @@ from __future__ import annotations
 from numba import njit
 
 from contractile_gym.physics import layout as L
-from contractile_gym.physics.contact import contact_wrench
+from contractile_gym.physics.contact import contact_moments, wrench_from_moments
 from contractile_gym.physics.drives import (
     MODE_COUPLE,
     MODE_FROZEN,
@@ -115,12 +115,25 @@ def rhs(t, y, prm, iprm, verts, drv, ydot):
     rigid = iprm[L.I_RIGID] == 1
     if not rigid and not y[L.Q_CH] > 0.0:
         return -1.0
+    pm = body_matrices(y, rigid)[2]
+    moments = contact_moments(prm, iprm, verts, (y[L.Q_X], y[L.Q_Y]), pm)
+    if not moments[0] > 0.0:
+        return moments[0]
+    return rhs_given_moments(t, y, prm, iprm, drv, ydot, moments)
+
+
+@njit(cache=True)
+def rhs_given_moments(t, y, prm, iprm, drv, ydot, moments):
+    """:func:`rhs` with the contact moments of y's position already computed.
+
+    The moments depend on position only, so a change of velocities alone (the velocity
+    columns of the Jacobian) reuses them.
+    """
+    rigid = iprm[L.I_RIGID] == 1
     r, u, pm, pd = body_matrices(y, rigid)
-    p0 = (y[L.Q_X], y[L.Q_Y])
     v0 = (y[L.V_X], y[L.V_Y])
-    fc, mc, dissipation, dmin = contact_wrench(prm, iprm, verts, p0, pm, v0, pd)
-    if not dmin > 0.0:
-        return dmin
+    fc, mc, dissipation = wrench_from_moments(prm, moments, v0, pd)
+    dmin = moments[0]
     mass = prm[L.P_MASS]
     ydot[L.Q_X] = y[L.V_X]
     ydot[L.Q_Y] = y[L.V_Y]

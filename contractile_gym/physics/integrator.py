@@ -22,8 +22,9 @@ import numpy as np
 from numba import njit, prange
 
 from contractile_gym.physics import layout as L
+from contractile_gym.physics.contact import contact_moments
 from contractile_gym.physics.drives import MODE_COUPLE, drive_mode
-from contractile_gym.physics.dynamics import rhs
+from contractile_gym.physics.dynamics import body_matrices, rhs, rhs_given_moments
 
 GAMMA = 0.435866521508459
 ALPHA = (
@@ -139,20 +140,41 @@ def _jacobian(t, y, f0, prm, iprm, verts, drv, atol, tol, ndof, yst, f, jac):
     """Forward-difference Jacobian of (qdot, qddot) w.r.t. (q, qdot); False if inadmissible.
 
     An exact Jacobian matters here: the friction force depends steeply on position
-    (d^-(nu_f+1)), and a W matrix without that coupling forces tiny steps.
+    (d^-(nu_f+1)), and a W matrix without that coupling forces tiny steps.  Two exact
+    savings: the dynamics is invariant under translation along the support, so one
+    difference along the normal n gives both translation columns (d/dx = n_x d/dn,
+    d/dy = n_y d/dn); and velocity columns reuse the contact moments of y.
     """
     nn = 2 * ndof
-    for j in range(nn):
-        cj = _component(j, ndof)
+    nx = prm[L.P_NX]
+    ny_ = prm[L.P_NY]
+    pm = body_matrices(y, iprm[L.I_RIGID] == 1)[2]
+    moments = contact_moments(prm, iprm, verts, (y[L.Q_X], y[L.Q_Y]), pm)
+    for j in range(1, nn):
         for i in range(L.NY):
             yst[i] = y[i]
-        dlt = FD_STEP * max(abs(y[cj]), atol[cj] / tol)
-        yst[cj] += dlt
-        if not rhs(t, yst, prm, iprm, verts, drv, f) > 0.0:
-            return False
+        if j == 1:  # translation along the normal
+            dlt = FD_STEP * max(abs(y[L.Q_X]), abs(y[L.Q_Y]), atol[L.Q_X] / tol)
+            yst[L.Q_X] += dlt * nx
+            yst[L.Q_Y] += dlt * ny_
+            if not rhs(t, yst, prm, iprm, verts, drv, f) > 0.0:
+                return False
+        else:
+            cj = _component(j, ndof)
+            dlt = FD_STEP * max(abs(y[cj]), atol[cj] / tol)
+            yst[cj] += dlt
+            if j < ndof:
+                if not rhs(t, yst, prm, iprm, verts, drv, f) > 0.0:
+                    return False
+            else:
+                rhs_given_moments(t, yst, prm, iprm, drv, f, moments)
         for i in range(nn):
             ci = _component(i, ndof)
             jac[i, j] = (f[ci] - f0[ci]) / dlt
+    for i in range(nn):
+        jn = jac[i, 1]
+        jac[i, 0] = nx * jn
+        jac[i, 1] = ny_ * jn
     return True
 
 
