@@ -4,6 +4,8 @@ Each subcommand is one ``_add_<name>(subparsers)`` function that registers its p
 sets ``func`` to a handler ``(args) -> exit code``; add it to ``_COMMANDS`` to enable it.
 
     contractile-gym simulate configs/examples/rigid_disk_drop.yaml --t-end 1 --out run.npz
+    contractile-gym simulate fig4_friction --out out/ --video     # a bundled scenario
+    contractile-gym scenarios
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable, Sequence
+from pathlib import Path
 
 from contractile_gym.config import ConfigError
 from contractile_gym.physics.system import IntegrationError
@@ -37,25 +40,38 @@ def _positive_float(text: str) -> float:
 
 
 def _add_simulate(subparsers: argparse._SubParsersAction) -> None:
-    p = subparsers.add_parser("simulate", help="run one body from a YAML config",
-                              description="Simulate the run of a config file (docs/config.md) "
-                              "and print a summary.")
-    p.add_argument("config", metavar="CONFIG.yaml", help="run config (YAML)")
+    p = subparsers.add_parser(
+        "simulate", help="run one body from a YAML config or a bundled scenario",
+        description="Simulate the run of a config file (docs/config.md) or of a bundled "
+        "scenario (see 'contractile-gym scenarios') and print a summary.  --out DIR writes "
+        "DIR/run.npz and the paper's plots (PNG); --out FILE.npz writes just the "
+        "trajectory.")
+    p.add_argument("config", metavar="CONFIG",
+                   help="run config (YAML file) or a scenario name, e.g. fig4_friction")
     p.add_argument("--t-end", type=_positive_float, metavar="T",
                    help="simulated time in s (overrides run.t_end)")
     p.add_argument("--tol", type=_positive_float, metavar="TOL",
                    help="integrator tolerance (overrides run.tol)")
-    p.add_argument("--out", metavar="run.npz",
-                   help="save the trajectory to this .npz file (default: not saved)")
+    p.add_argument("--out", metavar="DIR|run.npz",
+                   help="a folder for run.npz and the plots, or a .npz file for the "
+                   "trajectory alone (default: nothing saved)")
+    p.add_argument("--video", action="store_true",
+                   help="also write a video of the motion (DIR/run.mp4, or beside the .npz; "
+                   "a GIF where no MP4 encoder is present); needs --out")
+    p.add_argument("--fps", type=_positive_float, default=25.0,
+                   help="video frames per second of simulated time (default 25)")
     p.set_defaults(func=_cmd_simulate)
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
+    from contractile_gym.scenarios import resolve_config
     from contractile_gym.simulate import simulate  # the numba core loads only when needed
 
-    traj = simulate(args.config, t_end=args.t_end, tol=args.tol)
-    if args.out:
-        traj.save_npz(args.out)
+    if args.video and not args.out:
+        raise ConfigError("--video needs --out (a folder, or a .npz file beside which the "
+                          "video is written)")
+    config = resolve_config(args.config)
+    traj = simulate(config, t_end=args.t_end, tol=args.tol)
     x, y = traj.p0[-1]
     print(f"simulated {traj.t[-1]:.6g} s in {traj.steps_accepted} steps "
           f"({traj.steps_rejected} rejected), wall time {traj.wall_time:.3g} s")
@@ -63,14 +79,56 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
           f"{traj.energy_scale:.4g} J/m")
     print(f"final position ({x:.6g}, {y:.6g}) m, angle {traj.angle[-1]:.6g} rad, "
           f"min distance {traj.min_distance[-1]:.4g} m")
-    if args.out:
-        print(f"trajectory ({len(traj.t)} samples) saved to {args.out}")
+    if not args.out:
+        return EXIT_OK
+    out = Path(args.out)
+    if out.suffix.lower() == ".npz":
+        npz, folder = out, None
+    else:
+        folder = out
+        folder.mkdir(parents=True, exist_ok=True)
+        npz = folder / "run.npz"
+    traj.save_npz(npz)
+    print(f"trajectory ({len(traj.t)} samples) saved to {npz}")
+    if folder is not None:
+        from contractile_gym.plots import write_plots
+
+        paths = write_plots(traj, folder)
+        print(f"plots saved to {folder}: {', '.join(p.name for p in paths)}")
+    if args.video:
+        from contractile_gym.plots import write_trajectory_video
+
+        target = npz.with_suffix(".mp4")
+        written = write_trajectory_video(traj, target, fps=args.fps)
+        print(f"video saved to {written}")
+    return EXIT_OK
+
+
+# --------------------------------------------------------------------------- scenarios
+
+
+def _add_scenarios(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "scenarios", help="list the bundled scenarios (the paper's runs)",
+        description="List the bundled scenarios, one line each: name and description.  "
+        "Run one with 'contractile-gym simulate NAME --out DIR'.")
+    p.set_defaults(func=_cmd_scenarios)
+
+
+def _cmd_scenarios(args: argparse.Namespace) -> int:
+    from contractile_gym.scenarios import scenario_names, scenario_title
+
+    names = scenario_names()
+    width = max(len(n) for n in names)
+    for name in names:
+        print(f"{name:<{width}}  {scenario_title(name)}")
     return EXIT_OK
 
 
 # --------------------------------------------------------------------------- main
 
-_COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [_add_simulate]
+_COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [_add_simulate,
+                                                                    _add_scenarios]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -31,6 +31,7 @@ __all__ = [
     "ConfigError",
     "DensityRamp",
     "InitialConditions",
+    "PlotSettings",
     "RunConfig",
     "RunSettings",
     "load_config",
@@ -78,6 +79,22 @@ class DensityRamp:
 
 
 @dataclass(frozen=True)
+class PlotSettings:
+    """What the plots of a run show (``plots`` section); no effect on the simulation.
+
+    ``points`` maps a name to a material point, in reference coordinates about the
+    barycenter (m): its distance from the support is plotted (the paper's edges A, B,
+    bottom point B, centre C).  ``outline_times`` are the times (s) at which the body's
+    outline is drawn on the trajectory plot (``None``: evenly spaced).  ``title`` is a
+    one-line description (plot titles, ``contractile-gym scenarios``).
+    """
+
+    points: dict[str, tuple[float, float]] = field(default_factory=dict)
+    outline_times: tuple[float, ...] | None = None
+    title: str = ""
+
+
+@dataclass(frozen=True)
 class RunSettings:
     t_end: float = 2.0
     output_interval: float = 0.01
@@ -100,6 +117,7 @@ class RunConfig:
     run: RunSettings
     alpha_r: float  # repulsion coefficient used (given, or calibrated from d0)
     data: dict = field(repr=False)
+    plots: PlotSettings = field(default_factory=PlotSettings)
 
     def with_run(self, **settings: Any) -> RunConfig:
         """A copy with some ``run`` keys replaced (``None`` values are ignored), re-validated."""
@@ -221,7 +239,8 @@ def _reraise(err: ValueError, renames: Mapping[str, str] = ()) -> ConfigError:
 
 # --------------------------------------------------------------------------- sections
 
-_TOP = ("body", "contact", "support", "gravity", "drive", "initial", "density_ramp", "run")
+_TOP = ("body", "contact", "support", "gravity", "drive", "initial", "density_ramp", "run",
+        "plots")
 _BODY = ("shape", "size", "vertices", "rigid", "density", "c1", "mu", "mu_v")
 _CONTACT_PLAIN = ("d0", "nu_r", "alpha_r", "calibration_edge", "nu_a", "nu_d", "nu_f")
 # coefficient -> its alternative form (value = coefficient / factor)
@@ -237,6 +256,8 @@ _DRIVE_FIELDS = {
 _INITIAL = tuple(InitialConditions.__dataclass_fields__)
 _RAMP = ("start", "rate", "interval")
 _RUN = tuple(RunSettings.__dataclass_fields__)
+_PLOTS = tuple(PlotSettings.__dataclass_fields__)
+_POINT_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,15}$")
 
 
 def _body(raw: Any) -> tuple[dict, shapes.Shape, Material]:
@@ -408,6 +429,37 @@ def _run(raw: Any) -> tuple[dict, RunSettings]:
     return dict(settings.__dict__), settings
 
 
+def _plots(raw: Any) -> tuple[dict, PlotSettings]:
+    p = _section(raw, "plots", _PLOTS)
+    points: dict[str, tuple[float, float]] = {}
+    raw_points = p.get("points")
+    if raw_points is not None:
+        if not isinstance(raw_points, Mapping):
+            raise ConfigError(f"plots.points must be a mapping of names to [x, y], got "
+                              f"{raw_points!r}")
+        for name, value in raw_points.items():
+            if not isinstance(name, str) or not _POINT_NAME.match(name):
+                raise ConfigError(f"plots.points: a point name must be a letter followed by "
+                                  f"up to 15 letters, digits or _, got {name!r}")
+            points[name] = _vector(value, f"plots.points.{name}", 2)
+    times = p.get("outline_times")
+    if times is not None:
+        if not isinstance(times, (list, tuple)) or not times:
+            raise ConfigError(f"plots.outline_times must be a non-empty list of times (s), "
+                              f"got {times!r}")
+        times = tuple(_number(v, f"plots.outline_times[{i}]", ge=0)
+                      for i, v in enumerate(times))
+    title = p.get("title", "")
+    if title is None:
+        title = ""
+    if not isinstance(title, str) or "\n" in title:
+        raise ConfigError(f"plots.title must be a one-line string, got {title!r}")
+    settings = PlotSettings(points=points, outline_times=times, title=title)
+    data = {"points": {k: list(v) for k, v in points.items()},
+            "outline_times": None if times is None else list(times), "title": title}
+    return data, settings
+
+
 def _density_ramp(raw: Any, output_interval: float) -> tuple[dict | None, DensityRamp | None]:
     if raw is None:
         return None, None
@@ -451,6 +503,7 @@ def load_config(source: Mapping | str | Path | RunConfig) -> RunConfig:
     initial_data, initial, state0 = _initial(top.get("initial"), model)
     run_data, run = _run(top.get("run"))
     ramp_data, ramp = _density_ramp(top.get("density_ramp"), run.output_interval)
+    plots_data, plots = _plots(top.get("plots"))
     if ramp is not None and ramp.rate < 0:
         final = ramp.density(material.density, run.t_end)
         if not final > 0:
@@ -458,6 +511,6 @@ def load_config(source: Mapping | str | Path | RunConfig) -> RunConfig:
                               f"(<= 0) before run.t_end")
     data = {"body": body, "contact": contact_data, "support": support_data,
             "gravity": list(gravity), "drive": drive_data, "initial": initial_data,
-            "density_ramp": ramp_data, "run": run_data}
+            "density_ramp": ramp_data, "run": run_data, "plots": plots_data}
     return RunConfig(model=model, initial=initial, state0=state0, density_ramp=ramp, run=run,
-                     alpha_r=alpha_r, data=data)
+                     alpha_r=alpha_r, data=data, plots=plots)
