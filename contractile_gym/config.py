@@ -79,6 +79,47 @@ class DensityRamp:
 
 
 @dataclass(frozen=True)
+class DriveTable:
+    """A time table of the drive, for any drive that is not a built-in law.
+
+    ``mode="couple"``: ``values[k] = (qc_a, qc_b)`` (Pa), the deviatoric couple
+    Q = [[qc_a, qc_b], [qc_b, -qc_a]] held from ``times[k]`` to ``times[k+1]`` (and after
+    the last time).  ``mode="contraction"``: ``values[k] = (gamma, axis)`` is the relaxed
+    shape G_k = R(axis) diag(gamma, 1/gamma) R(axis)^T reached at ``times[k]``; in between
+    G follows the geodesic exp((t - t_k) X_k) G_k with X_k = log(G_{k+1} G_k^-1) / (t_{k+1}
+    - t_k), so G is continuous and isochoric; it stays at the last shape afterwards.
+    """
+
+    mode: str
+    times: tuple[float, ...]
+    values: tuple[tuple[float, float], ...]
+
+    def shape_at(self, k: int) -> np.ndarray:
+        gamma, axis = self.values[k]
+        c, s = math.cos(axis), math.sin(axis)
+        r = np.array([[c, -s], [s, c]])
+        return r @ np.diag([gamma, 1.0 / gamma]) @ r.T
+
+    def drives(self) -> list[Drive]:
+        """The drive in force from each ``times[k]`` on."""
+        if self.mode == "couple":
+            return [Drive(kind="couple", qc_a=a, qc_b=b) for a, b in self.values]
+        from scipy.linalg import logm
+
+        out = []
+        for k, t in enumerate(self.times):
+            g = self.shape_at(k)
+            x = np.zeros((2, 2))
+            if k + 1 < len(self.times):
+                step = logm(self.shape_at(k + 1) @ np.linalg.inv(g))
+                x = np.real(step) / (self.times[k + 1] - t)
+            out.append(Drive(kind="contraction_rate", x11=float(x[0, 0]), x12=float(x[0, 1]),
+                             x21=float(x[1, 0]), g0=tuple(float(v) for v in g.ravel()),
+                             t0=float(t)))
+        return out
+
+
+@dataclass(frozen=True)
 class PlotSettings:
     """What the plots of a run show (``plots`` section); no effect on the simulation.
 
@@ -118,6 +159,7 @@ class RunConfig:
     alpha_r: float  # repulsion coefficient used (given, or calibrated from d0)
     data: dict = field(repr=False)
     plots: PlotSettings = field(default_factory=PlotSettings)
+    drive_table: DriveTable | None = None
 
     def with_run(self, **settings: Any) -> RunConfig:
         """A copy with some ``run`` keys replaced (``None`` values are ignored), re-validated."""
@@ -239,8 +281,8 @@ def _reraise(err: ValueError, renames: Mapping[str, str] = ()) -> ConfigError:
 
 # --------------------------------------------------------------------------- sections
 
-_TOP = ("body", "contact", "support", "gravity", "drive", "initial", "density_ramp", "run",
-        "plots")
+_TOP = ("body", "contact", "support", "gravity", "drive", "drive_table", "initial",
+        "density_ramp", "run", "plots")
 _BODY = ("shape", "size", "vertices", "rigid", "density", "c1", "mu", "mu_v")
 _CONTACT_PLAIN = ("d0", "nu_r", "alpha_r", "calibration_edge", "nu_a", "nu_d", "nu_f")
 # coefficient -> its alternative form (value = coefficient / factor)
@@ -460,6 +502,29 @@ def _plots(raw: Any) -> tuple[dict, PlotSettings]:
     return data, settings
 
 
+def _drive_table(raw: Any) -> tuple[dict, DriveTable]:
+    d = _section(raw, "drive_table", ("mode", "times", "values"))
+    mode = d.get("mode")
+    if mode not in ("couple", "contraction"):
+        raise ConfigError(f"drive_table.mode must be 'couple' or 'contraction', got {mode!r}")
+    times, values = d.get("times"), d.get("values")
+    if not isinstance(times, list) or not times:
+        raise ConfigError(f"drive_table.times must be a non-empty list of times (s), got "
+                          f"{times!r}")
+    if not isinstance(values, list) or len(values) != len(times):
+        raise ConfigError("drive_table.values must be a list with one entry per time")
+    ts = [_number(t, f"drive_table.times[{k}]", ge=0) for k, t in enumerate(times)]
+    if ts[0] != 0.0 or any(b <= a for a, b in zip(ts, ts[1:], strict=False)):
+        raise ConfigError("drive_table.times must start at 0 and increase strictly")
+    vs = [tuple(_vector(v, f"drive_table.values[{k}]", 2)) for k, v in enumerate(values)]
+    if mode == "contraction":
+        for k, (gamma, _) in enumerate(vs):
+            if not gamma > 0:
+                raise ConfigError(f"drive_table.values[{k}]: gamma must be > 0, got {gamma!r}")
+    table = DriveTable(mode=mode, times=tuple(ts), values=tuple(vs))
+    return {"mode": mode, "times": ts, "values": [list(v) for v in vs]}, table
+
+
 def _density_ramp(raw: Any, output_interval: float) -> tuple[dict | None, DensityRamp | None]:
     if raw is None:
         return None, None
@@ -495,6 +560,12 @@ def load_config(source: Mapping | str | Path | RunConfig) -> RunConfig:
                                               gravity)
     support_data, support = _support(top.get("support"))
     drive_data, drive = _drive(top.get("drive"))
+    table_data, table = None, None
+    if top.get("drive_table") is not None:
+        if top.get("drive") is not None:
+            raise ConfigError("drive and drive_table are two ways to give the drive: give one")
+        table_data, table = _drive_table(top["drive_table"])
+        drive, drive_data = table.drives()[0], None
     try:
         model = BodyModel(shape=shape, material=material, contact=contact, support=support,
                           gravity=gravity, drive=drive)
@@ -510,7 +581,8 @@ def load_config(source: Mapping | str | Path | RunConfig) -> RunConfig:
             raise ConfigError(f"density_ramp.rate: the density would fall to {final:g} kg/m^3 "
                               f"(<= 0) before run.t_end")
     data = {"body": body, "contact": contact_data, "support": support_data,
-            "gravity": list(gravity), "drive": drive_data, "initial": initial_data,
-            "density_ramp": ramp_data, "run": run_data, "plots": plots_data}
+            "gravity": list(gravity), "drive": drive_data, "drive_table": table_data,
+            "initial": initial_data, "density_ramp": ramp_data, "run": run_data,
+            "plots": plots_data}
     return RunConfig(model=model, initial=initial, state0=state0, density_ramp=ramp, run=run,
-                     alpha_r=alpha_r, data=data, plots=plots)
+                     alpha_r=alpha_r, data=data, plots=plots, drive_table=table)

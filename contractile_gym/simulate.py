@@ -122,12 +122,16 @@ def _sample_times(t_end: float, dt: float) -> np.ndarray:
 
 
 def _event_times(cfg: RunConfig, samples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Times to stop at (samples and density steps, sorted) and which of them are samples."""
+    """Times to stop at (samples, density steps, drive-table times; sorted) and which of
+    them are samples."""
     ramp, t_end = cfg.density_ramp, samples[-1]
     steps = np.empty(0)
     if ramp is not None and ramp.start < t_end:
         k = np.arange(1, math.floor((t_end - ramp.start) / ramp.interval + 1e-9) + 1)
         steps = ramp.start + k * ramp.interval
+    if cfg.drive_table is not None:
+        knots = np.array(cfg.drive_table.times[1:])
+        steps = np.concatenate([steps, knots[knots < t_end]])
     times = np.concatenate([samples, steps])
     is_sample = np.concatenate([np.ones(len(samples), bool), np.zeros(len(steps), bool)])
     order = np.argsort(times, kind="stable")
@@ -154,6 +158,10 @@ def simulate(config: dict | str | Path | RunConfig, t_end: float | None = None,
     run = cfg.run
     batch = BodyBatch([cfg.model], cfg.state0[None], tol=run.tol, max_steps=run.max_steps)
     rho = rho0 = cfg.model.material.density
+    # drive-table switches: (time, packed drive row), applied when the clock reaches them
+    switches = ([] if cfg.drive_table is None else
+                [(t, d.pack()) for t, d in zip(cfg.drive_table.times[1:],
+                                               cfg.drive_table.drives()[1:], strict=True)])
     times, is_sample = _event_times(cfg, _sample_times(run.t_end, run.output_interval))
     ts, obs, states = [], [], []
 
@@ -177,6 +185,8 @@ def simulate(config: dict | str | Path | RunConfig, t_end: float | None = None,
             record()
             break
         batch.t[0] = target  # the kernel lands on target; remove any rounding drift
+        while switches and switches[0][0] <= target + 1e-9 * max(run.t_end, 1.0):
+            batch.drive[0] = switches.pop(0)[1]
         if cfg.density_ramp is not None:
             new = cfg.density_ramp.density(rho0, target)
             if new != rho:

@@ -311,3 +311,52 @@ def test_cli_integration_failure(tmp_path, capsys):
     assert main(["simulate", str(cfg), "--t-end", "0.05"]) == 1
     err = capsys.readouterr().err
     assert "max_steps" in err and "Traceback" not in err
+
+
+# --- drive_table: a time table for any other drive ------------------------------------
+
+_TABLE_BASE = {"body": {"shape": "disk", "density": 400, "c1": 6e4, "mu": 100, "mu_v": 1e3},
+               "contact": {"nu_f": 6, "beta_f_at_d0": 1.6e10}, "initial": {"clearance": 0.0013},
+               "run": {"t_end": 0.8, "output_interval": 0.01}}
+
+
+def test_contraction_table_passes_through_its_shapes_continuously():
+    table = {"mode": "contraction", "times": [0, 0.25, 0.5],
+             "values": [[1.0, 0.0], [1.2, 0.3], [0.9, 1.0]]}
+    tr = simulate({**_TABLE_BASE, "drive_table": table})
+    cfg = load_config({**_TABLE_BASE, "drive_table": table})
+    for k, t in enumerate(table["times"]):
+        i = int(np.argmin(abs(tr.t - t)))
+        np.testing.assert_allclose(tr.G[i], cfg.drive_table.shape_at(k), atol=1e-12)
+    assert np.abs(np.linalg.det(tr.G) - 1).max() < 1e-12
+    assert np.abs(np.diff(tr.G, axis=0)).max() < 0.02  # no jump: |dG| per 0.01 s sample
+    np.testing.assert_allclose(tr.G[-1], cfg.drive_table.shape_at(2), atol=1e-12)  # held
+    assert tr.relative_energy_residual < 1e-5
+
+
+def test_couple_table_holds_each_value():
+    table = {"mode": "couple", "times": [0, 0.3], "values": [[-1.5e4, 0.0], [1e4, 3e3]]}
+    tr = simulate({**_TABLE_BASE, "body": {**_TABLE_BASE["body"], "mu_v": 1e4},
+                   "drive_table": table})
+    np.testing.assert_array_equal(tr.Q[20], [[-1.5e4, 0.0], [0.0, 1.5e4]])
+    np.testing.assert_array_equal(tr.Q[50], [[1e4, 3e3], [3e3, -1e4]])
+    assert abs(tr.external_work).max() > 0
+
+
+@pytest.mark.parametrize("table,match", [
+    ({"mode": "walk", "times": [0], "values": [[1, 0]]}, "drive_table.mode"),
+    ({"mode": "couple", "times": [0.1], "values": [[1, 0]]}, "start at 0"),
+    ({"mode": "couple", "times": [0, 0], "values": [[1, 0], [2, 0]]}, "increase strictly"),
+    ({"mode": "couple", "times": [0, 1], "values": [[1, 0]]}, "one entry per time"),
+    ({"mode": "contraction", "times": [0], "values": [[-1, 0]]}, "gamma must be > 0"),
+    ({"mode": "couple", "times": [0], "values": [[1, 0]], "every": 1}, "drive_table.every"),
+])
+def test_bad_drive_table_is_refused(table, match):
+    with pytest.raises(ConfigError, match=match):
+        load_config({**_TABLE_BASE, "drive_table": table})
+
+
+def test_drive_and_drive_table_together_are_refused():
+    with pytest.raises(ConfigError, match="give one"):
+        load_config({**_TABLE_BASE, "drive": {"kind": "couple"},
+                     "drive_table": {"mode": "couple", "times": [0], "values": [[1, 0]]}})
