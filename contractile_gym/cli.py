@@ -125,10 +125,41 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _add_train(subparsers: argparse._SubParsersAction) -> None:
+    from agents.train import build_parser as train_parser
+
+    p = subparsers.add_parser(
+        "train", help="train PPO from an agent config (configs/agents/*.yaml)",
+        description="Train a controller with PPO on the native vector environment; the run "
+        "folder gets the model, normalisation statistics, logs and checkpoints.")
+    train_parser(p)
+    p.set_defaults(func=_cmd_agents("train"))
+
+
+def _add_evaluate(subparsers: argparse._SubParsersAction) -> None:
+    from agents.evaluate import build_parser as evaluate_parser
+
+    p = subparsers.add_parser(
+        "evaluate", help="evaluate a run, a model or a paper gait (baseline:fig9|fig8)",
+        description="Deterministic episodes with distance, peak clearance, speed, energy and "
+        "cost of transport; optional video and learning curve.")
+    evaluate_parser(p)
+    p.set_defaults(func=_cmd_agents("evaluate"))
+
+
+def _cmd_agents(name: str) -> Callable[[argparse.Namespace], int]:
+    def handler(args: argparse.Namespace) -> int:
+        import importlib
+
+        return importlib.import_module(f"agents.{name}").run(args)
+
+    return handler
+
+
 # --------------------------------------------------------------------------- main
 
-_COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [_add_simulate,
-                                                                    _add_scenarios]
+_COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
+    _add_simulate, _add_scenarios, _add_train, _add_evaluate]
 
 
 def build_parser() -> argparse.ArgumentParser:

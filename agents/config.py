@@ -1,0 +1,148 @@
+"""Agent configs in the style of rl-baselines3-zoo's hyperparameter files.
+
+```yaml
+env_id: ContractileCrawl-v0
+env_kwargs: {action_mode: contraction}
+n_envs: 16
+normalize: {norm_obs: true, norm_reward: true}   # VecNormalize kwargs, or false
+policy: MlpPolicy
+policy_kwargs: {net_arch: [64, 64]}
+ppo: {n_steps: 256, batch_size: 512, learning_rate: 3.0e-4, ...}   # PPO kwargs
+total_timesteps: 500000
+seed: 0
+checkpoint_every: 100000    # timesteps between checkpoints (0: none)
+eval_episodes: 5            # episodes of the final evaluation
+```
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from contractile_gym.config import ConfigError, read_yaml
+
+KEYS = {
+    "env_id", "env_kwargs", "n_envs", "normalize", "policy", "policy_kwargs", "ppo",
+    "total_timesteps", "seed", "checkpoint_every", "eval_episodes",
+}
+PPO_KEYS = {
+    "learning_rate", "n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range",
+    "clip_range_vf", "normalize_advantage", "ent_coef", "vf_coef", "max_grad_norm", "use_sde",
+    "sde_sample_freq", "target_kl",
+}
+NORMALIZE_KEYS = {"norm_obs", "norm_reward", "clip_obs", "clip_reward", "gamma", "epsilon"}
+
+
+class AgentConfigError(ConfigError):
+    """A broken agent config; the message names the key."""
+
+
+@dataclass(frozen=True)
+class AgentConfig:
+    env_id: str
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    n_envs: int = 8
+    normalize: dict[str, Any] | None = field(default_factory=lambda: {"norm_obs": True,
+                                                                       "norm_reward": True})
+    policy: str = "MlpPolicy"
+    policy_kwargs: dict[str, Any] = field(default_factory=dict)
+    ppo: dict[str, Any] = field(default_factory=dict)
+    total_timesteps: int = 100_000
+    seed: int = 0
+    checkpoint_every: int = 0
+    eval_episodes: int = 5
+
+    def to_dict(self) -> dict[str, Any]:
+        return copy.deepcopy(self.__dict__)
+
+    def with_overrides(self, **overrides: Any) -> AgentConfig:
+        """A copy with the given fields replaced (None values are ignored).
+
+        A new ``n_envs`` keeps ``ppo.batch_size`` a divisor of the rollout size
+        (``n_envs * n_steps``): the largest divisor not above the configured batch size.
+        """
+        data = self.to_dict()
+        data.update({k: v for k, v in overrides.items() if v is not None})
+        ppo = data["ppo"]
+        if "batch_size" in ppo and "n_steps" in ppo:
+            rollout = data["n_envs"] * ppo["n_steps"]
+            size = min(ppo["batch_size"], rollout)
+            while rollout % size:
+                size -= 1
+            ppo["batch_size"] = size
+        return parse_agent_config(data)
+
+
+def _int(data: Mapping, key: str, minimum: int) -> int:
+    v = data[key]
+    if isinstance(v, bool) or not isinstance(v, int) or v < minimum:
+        raise AgentConfigError(f"{key} must be an integer >= {minimum}, got {v!r}")
+    return v
+
+
+def _mapping(data: Mapping, key: str, allowed: set[str] | None = None) -> dict[str, Any]:
+    v = data[key]
+    if v is None:
+        return {}
+    if not isinstance(v, Mapping):
+        raise AgentConfigError(f"{key} must be a mapping, got {v!r}")
+    if allowed is not None:
+        unknown = sorted(set(v) - allowed)
+        if unknown:
+            raise AgentConfigError(f"unknown key '{key}.{unknown[0]}' (allowed: "
+                                   f"{', '.join(sorted(allowed))})")
+    return dict(v)
+
+
+def parse_agent_config(data: Mapping[str, Any]) -> AgentConfig:
+    """Validate a config mapping; every error names the offending key."""
+    if not isinstance(data, Mapping):
+        raise AgentConfigError(f"an agent config must be a mapping, got {type(data).__name__}")
+    unknown = sorted(set(data) - KEYS)
+    if unknown:
+        raise AgentConfigError(f"unknown key '{unknown[0]}' (allowed: {', '.join(sorted(KEYS))})")
+    if not isinstance(data.get("env_id"), str) or not data.get("env_id"):
+        raise AgentConfigError(f"env_id must be a non-empty string, got {data.get('env_id')!r}")
+    out: dict[str, Any] = {"env_id": data["env_id"]}
+    defaults = AgentConfig(env_id="x")
+    for key in ("n_envs", "total_timesteps", "seed", "checkpoint_every", "eval_episodes"):
+        if key in data:
+            out[key] = _int(data, key, 1 if key in ("n_envs", "total_timesteps",
+                                                    "eval_episodes") else 0)
+    for key, allowed in (("env_kwargs", None), ("policy_kwargs", None), ("ppo", PPO_KEYS)):
+        if key in data:
+            out[key] = _mapping(data, key, allowed)
+    if "normalize" in data:
+        v = data["normalize"]
+        if v is False or v is None:
+            out["normalize"] = None
+        elif v is True:
+            out["normalize"] = dict(defaults.normalize)
+        else:
+            out["normalize"] = _mapping(data, "normalize", NORMALIZE_KEYS)
+    if "policy" in data:
+        if data["policy"] not in ("MlpPolicy",):
+            raise AgentConfigError(f"policy must be 'MlpPolicy', got {data['policy']!r}")
+        out["policy"] = data["policy"]
+    ppo = out.get("ppo", {})
+    n_envs = out.get("n_envs", defaults.n_envs)
+    if "batch_size" in ppo and "n_steps" in ppo and (n_envs * ppo["n_steps"]) % ppo[
+            "batch_size"]:
+        raise AgentConfigError("ppo.batch_size must divide n_envs * ppo.n_steps "
+                               f"({n_envs} * {ppo['n_steps']})")
+    return AgentConfig(**out)
+
+
+def load_agent_config(source: str | Path | Mapping[str, Any]) -> AgentConfig:
+    """An AgentConfig from a YAML file or a mapping."""
+    if isinstance(source, Mapping):
+        return parse_agent_config(source)
+    try:
+        data = read_yaml(Path(source))
+    except ConfigError as err:
+        raise AgentConfigError(str(err)) from err
+    return parse_agent_config(data)

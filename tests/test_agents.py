@@ -1,0 +1,81 @@
+"""Agents: config validation, the paper's gaits as policies, and the whole training loop."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+
+from agents.baselines import Fig8Couple, Fig9Gait, OpenLoopPolicy  # noqa: E402
+from agents.config import AgentConfigError, load_agent_config, parse_agent_config  # noqa: E402
+from agents.evaluate import evaluate_policy, load_agent  # noqa: E402
+from contractile_gym.cli import main  # noqa: E402
+
+
+@pytest.mark.parametrize("name", ["ppo_crawl", "ppo_crawl_couple", "ppo_jump",
+                                  "ppo_jump_contraction"])
+def test_bundled_agent_configs_load(name):
+    cfg = load_agent_config(f"configs/agents/{name}.yaml")
+    assert cfg.env_id in ("ContractileCrawl-v0", "ContractileJump-v0")
+    assert cfg.env_kwargs["action_mode"] in ("contraction", "couple")
+
+
+@pytest.mark.parametrize("data,match", [
+    ({"env_id": "ContractileCrawl-v0", "n_env": 4}, "unknown key 'n_env'"),
+    ({"env_id": "ContractileCrawl-v0", "n_envs": 0}, "n_envs"),
+    ({"env_id": "ContractileCrawl-v0", "ppo": {"lr": 1}}, "ppo.lr"),
+    ({"env_id": "ContractileCrawl-v0", "n_envs": 3, "ppo": {"n_steps": 10, "batch_size": 7}},
+     "batch_size"),
+    ({"env_id": ""}, "env_id"),
+    ({"env_id": "ContractileCrawl-v0", "total_timesteps": "many"}, "total_timesteps"),
+])
+def test_broken_agent_configs_are_refused(data, match):
+    with pytest.raises(AgentConfigError, match=match):
+        parse_agent_config(data)
+
+
+def test_override_keeps_batch_size_a_divisor():
+    cfg = load_agent_config("configs/agents/ppo_crawl.yaml").with_overrides(n_envs=6)
+    assert (cfg.n_envs * cfg.ppo["n_steps"]) % cfg.ppo["batch_size"] == 0
+
+
+def test_fig9_gait_reproduces_the_paper_shape_and_crawls_forward():
+    res = evaluate_policy(lambda env: OpenLoopPolicy(Fig9Gait(), env), "ContractileCrawl-v0",
+                          {"action_mode": "contraction"}, episodes=1, max_steps=150)
+    assert res.episodes[0].distance > 0.1  # mirror=True crawls towards +x
+    assert np.isfinite(res.episodes[0].cost_of_transport)
+
+
+def test_fig8_couple_lifts_the_body():
+    res = evaluate_policy(lambda env: OpenLoopPolicy(Fig8Couple(), env), "ContractileJump-v0",
+                          {"action_mode": "couple"}, episodes=1, max_steps=100)
+    assert res.episodes[0].peak_clearance > 3 * 1.3e-3
+
+
+def test_baseline_spec_loads_from_config():
+    make_policy, env_id, env_kwargs, normalizer, label = load_agent("baseline:fig9")
+    assert env_id == "ContractileCrawl-v0" and env_kwargs["action_mode"] == "contraction"
+    assert normalizer is None and label == "baseline:fig9"
+
+
+def test_train_save_load_evaluate_loop(tmp_path, capsys):
+    """The whole loop on a tiny budget: train -> save -> load -> evaluate -> curve."""
+    run = tmp_path / "run"
+    assert main(["train", "configs/agents/ppo_crawl.yaml", "--timesteps", "2048", "--n-envs",
+                 "8", "--out", str(run), "--no-progress"]) == 0
+    for f in ("model.zip", "vecnormalize.pkl", "config.yaml", "progress.csv", "summary.json"):
+        assert (run / f).exists(), f
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["timesteps"] >= 2048
+    capsys.readouterr()
+    curve = tmp_path / "curve.png"
+    assert main(["evaluate", str(run), "--episodes", "1", "--max-steps", "20", "--json",
+                 "--plot", str(curve)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["env_id"] == "ContractileCrawl-v0"
+    assert set(out["summary"]) >= {"distance", "cost_of_transport", "episode_return"}
+    assert curve.stat().st_size > 1000
