@@ -123,3 +123,15 @@ def test_non_finite_state_is_refused_not_propagated():
 def test_refused_values(build, match):
     with pytest.raises(ValueError, match=match):
         build()
+
+
+def test_division_by_zero_inside_the_kernel_is_a_status_not_an_exception():
+    """A degenerate relaxed shape (chi_G = 0 makes G singular) must come back as a status:
+    the kernels use numpy's error model, so x / 0 is inf and the step is refused."""
+    model, state = soft_couple_disk()
+    state = state.copy()
+    state[L.G_CH] = 0.0
+    batch = BodyBatch([model] * 8, np.stack([state] * 8))  # the threaded kernel too
+    status = batch.advance(0.02, raise_on_failure=False)
+    assert np.all(status == L.STATUS_BAD_INPUT)
+    assert np.all(batch.t == 0.0)

@@ -80,7 +80,7 @@ _TWO_PI = 2.0 * math.pi
 _THREE_PI = 3.0 * math.pi
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(cache=True, error_model="numpy", fastmath=False)
 def _edge_moments_gl(da, db, k):
     """Gauss-Legendre moments (smooth integrand: |db - da| <= min(da, db) / 2)."""
     delta = db - da
@@ -97,7 +97,7 @@ def _edge_moments_gl(da, db, k):
     return m0, m1, m2
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(cache=True, error_model="numpy", fastmath=False)
 def _beta_moment(m, k, x, y):
     """I_m = int_0^1 s^m (1 + t s)^-k ds for k >= m + 2, x = t / (1 + t), y = 1 / (1 + t).
 
@@ -126,7 +126,7 @@ def _beta_moment(m, k, x, y):
     return pref * ym1 * acc
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(cache=True, error_model="numpy", fastmath=False)
 def _oriented_edge_moments(a, b, k):
     """Moments of an edge oriented from its nearer end a to its far end b, b - a > a / 2."""
     x = (b - a) / b
@@ -157,7 +157,7 @@ def _oriented_edge_moments(a, b, k):
     return scale * i0, scale * i1, scale * i2
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(cache=True, error_model="numpy", fastmath=False)
 def edge_moments(da, db, k):
     """Moments (M0, M1, M2), M_m = int_0^1 s^m (da + (db - da) s)^-k ds.
 
@@ -177,7 +177,7 @@ def edge_moments(da, db, k):
     return i0, i0 - i1, (i0 - i1) - (i1 - i2)
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(cache=True, error_model="numpy", fastmath=False)
 def _trap_points(q, k):
     """Even number of trapezoidal points for the circle integrands (q = dmin / rho)."""
     # alpha = arccosh(1 + q): distance of the integrand's poles from the real axis.
@@ -194,7 +194,7 @@ def _trap_points(q, k):
         n += 2
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(cache=True, error_model="numpy", fastmath=False)
 def _circle_u_trap(dmin, rho, k):
     """U1, U2 by the (geometrically convergent) trapezoidal rule on the periodic integrand."""
     n = _trap_points(dmin / rho, k)
@@ -216,7 +216,7 @@ def _circle_u_trap(dmin, rho, k):
     return 2.0 * h * s1, 2.0 * h * s2
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(cache=True, error_model="numpy", fastmath=False)
 def circle_moments(dmin, rho, k):
     """(J, U1, U2) = int_{-pi}^{pi} (1, u, u^2) d^-k dphi with u = 1 - cos(phi), d = dmin + rho u.
 

@@ -23,7 +23,7 @@ from contractile_gym.physics.boundary_integrals import circle_moments, edge_mome
 from contractile_gym.physics.linalg2 import mtv
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def boundary_moments(prm, iprm, verts, dc, ax, ay, k):
     """(I0, I1x, I1y, I2xx, I2xy, I2yy) of d^-k over the reference boundary."""
     if iprm[L.I_SHAPE] == L.SHAPE_DISK:
@@ -70,7 +70,7 @@ def boundary_moments(prm, iprm, verts, dc, ax, ay, k):
     return (i0, i1x, i1y, i2xx, i2xy, i2yy)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def min_distance(prm, iprm, verts, dc, ax, ay):
     """Distance of the boundary point nearest the support."""
     if iprm[L.I_SHAPE] == L.SHAPE_DISK:
@@ -81,7 +81,7 @@ def min_distance(prm, iprm, verts, dc, ax, ay):
     return d
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def support_frame(prm, p0, pm):
     """Normal n, tangent tau, dc and a = P^T n of the support for a body at (p0, P)."""
     n = (prm[L.P_NX], prm[L.P_NY])
@@ -91,7 +91,7 @@ def support_frame(prm, p0, pm):
     return n, tau, dc, a
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _linear(m, c0, c):
     """(int d^-k (c0 + c.r) dA, int d^-k (c0 + c.r) r dA) from moments m."""
     s0 = c0 * m[0] + c[0] * m[1] + c[1] * m[2]
@@ -100,7 +100,7 @@ def _linear(m, c0, c):
     return s0, s1x, s1y
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _quadratic(m, c0, c, e0, e):
     """int d^-k (c0 + c.r)(e0 + e.r) dA from moments m."""
     return (
@@ -115,7 +115,7 @@ def _quadratic(m, c0, c, e0, e):
 ZERO_MOMENTS = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def contact_moments(prm, iprm, verts, p0, pm):
     """The position-only part of the contact: ``(dmin, m_rep, m_adh, m_damp, m_fric)``.
 
@@ -142,7 +142,7 @@ def contact_moments(prm, iprm, verts, p0, pm):
     return dmin, m_rep, m_adh, m_damp, m_fric
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def wrench_from_moments(prm, moments, v0, pd):
     """Total contact force f, moment tensor M and dissipation rate from the moments.
 
@@ -188,7 +188,7 @@ def wrench_from_moments(prm, moments, v0, pd):
     return f, mt, dissipation
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def contact_wrench(prm, iprm, verts, p0, pm, v0, pd):
     """Total contact force f, moment tensor M and dissipation rate of a body.
 
@@ -202,10 +202,12 @@ def contact_wrench(prm, iprm, verts, p0, pm, v0, pd):
     return f, mt, dissipation, moments[0]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def contact_potential(prm, iprm, verts, p0, pm):
-    """W = int w(d) dA, the potential of repulsion and adhesion."""
+    """W = int w(d) dA, the potential of repulsion and adhesion (inf at the support)."""
     n, tau, dc, a = support_frame(prm, p0, pm)
+    if not min_distance(prm, iprm, verts, dc, a[0], a[1]) > 0.0:
+        return math.inf
     kr = iprm[L.I_NU_R]
     w = (prm[L.P_ALPHA_R] + prm[L.P_BETA_R]) / (kr - 1.0) * boundary_moments(
         prm, iprm, verts, dc, a[0], a[1], kr - 1

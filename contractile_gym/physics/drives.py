@@ -21,7 +21,7 @@ MODE_COUPLE = 1
 MODE_PRESCRIBED = 2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def drive_mode(kind):
     if kind == L.DRIVE_COUPLE:
         return MODE_COUPLE
@@ -30,7 +30,7 @@ def drive_mode(kind):
     return MODE_FROZEN
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def external_couple(t, drv):
     """Q(t) = Qc + sin(omega t + phase) Qa (couple mode), symmetric deviatoric."""
     s = math.sin(drv[L.DR_OMEGA] * t + drv[L.DR_PHASE])
@@ -39,7 +39,7 @@ def external_couple(t, drv):
     return (a, b, b, -a)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def prescribed_contraction(t, kind, drv):
     """(G, X = dG/dt G^-1) of a contraction-mode drive at time t."""
     if kind == L.DRIVE_ROTATING_CONTRACTION:

@@ -44,7 +44,7 @@ from contractile_gym.physics.material import contraction_rate, elastic_rate, rea
 ZERO2 = (0.0, 0.0, 0.0, 0.0)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def body_matrices(y, rigid):
     """(R, U, P, dP/dt) of a state row."""
     th = y[L.Q_TH]
@@ -61,7 +61,7 @@ def body_matrices(y, rigid):
     return r, u, mm(r, u), pd
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def tangents(y, r, u, rigid):
     """dP/dq_i for the shape coordinates (theta[, kappa, chi]) in the lab frame."""
     d_th = mm(r, mm(ROT90, u))
@@ -72,12 +72,12 @@ def tangents(y, r, u, rigid):
     return d_th, mm(r, stretch_dka(ka, ch)), mm(r, stretch_dch(ka, ch))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def euler_tensor(prm):
     return (prm[L.P_E11], prm[L.P_E12], prm[L.P_E12], prm[L.P_E22])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def relaxed_shape(t, y, prm, iprm, drv, pm, pd):
     """(G, X = dG/dt G^-1, Q, L_e = dF/dt F^-1) of a soft body at time t."""
     kind = iprm[L.I_DRIVE]
@@ -105,7 +105,7 @@ def relaxed_shape(t, y, prm, iprm, drv, pm, pd):
     return g, x, q, le
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rhs(t, y, prm, iprm, verts, drv, ydot):
     """Fill ydot = dy/dt; return the nearest distance to the support.
 
@@ -122,7 +122,7 @@ def rhs(t, y, prm, iprm, verts, drv, ydot):
     return rhs_given_moments(t, y, prm, iprm, drv, ydot, moments)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rhs_given_moments(t, y, prm, iprm, drv, ydot, moments):
     """:func:`rhs` with the contact moments of y's position already computed.
 
@@ -196,7 +196,7 @@ def rhs_given_moments(t, y, prm, iprm, drv, ydot, moments):
     return dmin
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _shape_force(dp, mc, inertial, dsym, pinv, f, ginv, vol, mu, c1):
     stress = mu * ddot(dsym, mm(dp, pinv)) + 2.0 * c1 * ddot(f, mm(dp, ginv))
     return ddot(dp, mc) - ddot(dp, inertial) - vol * stress

@@ -29,7 +29,7 @@ O_Q = 20
 NO = 24
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def observe(t, y, prm, iprm, verts, drv, out):
     """Fill ``out`` (length NO) with energies, P, dP/dt, G, Q of a state row."""
     rigid = iprm[L.I_RIGID] == 1
@@ -61,7 +61,7 @@ def observe(t, y, prm, iprm, verts, drv, out):
         out[O_Q + i] = q[i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def observe_serial(t, state, prm, iprm, verts, drive):
     """Observation rows (N, NO) of a batch, one thread (small batches)."""
     out = np.empty((state.shape[0], NO))
@@ -70,7 +70,7 @@ def observe_serial(t, state, prm, iprm, verts, drive):
     return out
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True)
 def observe_parallel(t, state, prm, iprm, verts, drive):
     """Observation rows (N, NO) of a batch, bodies spread over threads."""
     out = np.empty((state.shape[0], NO))

@@ -51,7 +51,7 @@ H_MIN = 1e-14
 FD_STEP = 1e-7
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _lu_factor(a, piv, n):
     """In-place LU with partial pivoting of the leading n x n block; False if singular."""
     for k in range(n):
@@ -74,7 +74,7 @@ def _lu_factor(a, piv, n):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _lu_solve(a, piv, n, b):
     for k in range(n):
         p = piv[k]
@@ -89,7 +89,7 @@ def _lu_solve(a, piv, n, b):
         b[i] /= a[i, i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def absolute_tolerances(prm, iprm, tol, atol):
     """Per-component absolute tolerances, scaled by the contact length d0.
 
@@ -127,7 +127,7 @@ def global_error_estimate(prm, state, tol: float, duration: float) -> np.ndarray
     return 10.0 * (atol + tol * np.abs(state)) * max(duration, 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _finite(v, n):
     for i in range(n):
         if not math.isfinite(v[i]):
@@ -135,7 +135,7 @@ def _finite(v, n):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _jacobian(t, y, f0, prm, iprm, verts, drv, atol, tol, ndof, yst, f, jac):
     """Forward-difference Jacobian of (qdot, qddot) w.r.t. (q, qdot); False if inadmissible.
 
@@ -178,13 +178,13 @@ def _jacobian(t, y, f0, prm, iprm, verts, drv, atol, tol, ndof, yst, f, jac):
     return True
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _component(i, ndof):
     """State index of the i-th implicit unknown: q_0..q_{n-1}, then qdot_0..qdot_{n-1}."""
     return L.Q_X + i if i < ndof else L.V_X + i - ndof
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters):
     """Advance one body's state row ``y`` in place from t to t_end.
 
@@ -303,7 +303,7 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
     return t, h, L.STATUS_OK
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters, max_steps):
     tb, hb, sb = advance_body(
         t[b], t_end[b], state[b], prm[b], iprm[b], verts[b], drive[b], tol, h[b], max_steps,
@@ -314,7 +314,7 @@ def _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, co
     status[b] = sb
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def advance_serial(t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters, max_steps):
     """Advance every body b from t[b] to t_end[b] (one thread)."""
     for b in range(state.shape[0]):
@@ -323,7 +323,7 @@ def advance_serial(t, t_end, state, prm, iprm, verts, drive, tol, h, status, cou
                          max_steps)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True)
 def advance_parallel(t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters,
                      max_steps):
     """Advance every body b from t[b] to t_end[b], bodies spread over threads."""

@@ -14,25 +14,25 @@ from numba import njit
 from contractile_gym.physics.linalg2 import ddot, dev, inv, mm, mtm, sub, sym, transpose
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def strain_energy_density(f, c1):
     """phi(F) per unit relaxed volume, plane strain, det F = 1."""
     return c1 * (ddot(f, f) - 2.0)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def elastic_rate(pdot, pinv, f, finv, x):
     """L_e = dP/dt P^-1 - F X F^-1."""
     return sub(mm(pdot, pinv), mm(mm(f, x), finv))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _pull(f, finv_t, a):
     """F^T a F^-T."""
     return mm(mtm(f, a), finv_t)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def contraction_rate(f, lp, q, c1, mu, muv):
     """Solve eq. (24) for the traceless X = dG/dt G^-1 in couple mode.
 
@@ -63,7 +63,7 @@ def contraction_rate(f, lp, q, c1, mu, muv):
     return (x[0], x[1], x[2], -x[0])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def reactive_couple(f, le, x, c1, mu, muv):
     """Q of eq. (24) when X is prescribed (contraction mode), deviatoric part."""
     finv_t = transpose(inv(f))
@@ -78,7 +78,7 @@ def reactive_couple(f, le, x, c1, mu, muv):
     )
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def solve3(r0, r1, r2, b):
     """Cramer's rule for a well-conditioned 3x3 system given by its rows."""
     a00, a01, a02 = r0

@@ -1,0 +1,99 @@
+"""ContractileCrawl-v0: a soft contractile disk learns to crawl along a horizontal floor."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from contractile_gym.envs import kernels as K
+from contractile_gym.envs.base import ContractileEnv
+
+
+class CrawlEnv(ContractileEnv):
+    r"""Crawl as far as possible along ``forward_direction`` (+x by default).
+
+    A soft, incompressible, viscoelastic disk (diameter 1 m; ``shape="square"`` for a
+    square) rests on a horizontal floor through the paper's contact fields (repulsion
+    ``d^-8`` calibrated so a flat face rests at ``d0`` = 2 mm, viscous friction ``d^-6``).
+    It moves only by changing its relaxed shape ``G`` (isochoric, ``det G = 1``); the
+    floor's friction turns the shape change into locomotion (the paper's Fig. 9 gait
+    rolls/crawls about 0.1 m/s).  One step is ``dt = frame_dt * frame_skip`` = 0.02 s.
+
+    ## Action space  ``Box(-1, 1, (3,), float32)`` (contraction) / ``(2,)`` (couple)
+
+    Out-of-range entries are clipped to [-1, 1]; NaN or inf raises ``ValueError``.
+
+    | mode | action | drive held over the step |
+    |---|---|---|
+    | ``"contraction"`` (default) | ``(a0, a1, a2)`` | rate ``X = dG/dt G^-1 =`` |
+    |  |  | ``max_rate [[a0, a1], [a2, -a0]]`` (1/s); ``G(t) = exp((t - t_k) X) G(t_k)`` |
+    | ``"couple"`` | ``(a0, a1)`` | couple ``Q = max_couple [[a0, a1], [a1, -a0]]`` (Pa); |
+    |  |  | ``G`` follows eq. (24) |
+
+    In both modes the action's rate is scaled down (direction kept, factor in
+    ``info["drive_scale"]``) when ``G`` would otherwise end the step with a principal
+    stretch outside ``[1/stretch_limit, stretch_limit]`` = [1/1.3, 1.3].
+
+    ## Observation space  ``Box(16,)`` float32 (17 with the x position)
+
+    | index | observation | unit |
+    |---|---|---|
+    | (0) | x of the barycenter (``exclude_current_positions_from_observation=False``) | m |
+    | 0 | y of the barycenter (height above the floor) | m |
+    | 1-4 | deformation gradient ``P`` (P11, P12, P21, P22; ``det P = 1``) | - |
+    | 5-8 | its rate ``dP/dt`` | 1/s |
+    | 9-12 | relaxed shape ``G`` (G11, G12, G21, G22; ``det G = 1``) | - |
+    | 13-14 | barycenter velocity (vx, vy) | m/s |
+    | 15 | nearest distance of the boundary to the floor | m |
+
+    With the x position every index shifts by one.  Bounds are finite (|x| <= 1e4,
+    |y|, distance <= 1e3, |P|, |G| <= 100, |dP/dt| <= 1e4, |v| <= 1e3); values beyond
+    them are clipped (never reached in practice).
+
+    ## Reward
+
+    ``reward = forward_reward_weight * direction * (x(t+dt) - x(t)) / dt
+    - ctrl_cost_weight * max(power, 0) / (m |g|)`` where ``power`` is the actuator's mean
+    power over the step, ``vol Q . dG/dt G^-1`` (W per m depth, from the integrated
+    work), divided by the body's weight so that the cost is a speed like the forward
+    term (``power_cost="absolute"`` uses ``|power|``).  Defaults: forward weight 1,
+    ctrl weight 0.02 (contraction) / 1e-4 (couple, whose power includes the large
+    ``mu_v |X|^2`` dissipation).
+
+    ## Episode
+
+    Starts at rest on the floor (a settled state) with uniform noise of half-width
+    ``reset_noise_scale`` (0.01) on the angle, shear and rates.  No termination;
+    truncation at 1000 steps (20 s) through ``gym.make``, or when the integrator fails
+    (``info["integration_failed"]``; the state then stays at its last good value).
+
+    ``info``: ``x_position``, ``y_position``, ``x_velocity``, ``y_velocity``,
+    ``clearance``, ``power``, ``energy``, ``reward_forward``, ``reward_ctrl``,
+    ``drive_scale``, ``time``, ``integration_failed``, ``integrator_status``.
+
+    All physical keywords (size, density, c1, mu, mu_v, d0, nu_r, nu_f, beta_f_at_d0,
+    nu_d, beta_d_at_d0, frame_dt, frame_skip, max_rate, max_couple, stretch_limit,
+    tol, ...) and their defaults are in ``docs/envs.md`` and :class:`EnvConfig`.
+    """
+
+    task = "crawl"
+
+    def _step_info(self, t: np.ndarray) -> dict[str, Any]:
+        return {
+            "x_position": float(t[K.T_X]),
+            "y_position": float(t[K.T_Y]),
+            "x_velocity": float(t[K.T_X_VELOCITY]),
+            "y_velocity": float(t[K.T_Y_VELOCITY]),
+            "clearance": float(t[K.T_CLEARANCE]),
+            "power": float(t[K.T_POWER]),
+            "energy": float(t[K.T_ENERGY]),
+            "reward_forward": float(t[K.T_R_FORWARD]),
+            "reward_ctrl": -float(t[K.T_R_CTRL]),
+            "drive_scale": float(t[K.T_DRIVE_SCALE]),
+            "time": float(self._group.batch.t[0]),
+        }
+
+    def _caption(self) -> str:
+        t = self._group.terms[0]
+        return f"crawl ({self.config.action_mode})  x = {t[K.T_X]:+.3f} m"

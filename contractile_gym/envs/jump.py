@@ -1,0 +1,70 @@
+"""ContractileJump-v0: a soft contractile disk learns to jump off a horizontal floor."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from contractile_gym.envs import kernels as K
+from contractile_gym.envs.base import ContractileEnv
+
+
+class JumpEnv(ContractileEnv):
+    r"""Lift the body's lowest point as high above the floor as possible.
+
+    The body, the floor, the actions and the observations are those of
+    :class:`~contractile_gym.envs.crawl.CrawlEnv` (see there or ``docs/envs.md``); the
+    default action mode here is ``"couple"``: the action is the deviatoric couple
+    ``Q = max_couple [[a0, a1], [a1, -a0]]`` (``max_couple = max_rate * mu_v`` =
+    3e6 Pa with ``mu_v = 1e6`` Pa s), the paper's Fig. 8 drive; ``"contraction"`` is
+    available too.
+
+    ## Reward
+
+    ``reward = height_reward_weight * max(d - d_rest, 0)
+    + rise_reward_weight * (y(t+dt) - y(t)) / dt
+    - ctrl_cost_weight * max(power, 0) / (m |g|)``
+
+    * ``d`` is the nearest distance of the boundary to the floor (the lowest point's
+      height) at the end of the step, ``d_rest`` its value at rest (1.29 mm for the
+      default disk, ``env.rest_clearance``).  Weight 10 per m: a 4 cm jump earns 0.4 per
+      step at its top.
+    * The rise term (weight 1 s/m) is a potential-based shaping with potential ``y`` of
+      the barycenter: it sums to ``y(end) - y(start)`` over an episode, so it makes
+      standing tall worth nothing in the long run but credits the push-off at once.
+    * The control cost is that of the crawl task (default weight 1e-4 in couple mode,
+      0.02 in contraction mode).
+
+    No termination; truncation at 500 steps (10 s) through ``gym.make`` or on an
+    integrator failure (``info["integration_failed"]``).
+
+    ``info``: ``x_position``, ``y_position``, ``x_velocity``, ``y_velocity``,
+    ``clearance``, ``height`` (``d - d_rest``), ``power``, ``energy``,
+    ``reward_height``, ``reward_rise``, ``reward_ctrl``, ``drive_scale``, ``time``,
+    ``integration_failed``, ``integrator_status``.
+    """
+
+    task = "jump"
+
+    def _step_info(self, t: np.ndarray) -> dict[str, Any]:
+        return {
+            "x_position": float(t[K.T_X]),
+            "y_position": float(t[K.T_Y]),
+            "x_velocity": float(t[K.T_X_VELOCITY]),
+            "y_velocity": float(t[K.T_Y_VELOCITY]),
+            "clearance": float(t[K.T_CLEARANCE]),
+            "height": float(t[K.T_CLEARANCE]) - self._group.rest_clearance,
+            "power": float(t[K.T_POWER]),
+            "energy": float(t[K.T_ENERGY]),
+            "reward_height": float(t[K.T_R_HEIGHT]),
+            "reward_rise": float(t[K.T_R_SHAPING]),
+            "reward_ctrl": -float(t[K.T_R_CTRL]),
+            "drive_scale": float(t[K.T_DRIVE_SCALE]),
+            "time": float(self._group.batch.t[0]),
+        }
+
+    def _caption(self) -> str:
+        t = self._group.terms[0]
+        return (f"jump ({self.config.action_mode})  lowest point "
+                f"{1e3 * t[K.T_CLEARANCE]:.1f} mm")

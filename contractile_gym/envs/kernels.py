@@ -1,0 +1,281 @@
+"""Compiled helpers of the environments: actions -> drive rows, state -> observations.
+
+Both work on whole batches (a leading body axis), so the single environment (one body)
+and the native vector environment (N bodies) run exactly the same arithmetic.  They use
+only the public array layouts (:mod:`contractile_gym.physics.layout`,
+:mod:`contractile_gym.physics.energy` columns), never the integrator's internals.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from contractile_gym.physics import energy as E
+from contractile_gym.physics import layout as L
+
+ACTION_CONTRACTION = 0  # a -> X = dG/dt G^-1 = max_rate [[a0, a1], [a2, -a0]]
+ACTION_COUPLE = 1  # a -> Q = max_couple [[a0, a1], [a1, -a0]]
+
+TASK_CRAWL = 0
+TASK_JUMP = 1
+
+# --- columns of the per-body "terms" array filled by ``features`` --------------------
+T_X, T_Y, T_VX, T_VY = 0, 1, 2, 3  # barycenter position and velocity (end of the step)
+T_X_VELOCITY, T_Y_VELOCITY = 4, 5  # (x - x_prev) / dt, (y - y_prev) / dt
+T_CLEARANCE = 6  # nearest distance of the boundary to the support (m)
+T_POWER = 7  # mean actuator power over the step, (work - work_prev) / dt (W per m depth)
+T_ENERGY = 8  # mechanical energy K + U + Phi + W (J per m depth)
+T_R_FORWARD = 9  # crawl: forward_reward_weight * direction * x_velocity
+T_R_HEIGHT = 10  # jump: height_reward_weight * max(clearance - rest_clearance, 0)
+T_R_SHAPING = 11  # jump: rise_reward_weight * y_velocity
+T_R_CTRL = 12  # ctrl_cost_weight * power+ (or |power|) / (m |g|)   (a cost, >= 0)
+T_REWARD = 13  # the reward
+T_DRIVE_SCALE = 14  # factor in [0, 1] the action was scaled by to respect the stretch bound
+NT = 15
+
+# --- the float parameters of ``features`` and ``apply_actions`` (one row per env) --------
+W_FORWARD, W_DIRECTION, W_HEIGHT, W_RISE, W_CTRL = 0, 1, 2, 3, 4
+W_REST_CLEARANCE, W_WEIGHT, W_ABS_POWER, W_DT = 5, 6, 7, 8
+NW = 9
+
+# observation bounds (finite, generous): values beyond are clipped (documented)
+BOUND_POSITION = 1.0e4  # x (m)
+BOUND_HEIGHT = 1.0e3  # y, clearance (m)
+BOUND_MATRIX = 1.0e2  # P, G entries
+BOUND_RATE = 1.0e4  # dP/dt entries (1/s)
+BOUND_VELOCITY = 1.0e3  # barycenter velocity (m/s)
+
+BISECTIONS = 40
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _expm_traceless(x0, x1, x2, s):
+    """exp(s X), X = [[x0, x1], [x2, -x0]] (Cayley-Hamilton: X^2 = -det X I)."""
+    delta = (x0 * x0 + x1 * x2) * s * s
+    if delta > 1e-8:
+        r = math.sqrt(delta)
+        c = math.cosh(r)
+        f = math.sinh(r) / r
+    elif delta < -1e-8:
+        r = math.sqrt(-delta)
+        c = math.cos(r)
+        f = math.sin(r) / r
+    else:
+        c = 1.0 + delta / 2.0 + delta * delta / 24.0
+        f = 1.0 + delta / 6.0 + delta * delta / 120.0
+    f *= s
+    return c + f * x0, f * x1, f * x2, c - f * x0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _mm(a0, a1, a2, a3, b0, b1, b2, b3):
+    return (a0 * b0 + a1 * b2, a0 * b1 + a1 * b3, a2 * b0 + a3 * b2, a2 * b1 + a3 * b3)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _frob2_end(g, x0, x1, x2, dt):
+    """|exp(dt X) G|_F^2."""
+    e = _expm_traceless(x0, x1, x2, dt)
+    m = _mm(e[0], e[1], e[2], e[3], g[0], g[1], g[2], g[3])
+    return m[0] * m[0] + m[1] * m[1] + m[2] * m[2] + m[3] * m[3]
+
+
+@njit(cache=True, error_model="numpy")
+def bound_scale(g, b0, b1, b2, d0, d1, d2, dt, frob2_max):
+    """Largest s in [0, 1] with |exp(dt (B + s D)) G|_F^2 <= max(frob2_max, value at s=0).
+
+    For det M = 1 the largest principal stretch lam of M obeys lam^2 + lam^-2 = |M|_F^2,
+    so the bound on |.|_F^2 is the stretch bound.  B is the part of the rate the action
+    does not control (elastic drift in couple mode, zero in contraction mode).
+    """
+    limit = max(frob2_max, _frob2_end(g, b0, b1, b2, dt))
+    if _frob2_end(g, b0 + d0, b1 + d1, b2 + d2, dt) <= limit:
+        return 1.0
+    lo = 0.0
+    hi = 1.0
+    for _ in range(BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        if _frob2_end(g, b0 + mid * d0, b1 + mid * d1, b2 + mid * d2, dt) <= limit:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+@njit(cache=True, error_model="numpy")
+def actions_finite(actions):
+    for i in range(actions.shape[0]):
+        for j in range(actions.shape[1]):
+            if not math.isfinite(actions[i, j]):
+                return False
+    return True
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _clip1(v):
+    return min(1.0, max(-1.0, v))
+
+
+@njit(cache=True, error_model="numpy")
+def apply_actions(actions, active, mode, t, state, prm, drive, max_drive, frob2_max, dt,
+                  scale_out):
+    """Write the drive rows of the active bodies for the next control interval.
+
+    ``actions`` (N, A) must be finite (checked by the caller); entries are clipped to
+    [-1, 1].  ``max_drive`` is max_rate (1/s, contraction) or max_couple (Pa, couple).
+
+    * contraction: X = max_rate [[a0, a1], [a2, -a0]] is held for the interval; the
+      drive restarts from the current G (so G(t) is continuous):
+      G(t) = exp((t - t_now) X) G_now.
+    * couple: Q = max_couple [[a0, a1], [a1, -a0]], constant over the interval.
+
+    In both modes the controlled part of the rate is scaled by s in [0, 1] (direction
+    kept) so that G at the end of the interval stays within the stretch bound;
+    in couple mode the prediction is X ~ (2 c1 dev C + Q) / mu_v (eq. 24 without the
+    small viscous term).  s is written to ``scale_out``.
+    """
+    for b in range(actions.shape[0]):
+        if not active[b]:
+            continue
+        drv = drive[b]
+        if mode == ACTION_CONTRACTION:
+            a0 = _clip1(actions[b, 0]) * max_drive
+            a1 = _clip1(actions[b, 1]) * max_drive
+            a2 = _clip1(actions[b, 2]) * max_drive
+            # current G = exp((t - t0) X_old) G0, renormalised to det 1
+            e = _expm_traceless(drv[L.DR_X11], drv[L.DR_X12], drv[L.DR_X21],
+                                t[b] - drv[L.DR_T0])
+            g = _mm(e[0], e[1], e[2], e[3], drv[L.DR_G11], drv[L.DR_G12], drv[L.DR_G21],
+                    drv[L.DR_G22])
+            det = g[0] * g[3] - g[1] * g[2]
+            k = 1.0 / math.sqrt(det)
+            g = (g[0] * k, g[1] * k, g[2] * k, g[3] * k)
+            s = bound_scale(g, 0.0, 0.0, 0.0, a0, a1, a2, dt, frob2_max)
+            drv[L.DR_X11] = s * a0
+            drv[L.DR_X12] = s * a1
+            drv[L.DR_X21] = s * a2
+            drv[L.DR_G11] = g[0]
+            drv[L.DR_G12] = g[1]
+            drv[L.DR_G21] = g[2]
+            drv[L.DR_G22] = g[3]
+            drv[L.DR_T0] = t[b]
+        else:
+            qa = _clip1(actions[b, 0]) * max_drive
+            qb = _clip1(actions[b, 1]) * max_drive
+            y = state[b]
+            muv = prm[b, L.P_MUV]
+            c1 = prm[b, L.P_C1]
+            # G = R(th) U(ka, ch), P likewise (the chart of layout.py)
+            g = _chart(y[L.G_TH], y[L.G_KA], y[L.G_CH])
+            p = _chart(y[L.Q_TH], y[L.Q_KA], y[L.Q_CH])
+            # F = P G^-1 (det G = 1), C = F^T F, elastic drift 2 c1 dev C / mu_v
+            f = _mm(p[0], p[1], p[2], p[3], g[3], -g[1], -g[2], g[0])
+            c11 = f[0] * f[0] + f[2] * f[2]
+            c12 = f[0] * f[1] + f[2] * f[3]
+            c22 = f[1] * f[1] + f[3] * f[3]
+            k = 2.0 * c1 / muv
+            s = bound_scale(g, k * 0.5 * (c11 - c22), k * c12, k * c12,
+                            qa / muv, qb / muv, qb / muv, dt, frob2_max)
+            drv[L.DR_QC_A] = s * qa
+            drv[L.DR_QC_B] = s * qb
+            drv[L.DR_QA_A] = 0.0
+            drv[L.DR_QA_B] = 0.0
+        scale_out[b] = s
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _chart(th, ka, ch):
+    """R(th) U(ka, ch) with U = [[(1 + ka^2)/ch, ka], [ka, ch]]."""
+    c = math.cos(th)
+    s = math.sin(th)
+    u0 = (1.0 + ka * ka) / ch
+    return (c * u0 - s * ka, c * ka - s * ch, s * u0 + c * ka, s * ka + c * ch)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _clip(v, lo, hi):
+    if not math.isfinite(v):
+        return 0.0
+    return min(hi, max(lo, v))
+
+
+@njit(cache=True, error_model="numpy")
+def features(rows, state, prev, active, task, include_x, w, scale, obs_out, terms_out):
+    """Observation vectors (float32, clipped to their bounds) and reward terms.
+
+    ``rows`` are BodyBatch.observe() rows, ``prev`` (N, 3) holds x, y and the actuator
+    work at the start of the step (updated in place to the current values).  Only the
+    ``active`` bodies are computed.
+    """
+    for b in range(rows.shape[0]):
+        if not active[b]:
+            continue
+        o = rows[b]
+        y = state[b]
+        dt = w[W_DT]
+        x = y[L.Q_X]
+        h = y[L.Q_Y]
+        vx_step = (x - prev[b, 0]) / dt
+        vy_step = (h - prev[b, 1]) / dt
+        power = (o[E.O_WORK] - prev[b, 2]) / dt
+        prev[b, 0] = x
+        prev[b, 1] = h
+        prev[b, 2] = o[E.O_WORK]
+        clearance = o[E.O_MIN_DISTANCE]
+        cost_power = abs(power) if w[W_ABS_POWER] != 0.0 else max(power, 0.0)
+        r_ctrl = w[W_CTRL] * cost_power / w[W_WEIGHT]
+        r_fwd = 0.0
+        r_height = 0.0
+        r_shape = 0.0
+        if task == TASK_CRAWL:
+            r_fwd = w[W_FORWARD] * w[W_DIRECTION] * vx_step
+        else:
+            r_height = w[W_HEIGHT] * max(clearance - w[W_REST_CLEARANCE], 0.0)
+            r_shape = w[W_RISE] * vy_step
+        t = terms_out[b]
+        t[T_X] = x
+        t[T_Y] = h
+        t[T_VX] = y[L.V_X]
+        t[T_VY] = y[L.V_Y]
+        t[T_X_VELOCITY] = vx_step
+        t[T_Y_VELOCITY] = vy_step
+        t[T_CLEARANCE] = clearance
+        t[T_POWER] = power
+        t[T_ENERGY] = o[E.O_KINETIC] + o[E.O_GRAVITY] + o[E.O_ELASTIC] + o[E.O_CONTACT]
+        t[T_R_FORWARD] = r_fwd
+        t[T_R_HEIGHT] = r_height
+        t[T_R_SHAPING] = r_shape
+        t[T_R_CTRL] = r_ctrl
+        t[T_REWARD] = r_fwd + r_height + r_shape - r_ctrl
+        t[T_DRIVE_SCALE] = scale[b]
+        for j in range(NT):
+            if not math.isfinite(t[j]):
+                t[j] = 0.0
+        v = obs_out[b]
+        k = 0
+        if include_x:
+            v[0] = _clip(x, -BOUND_POSITION, BOUND_POSITION)
+            k = 1
+        v[k] = _clip(h, -BOUND_HEIGHT, BOUND_HEIGHT)
+        for i in range(4):
+            v[k + 1 + i] = _clip(o[E.O_P + i], -BOUND_MATRIX, BOUND_MATRIX)
+            v[k + 5 + i] = _clip(o[E.O_PDOT + i], -BOUND_RATE, BOUND_RATE)
+            v[k + 9 + i] = _clip(o[E.O_G + i], -BOUND_MATRIX, BOUND_MATRIX)
+        v[k + 13] = _clip(y[L.V_X], -BOUND_VELOCITY, BOUND_VELOCITY)
+        v[k + 14] = _clip(y[L.V_Y], -BOUND_VELOCITY, BOUND_VELOCITY)
+        v[k + 15] = _clip(clearance, 0.0, BOUND_HEIGHT)
+
+
+def observation_bounds(include_x: bool) -> tuple[np.ndarray, np.ndarray]:
+    """(low, high) float32 arrays of the observation vector."""
+    hi = ([BOUND_HEIGHT] + [BOUND_MATRIX] * 4 + [BOUND_RATE] * 4 + [BOUND_MATRIX] * 4
+          + [BOUND_VELOCITY] * 2 + [BOUND_HEIGHT])
+    lo = [-v for v in hi]
+    lo[-1] = 0.0
+    if include_x:
+        hi = [BOUND_POSITION] + hi
+        lo = [-BOUND_POSITION] + lo
+    return np.array(lo, dtype=np.float32), np.array(hi, dtype=np.float32)

@@ -1,0 +1,270 @@
+"""Native vector environment: N bodies in one BodyBatch, stepped by one compiled call.
+
+>>> venv = gym.make_vec("ContractileCrawl-v0", num_envs=256,
+...                     vectorization_mode="vector_entry_point")
+>>> obs, info = venv.reset(seed=0)        # env i is seeded with seed + i
+>>> obs, rew, term, trunc, info = venv.step(venv.action_space.sample())
+
+Autoreset: Gymnasium 1.x ``AutoresetMode.NEXT_STEP`` by default (as ``SyncVectorEnv``):
+the step after an episode ended resets that sub-environment and returns its first
+observation with reward 0 and ``terminated = truncated = False``; its action is
+ignored (the body is not advanced in that call).  ``autoreset_mode=SAME_STEP`` resets in
+the step that ends the episode and puts the last observation and info in
+``info["final_obs"]`` / ``info["final_info"]`` (the SB3 adapter uses it);
+``DISABLED`` leaves resetting to ``reset(options={"reset_mask": mask})``.
+``metadata["autoreset_mode"]`` tells which.
+
+Sub-environment i behaves exactly like ``gym.make(id)`` reset with seed ``seed + i``:
+same noise, same arithmetic (tested bit for bit), truncation after
+``max_episode_steps`` (1000 crawl / 500 jump through ``make_vec``) or on an integrator
+failure (``info["integration_failed"]``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from contractile_gym.envs import kernels as K
+from contractile_gym.envs.base import BodyGroup, EnvConfig, _integer
+
+TRACE_LENGTH = 500  # centre positions kept per sub-environment for rendering
+
+# info keys: name -> (terms column, sign); the tasks' own keys follow
+_COMMON_INFO = {
+    "x_position": (K.T_X, 1.0),
+    "y_position": (K.T_Y, 1.0),
+    "x_velocity": (K.T_X_VELOCITY, 1.0),
+    "y_velocity": (K.T_Y_VELOCITY, 1.0),
+    "clearance": (K.T_CLEARANCE, 1.0),
+    "power": (K.T_POWER, 1.0),
+    "energy": (K.T_ENERGY, 1.0),
+    "reward_ctrl": (K.T_R_CTRL, -1.0),
+    "drive_scale": (K.T_DRIVE_SCALE, 1.0),
+}
+_TASK_INFO = {
+    "crawl": {"reward_forward": (K.T_R_FORWARD, 1.0)},
+    "jump": {"reward_height": (K.T_R_HEIGHT, 1.0), "reward_rise": (K.T_R_SHAPING, 1.0)},
+}
+
+
+class ContractileVectorEnv(VectorEnv):
+    """``num_envs`` bodies of one task stepped together (see the module docstring)."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50,
+                "autoreset_mode": AutoresetMode.NEXT_STEP}
+    task = "crawl"
+
+    def __init__(self, num_envs: int = 1, *, max_episode_steps: int | None = None,
+                 autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+                 render_mode: str | None = None, width: int = 480, height: int = 320,
+                 pixels_per_meter: float = 120.0, **kwargs: Any) -> None:
+        self.num_envs = _integer("num_envs", num_envs, 1, 1_000_000)
+        if max_episode_steps is not None:
+            max_episode_steps = _integer("max_episode_steps", max_episode_steps, 1, 10**12)
+        self.max_episode_steps = max_episode_steps
+        try:
+            self.autoreset_mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            raise ValueError(f"autoreset_mode must be one of "
+                             f"{[m.value for m in AutoresetMode]}, got {autoreset_mode!r}"
+                             ) from None
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.render_mode = render_mode
+        self._render_args = (_integer("width", width, 1, 10_000),
+                             _integer("height", height, 1, 10_000), float(pixels_per_meter))
+        self.config = EnvConfig(task=self.task, **kwargs)
+        self._group = BodyGroup(self.config, self.num_envs)
+        fps = 1.0 / self.config.dt
+        self.metadata = {**type(self).metadata, "autoreset_mode": self.autoreset_mode,
+                         "render_fps": int(round(fps)) if abs(fps - round(fps)) < 1e-9
+                         else fps}
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(self.config.action_dim,),
+                                              dtype=np.float32)
+        lo, hi = K.observation_bounds(self.config.include_x)
+        self.single_observation_space = spaces.Box(lo, hi, dtype=np.float32)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
+        self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
+        self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
+        self._actions = np.zeros((self.num_envs, self.config.action_dim))
+        self._info_keys = {**_COMMON_INFO, **_TASK_INFO[self.task]}
+        self._renderers: list | None = None
+        self._traces = [[] for _ in range(self.num_envs)]
+
+    # --- properties ----------------------------------------------------------------
+    @property
+    def dt(self) -> float:
+        return self.config.dt
+
+    @property
+    def batch(self):
+        """The BodyBatch of all sub-environments' bodies (for inspection)."""
+        return self._group.batch
+
+    @property
+    def rngs(self) -> list[np.random.Generator | None]:
+        """The per-env random generators (the reset noise of env i is drawn from rngs[i])."""
+        return self._rngs
+
+    @property
+    def rest_clearance(self) -> float:
+        return self._group.rest_clearance
+
+    # --- reset -----------------------------------------------------------------
+    def reset(self, *, seed: int | list[int | None] | None = None,
+              options: dict[str, Any] | None = None):
+        n = self.num_envs
+        if seed is None:
+            seeds: list[int | None] = [None] * n
+        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            seeds = [int(seed) + i for i in range(n)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != n:
+                raise ValueError(f"seed must be an int or a list of {n} seeds, got {seed!r}")
+        mask = np.ones(n, dtype=np.bool_)
+        if options and "reset_mask" in options:
+            mask = np.asarray(options["reset_mask"], dtype=np.bool_)
+            if mask.shape != (n,):
+                raise ValueError(f"options['reset_mask'] must have shape ({n},)")
+        idx = np.flatnonzero(mask)
+        for i in idx:
+            if seeds[i] is not None or self._rngs[i] is None:
+                self._rngs[i], _ = seeding.np_random(seeds[i])
+        self._reset_bodies(idx)
+        self._autoreset[idx] = False
+        return self._group.obs.copy(), self._reset_info()
+
+    def _reset_bodies(self, idx: np.ndarray) -> None:
+        self._group.reset(idx, [self._rngs[i] for i in idx])
+        self._elapsed[idx] = 0
+        for i in idx:
+            self._traces[i] = []
+
+    def _reset_info(self) -> dict[str, Any]:
+        t = self._group.terms
+        info = {"x_position": t[:, K.T_X].copy(), "y_position": t[:, K.T_Y].copy(),
+                "clearance": t[:, K.T_CLEARANCE].copy(), "energy": t[:, K.T_ENERGY].copy()}
+        return _with_masks(info, self.num_envs)
+
+    # --- step ------------------------------------------------------------------
+    def step(self, actions):
+        a = np.asarray(actions, dtype=np.float64)
+        if a.shape != self._actions.shape:
+            raise ValueError(f"actions must have shape {self._actions.shape}, got {a.shape}")
+        g = self._group
+        n = self.num_envs
+        resetting = self._autoreset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP \
+            else np.zeros(n, dtype=np.bool_)
+        any_reset = bool(resetting.any())
+        if any_reset:
+            if not np.isfinite(a).all():  # checked before anything changes
+                raise ValueError("action contains NaN or inf; actions must be finite "
+                                 "(values outside [-1, 1] are clipped)")
+            self._reset_bodies(np.flatnonzero(resetting))
+            status = g.step(a, ~resetting)
+        else:
+            status = g.step(a)
+        terms = g.terms
+        self._elapsed += 1
+        failed = status != 0
+        terminated = np.zeros(n, dtype=np.bool_)
+        truncated = failed.copy()
+        if self.max_episode_steps is not None:
+            truncated |= self._elapsed >= self.max_episode_steps
+        rewards = terms[:, K.T_REWARD].copy()
+        if any_reset:
+            rewards[resetting] = 0.0
+            truncated[resetting] = False
+            self._elapsed[resetting] = 0
+        info = self._step_info(terms, status)
+        obs = g.obs.copy()
+        done = terminated | truncated
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
+            self._autoreset = done
+        elif self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
+            idx = np.flatnonzero(done)
+            final_obs = np.empty(n, dtype=object)
+            for i in idx:
+                final_obs[i] = obs[i].copy()
+            info["final_obs"] = final_obs
+            info["_final_obs"] = done.copy()
+            info["final_info"] = {k: v.copy() for k, v in info.items()
+                                  if not k.startswith("_") and k != "final_obs"}
+            info["_final_info"] = done.copy()
+            self._reset_bodies(idx)
+            obs[idx] = g.obs[idx]
+        if self.render_mode is not None:
+            for i in range(n):
+                tr = self._traces[i]
+                tr.append((float(terms[i, K.T_X]), float(terms[i, K.T_Y])))
+                if len(tr) > TRACE_LENGTH:
+                    del tr[0]
+        return obs, rewards, terminated, truncated, info
+
+    def _step_info(self, terms: np.ndarray, status: np.ndarray) -> dict[str, Any]:
+        info = {k: sign * terms[:, col] if sign < 0 else terms[:, col].copy()
+                for k, (col, sign) in self._info_keys.items()}
+        if self.task == "jump":
+            info["height"] = terms[:, K.T_CLEARANCE] - self._group.rest_clearance
+        info["time"] = self._group.batch.t.copy()
+        info["integration_failed"] = status != 0
+        info["integrator_status"] = status.copy()
+        return _with_masks(info, self.num_envs)
+
+    # --- rendering -------------------------------------------------------------
+    def render(self):
+        if self.render_mode is None:
+            return None
+        from contractile_gym.rendering import Renderer, scene_from_state
+
+        if self._renderers is None:
+            w, h, ppm = self._render_args
+            self._renderers = [Renderer(width=w, height=h, pixels_per_meter=ppm,
+                                        render_mode="rgb_array",
+                                        fps=float(self.metadata["render_fps"]), follow=True)
+                               for _ in range(self.num_envs)]
+        g = self._group
+        b = g.batch
+        frames = []
+        for i, r in enumerate(self._renderers):
+            tr = np.array(self._traces[i]) if len(self._traces[i]) > 1 else None
+            scene = scene_from_state(g.model, b.state[i], g.rows[i], trace=tr,
+                                     time=float(b.t[i]), caption=f"{self.task} env {i}",
+                                     packed=(b.prm[i], b.iprm[i], b.verts[i]))
+            frames.append(r.render(scene))
+        return tuple(frames)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        if self._renderers is not None:
+            for r in self._renderers:
+                r.close()
+            self._renderers = None
+
+
+def _with_masks(info: dict[str, Any], n: int) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in info.items():
+        out[k] = v
+        out["_" + k] = np.ones(n, dtype=np.bool_)
+    return out
+
+
+class CrawlVectorEnv(ContractileVectorEnv):
+    """Native vector version of ContractileCrawl-v0."""
+
+    task = "crawl"
+
+
+class JumpVectorEnv(ContractileVectorEnv):
+    """Native vector version of ContractileJump-v0."""
+
+    task = "jump"
