@@ -147,6 +147,17 @@ def _add_evaluate(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_cmd_agents("evaluate"))
 
 
+def _add_quickstart(subparsers: argparse._SubParsersAction) -> None:
+    from agents.quickstart import build_parser as quickstart_parser
+
+    p = subparsers.add_parser(
+        "quickstart", help="train a crawler briefly and compare it with the Fig. 9 gait",
+        description="Train PPO for a short budget, evaluate it beside the paper's Fig. 9 "
+        "gait, and write a video and the learning curve.")
+    quickstart_parser(p)
+    p.set_defaults(func=_cmd_agents("quickstart"))
+
+
 def _cmd_agents(name: str) -> Callable[[argparse.Namespace], int]:
     def handler(args: argparse.Namespace) -> int:
         import importlib
@@ -159,7 +170,7 @@ def _cmd_agents(name: str) -> Callable[[argparse.Namespace], int]:
 # --------------------------------------------------------------------------- main
 
 _COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
-    _add_simulate, _add_scenarios, _add_train, _add_evaluate]
+    _add_simulate, _add_scenarios, _add_train, _add_evaluate, _add_quickstart]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -2,12 +2,19 @@
 # fig9: Fig. 9's rotating contraction (contraction mode). The paper's values are
 #   period 1.15 s, gamma0 1.2, spin 0.87 pi / period; `mirror: true` crawls towards +x
 #   (the env rewards +x). "Best-tuned" parameters from agents.baselines.tune over
-#   period {0.6, 0.8, 1.15, 1.6} x gamma0 {1.1, 1.2, 1.28} x spin_ratio {0.5, 0.87, 1.3, 2}
-#   on the default env (1 episode each, scored by distance): see agents/pretrained/README.md.
-# fig8: Fig. 8's couple Q = Q0 sin(2 pi t / T)(n n - tau tau), Q0 = ratio * mu_v (couple mode).
+#   three successive grids (2 episodes each, scored by mean distance), 69 gaits in all:
+#   period {0.6, 0.8, 1.15, 1.6} x gamma0 {1.1, 1.2, 1.28} x spin_ratio {0.5, 0.87, 1.3},
+#   then period {1.15, 1.6, 2.2} x gamma0 {1.2, 1.28} x spin_ratio {0.2, 0.35, 0.5},
+#   then period {0.9, 1.15, 1.4} x gamma0 1.28 x spin_ratio {0.05 .. 0.25}.
+#   Best: period 1.15 s (the paper's), gamma0 1.28 (near the env's stretch bound 1.3),
+#   spin 0.2 pi / T; the paper's own (1.2, 0.87) crawls about 4x less far.
+# fig8: Fig. 8's couple Q = Q0 sin(2 pi t / T)(n n - tau tau), Q0 = ratio * mu_v (couple
+#   mode). The paper's values are period 0.4 s, ratio 0.95 1/s. Best-tuned over period
+#   {0.25 .. 3.0} x ratio {0.95 .. 2.0} (scored by peak clearance): period 1.5 s, ratio 2.0
+#   (the env's max_couple caps the ratio at 2.0 with mu_v = 1e6).
 fig9:
   env_id: ContractileCrawl-v0
-  params: {period: 1.15, gamma0: 1.2, spin_ratio: 0.5, mirror: true}
+  params: {period: 1.15, gamma0: 1.28, spin_ratio: 0.2, mirror: true}
 fig8:
   env_id: ContractileJump-v0
-  params: {period: 0.4, ratio: 0.95}
+  params: {period: 1.5, ratio: 2.0}

@@ -15,6 +15,8 @@ from numba import njit
 
 from contractile_gym.physics import energy as E
 from contractile_gym.physics import layout as L
+from contractile_gym.physics.kinematics import matrix_of
+from contractile_gym.physics.linalg2 import expm_traceless, mm
 
 ACTION_CONTRACTION = 0  # a -> X = dG/dt G^-1 = max_rate [[a0, a1], [a2, -a0]]
 ACTION_COUPLE = 1  # a -> Q = max_couple [[a0, a1], [a1, -a0]]
@@ -52,34 +54,9 @@ BISECTIONS = 40
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _expm_traceless(x0, x1, x2, s):
-    """exp(s X), X = [[x0, x1], [x2, -x0]] (Cayley-Hamilton: X^2 = -det X I)."""
-    delta = (x0 * x0 + x1 * x2) * s * s
-    if delta > 1e-8:
-        r = math.sqrt(delta)
-        c = math.cosh(r)
-        f = math.sinh(r) / r
-    elif delta < -1e-8:
-        r = math.sqrt(-delta)
-        c = math.cos(r)
-        f = math.sin(r) / r
-    else:
-        c = 1.0 + delta / 2.0 + delta * delta / 24.0
-        f = 1.0 + delta / 6.0 + delta * delta / 120.0
-    f *= s
-    return c + f * x0, f * x1, f * x2, c - f * x0
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _mm(a0, a1, a2, a3, b0, b1, b2, b3):
-    return (a0 * b0 + a1 * b2, a0 * b1 + a1 * b3, a2 * b0 + a3 * b2, a2 * b1 + a3 * b3)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
 def _frob2_end(g, x0, x1, x2, dt):
     """|exp(dt X) G|_F^2."""
-    e = _expm_traceless(x0, x1, x2, dt)
-    m = _mm(e[0], e[1], e[2], e[3], g[0], g[1], g[2], g[3])
+    m = mm(expm_traceless((x0, x1, x2, -x0), dt), g)
     return m[0] * m[0] + m[1] * m[1] + m[2] * m[2] + m[3] * m[3]
 
 
@@ -146,10 +123,9 @@ def apply_actions(actions, active, mode, t, state, prm, drive, max_drive, frob2_
             a1 = _clip1(actions[b, 1]) * max_drive
             a2 = _clip1(actions[b, 2]) * max_drive
             # current G = exp((t - t0) X_old) G0, renormalised to det 1
-            e = _expm_traceless(drv[L.DR_X11], drv[L.DR_X12], drv[L.DR_X21],
-                                t[b] - drv[L.DR_T0])
-            g = _mm(e[0], e[1], e[2], e[3], drv[L.DR_G11], drv[L.DR_G12], drv[L.DR_G21],
-                    drv[L.DR_G22])
+            x = (drv[L.DR_X11], drv[L.DR_X12], drv[L.DR_X21], -drv[L.DR_X11])
+            g = mm(expm_traceless(x, t[b] - drv[L.DR_T0]),
+                   (drv[L.DR_G11], drv[L.DR_G12], drv[L.DR_G21], drv[L.DR_G22]))
             det = g[0] * g[3] - g[1] * g[2]
             k = 1.0 / math.sqrt(det)
             g = (g[0] * k, g[1] * k, g[2] * k, g[3] * k)
@@ -169,10 +145,10 @@ def apply_actions(actions, active, mode, t, state, prm, drive, max_drive, frob2_
             muv = prm[b, L.P_MUV]
             c1 = prm[b, L.P_C1]
             # G = R(th) U(ka, ch), P likewise (the chart of layout.py)
-            g = _chart(y[L.G_TH], y[L.G_KA], y[L.G_CH])
-            p = _chart(y[L.Q_TH], y[L.Q_KA], y[L.Q_CH])
+            g = matrix_of(y[L.G_TH], y[L.G_KA], y[L.G_CH])
+            p = matrix_of(y[L.Q_TH], y[L.Q_KA], y[L.Q_CH])
             # F = P G^-1 (det G = 1), C = F^T F, elastic drift 2 c1 dev C / mu_v
-            f = _mm(p[0], p[1], p[2], p[3], g[3], -g[1], -g[2], g[0])
+            f = mm(p, (g[3], -g[1], -g[2], g[0]))
             c11 = f[0] * f[0] + f[2] * f[2]
             c12 = f[0] * f[1] + f[2] * f[3]
             c22 = f[1] * f[1] + f[3] * f[3]
@@ -184,15 +160,6 @@ def apply_actions(actions, active, mode, t, state, prm, drive, max_drive, frob2_
             drv[L.DR_QA_A] = 0.0
             drv[L.DR_QA_B] = 0.0
         scale_out[b] = s
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _chart(th, ka, ch):
-    """R(th) U(ka, ch) with U = [[(1 + ka^2)/ch, ka], [ka, ch]]."""
-    c = math.cos(th)
-    s = math.sin(th)
-    u0 = (1.0 + ka * ka) / ch
-    return (c * u0 - s * ka, c * ka - s * ch, s * u0 + c * ka, s * ka + c * ch)
 
 
 @njit(cache=True, error_model="numpy", inline="always")

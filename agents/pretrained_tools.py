@@ -1,0 +1,68 @@
+"""Package a training run as a pretrained controller, and check one against its record.
+
+    python -m agents.pretrained_tools pack RUN_DIR NAME --baseline baseline:fig9
+
+writes ``agents/pretrained/NAME/`` with the model, its normalisation statistics, config,
+training summary, the evaluation next to the baseline's (5 episodes each), and a short
+reference episode (``check.json``) that ``tests/test_pretrained.py`` replays.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+from agents.evaluate import evaluate_policy, load_agent
+
+PRETRAINED = Path(__file__).resolve().parent / "pretrained"
+CHECK_STEPS = 200  # length of the reference episode replayed by the test
+CHECK_SEED = 0
+
+
+def reference_episode(agent: str) -> dict[str, Any]:
+    """A short deterministic episode's metrics (what the test compares)."""
+    make_policy, env_id, env_kwargs, normalizer, label = load_agent(agent)
+    res = evaluate_policy(make_policy, env_id, env_kwargs, episodes=1, seed=CHECK_SEED,
+                          max_steps=CHECK_STEPS, normalizer=normalizer, label=label)
+    return {"env_id": env_id, "seed": CHECK_SEED, "max_steps": CHECK_STEPS,
+            **asdict(res.episodes[0])}
+
+
+def pack(run_dir: Path, name: str, baseline: str, episodes: int = 5) -> Path:
+    out = PRETRAINED / name
+    out.mkdir(parents=True, exist_ok=True)
+    for f in ("model.zip", "vecnormalize.pkl", "config.yaml", "summary.json"):
+        shutil.copy(run_dir / f, out / f)
+    evaluation = {}
+    for label, spec in (("controller", str(out)), ("baseline", baseline)):
+        make_policy, env_id, env_kwargs, normalizer, lab = load_agent(spec)
+        res = evaluate_policy(make_policy, env_id, env_kwargs, episodes=episodes,
+                              normalizer=normalizer, label=lab)
+        evaluation[label] = {"agent": spec if label == "baseline" else name,
+                             "env_id": env_id, "summary": res.summary(),
+                             "episodes": [asdict(e) for e in res.episodes]}
+    (out / "evaluation.json").write_text(json.dumps(evaluation, indent=1))
+    (out / "check.json").write_text(json.dumps(reference_episode(str(out)), indent=1))
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m agents.pretrained_tools")
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("pack", help="package a run folder as agents/pretrained/NAME")
+    p.add_argument("run_dir", type=Path)
+    p.add_argument("name")
+    p.add_argument("--baseline", required=True, help="baseline:fig9 or baseline:fig8")
+    p.add_argument("--episodes", type=int, default=5)
+    args = parser.parse_args(argv)
+    out = pack(args.run_dir, args.name, args.baseline, args.episodes)
+    print(f"packed {args.run_dir} as {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

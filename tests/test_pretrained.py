@@ -1,0 +1,51 @@
+"""The committed controllers reproduce their recorded scores and beat the paper's gaits.
+
+Each ``agents/pretrained/NAME/check.json`` is a short deterministic episode recorded when
+the controller was packed (agents/pretrained_tools.py); replaying it must give the same
+metrics.  ``evaluation.json`` holds the 5-episode comparison with the baseline.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+
+os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+
+from agents.pretrained_tools import PRETRAINED, reference_episode  # noqa: E402
+
+NAMES = sorted(p.name for p in PRETRAINED.iterdir() if (p / "model.zip").exists())
+METRICS = ("episode_return", "distance", "peak_clearance", "energy")
+
+
+def test_both_tasks_have_a_pretrained_controller():
+    assert "crawl_contraction" in NAMES and "jump_contraction" in NAMES
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_replayed_episode_matches_the_record(name):
+    recorded = json.loads((PRETRAINED / name / "check.json").read_text())
+    got = reference_episode(str(PRETRAINED / name))
+    assert got["steps"] == recorded["steps"]
+    for m in METRICS:
+        assert got[m] == pytest.approx(recorded[m], rel=1e-6, abs=1e-9), m
+
+
+def _evaluation(name: str) -> dict:
+    return json.loads((Path(PRETRAINED) / name / "evaluation.json").read_text())
+
+
+def test_crawler_beats_the_fig9_gait_as_recorded():
+    ev = _evaluation("crawl_contraction")
+    ctrl, base = ev["controller"]["summary"], ev["baseline"]["summary"]
+    assert ctrl["distance"]["mean"] >= 2.0 * base["distance"]["mean"]
+    assert ctrl["cost_of_transport"]["mean"] < base["cost_of_transport"]["mean"]
+
+
+def test_jumper_beats_the_fig8_couple_as_recorded():
+    ev = _evaluation("jump_contraction")
+    ctrl, base = ev["controller"]["summary"], ev["baseline"]["summary"]
+    assert ctrl["peak_clearance"]["mean"] >= 1.5 * base["peak_clearance"]["mean"]
