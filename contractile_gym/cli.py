@@ -125,52 +125,39 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _add_train(subparsers: argparse._SubParsersAction) -> None:
-    from agents.train import build_parser as train_parser
-
-    p = subparsers.add_parser(
-        "train", help="train PPO from an agent config (configs/agents/*.yaml)",
-        description="Train a controller with PPO on the native vector environment; the run "
-        "folder gets the model, normalisation statistics, logs and checkpoints.")
-    train_parser(p)
-    p.set_defaults(func=_cmd_agents("train"))
-
-
-def _add_evaluate(subparsers: argparse._SubParsersAction) -> None:
-    from agents.evaluate import build_parser as evaluate_parser
-
-    p = subparsers.add_parser(
-        "evaluate", help="evaluate a run, a model or a paper gait (baseline:fig9|fig8)",
-        description="Deterministic episodes with distance, peak clearance, speed, energy and "
-        "cost of transport; optional video and learning curve.")
-    evaluate_parser(p)
-    p.set_defaults(func=_cmd_agents("evaluate"))
+# agents' subcommands: (help, description); each agents.NAME module has build_parser/run
+_AGENT_COMMANDS = {
+    "train": ("train PPO from an agent config (configs/agents/*.yaml)",
+              "Train a controller with PPO on the native vector environment; the run folder "
+              "gets the model, normalisation statistics, logs and checkpoints."),
+    "evaluate": ("evaluate a run, a model or a paper gait (baseline:fig9|fig8)",
+                 "Deterministic episodes with distance, peak clearance, speed, energy and "
+                 "cost of transport; optional video and learning curve."),
+    "quickstart": ("train a crawler briefly and compare it with the Fig. 9 gait",
+                   "Train PPO for a short budget, evaluate it beside the paper's Fig. 9 gait, "
+                   "and write a video and the learning curve."),
+}
 
 
-def _add_quickstart(subparsers: argparse._SubParsersAction) -> None:
-    from agents.quickstart import build_parser as quickstart_parser
+def _agent_command(name: str) -> Callable[[argparse._SubParsersAction], None]:
+    """The ``add`` function of the agents' subcommand ``name`` (module agents.NAME)."""
 
-    p = subparsers.add_parser(
-        "quickstart", help="train a crawler briefly and compare it with the Fig. 9 gait",
-        description="Train PPO for a short budget, evaluate it beside the paper's Fig. 9 "
-        "gait, and write a video and the learning curve.")
-    quickstart_parser(p)
-    p.set_defaults(func=_cmd_agents("quickstart"))
-
-
-def _cmd_agents(name: str) -> Callable[[argparse.Namespace], int]:
-    def handler(args: argparse.Namespace) -> int:
+    def add(subparsers: argparse._SubParsersAction) -> None:
         import importlib
 
-        return importlib.import_module(f"agents.{name}").run(args)
+        module = importlib.import_module(f"agents.{name}")
+        help_, description = _AGENT_COMMANDS[name]
+        p = subparsers.add_parser(name, help=help_, description=description)
+        module.build_parser(p)
+        p.set_defaults(func=module.run)
 
-    return handler
+    return add
 
 
 # --------------------------------------------------------------------------- main
 
 _COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
-    _add_simulate, _add_scenarios, _add_train, _add_evaluate, _add_quickstart]
+    _add_simulate, _add_scenarios, *(_agent_command(name) for name in _AGENT_COMMANDS)]
 
 
 def build_parser() -> argparse.ArgumentParser:

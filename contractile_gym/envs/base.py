@@ -458,7 +458,23 @@ class ContractileEnv(gym.Env):
                 "clearance": float(t[K.T_CLEARANCE]), "energy": float(t[K.T_ENERGY]),
                 "time": 0.0}
 
-    def _step_info(self, t: np.ndarray) -> dict[str, Any]:  # overridden per task
+    def _step_info(self, t: np.ndarray) -> dict[str, Any]:
+        """The physical quantities of the step (as MuJoCo v5) and the task's reward terms."""
+        return {
+            "x_position": float(t[K.T_X]),
+            "y_position": float(t[K.T_Y]),
+            "x_velocity": float(t[K.T_X_VELOCITY]),
+            "y_velocity": float(t[K.T_Y_VELOCITY]),
+            "clearance": float(t[K.T_CLEARANCE]),
+            "power": float(t[K.T_POWER]),
+            "energy": float(t[K.T_ENERGY]),
+            **self._task_info(t),
+            "reward_ctrl": -float(t[K.T_R_CTRL]),
+            "drive_scale": float(t[K.T_DRIVE_SCALE]),
+            "time": float(self._group.batch.t[0]),
+        }
+
+    def _task_info(self, t: np.ndarray) -> dict[str, Any]:  # overridden per task
         raise NotImplementedError
 
     # --- rendering ---------------------------------------------------------------

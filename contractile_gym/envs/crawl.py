@@ -79,20 +79,8 @@ class CrawlEnv(ContractileEnv):
 
     task = "crawl"
 
-    def _step_info(self, t: np.ndarray) -> dict[str, Any]:
-        return {
-            "x_position": float(t[K.T_X]),
-            "y_position": float(t[K.T_Y]),
-            "x_velocity": float(t[K.T_X_VELOCITY]),
-            "y_velocity": float(t[K.T_Y_VELOCITY]),
-            "clearance": float(t[K.T_CLEARANCE]),
-            "power": float(t[K.T_POWER]),
-            "energy": float(t[K.T_ENERGY]),
-            "reward_forward": float(t[K.T_R_FORWARD]),
-            "reward_ctrl": -float(t[K.T_R_CTRL]),
-            "drive_scale": float(t[K.T_DRIVE_SCALE]),
-            "time": float(self._group.batch.t[0]),
-        }
+    def _task_info(self, t: np.ndarray) -> dict[str, Any]:
+        return {"reward_forward": float(t[K.T_R_FORWARD])}
 
     def _caption(self) -> str:
         t = self._group.terms[0]

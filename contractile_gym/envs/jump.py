@@ -47,21 +47,11 @@ class JumpEnv(ContractileEnv):
 
     task = "jump"
 
-    def _step_info(self, t: np.ndarray) -> dict[str, Any]:
+    def _task_info(self, t: np.ndarray) -> dict[str, Any]:
         return {
-            "x_position": float(t[K.T_X]),
-            "y_position": float(t[K.T_Y]),
-            "x_velocity": float(t[K.T_X_VELOCITY]),
-            "y_velocity": float(t[K.T_Y_VELOCITY]),
-            "clearance": float(t[K.T_CLEARANCE]),
             "height": float(t[K.T_CLEARANCE]) - self._group.rest_clearance,
-            "power": float(t[K.T_POWER]),
-            "energy": float(t[K.T_ENERGY]),
             "reward_height": float(t[K.T_R_HEIGHT]),
             "reward_rise": float(t[K.T_R_SHAPING]),
-            "reward_ctrl": -float(t[K.T_R_CTRL]),
-            "drive_scale": float(t[K.T_DRIVE_SCALE]),
-            "time": float(self._group.batch.t[0]),
         }
 
     def _caption(self) -> str:
