@@ -23,6 +23,6 @@ ppo:
   ent_coef: 0.0
   max_grad_norm: 0.5
 total_timesteps: 2000000
-seed: 0
+seed: 2
 checkpoint_every: 200000
 eval_episodes: 5
