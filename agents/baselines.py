@@ -39,14 +39,7 @@ class Fig9Gait:
         return np.clip(np.array([x[0, 0], x[0, 1], x[1, 0]]) / max_rate, -1, 1)
 
     def _shape(self, t: float) -> np.ndarray:
-        # fig9_relaxed_shape's spin is 0.87 pi / T; rescale time in the angle only
-        if self.spin_ratio == 0.87:
-            return fig9_relaxed_shape(t, self.mirror, self.period, self.gamma0)
-        g = 1.0 + (self.gamma0 - 1.0) * math.sin(2.0 * math.pi * t / self.period)
-        a = (-1.0 if self.mirror else 1.0) * self.spin_ratio * math.pi * t / self.period
-        c, s = math.cos(a), math.sin(a)
-        r = np.array([[c, -s], [s, c]])
-        return r @ np.diag([g, 1.0 / g]) @ r.T
+        return fig9_relaxed_shape(t, self.mirror, self.period, self.gamma0, self.spin_ratio)
 
 
 @dataclass(frozen=True)

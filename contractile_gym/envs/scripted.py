@@ -28,10 +28,10 @@ FIG8_RATIO = 0.95  # Q0 / mu_v (1/s), the paper's value
 
 
 def fig9_relaxed_shape(t: float, mirror: bool = False, period: float = FIG9_PERIOD,
-                       gamma0: float = FIG9_GAMMA0) -> np.ndarray:
-    """Fig. 9's G(t) (2x2)."""
+                       gamma0: float = FIG9_GAMMA0, spin_ratio: float = 0.87) -> np.ndarray:
+    """Fig. 9's G(t) (2x2); the eigenvector turns at spin_ratio * pi / period."""
     g = 1.0 + (gamma0 - 1.0) * math.sin(2.0 * math.pi * t / period)
-    a = (-1.0 if mirror else 1.0) * 0.87 * math.pi * t / period
+    a = (-1.0 if mirror else 1.0) * spin_ratio * math.pi * t / period
     c, s = math.cos(a), math.sin(a)
     r = np.array([[c, -s], [s, c]])
     return r @ np.diag([g, 1.0 / g]) @ r.T
