@@ -5,6 +5,11 @@
 writes ``agents/pretrained/NAME/`` with the model, its normalisation statistics, config,
 training summary, the evaluation next to the baseline's (5 episodes each), and a short
 reference episode (``check.json``) that ``tests/test_pretrained.py`` replays.
+
+    python -m agents.pretrained_tools refresh NAME --baseline baseline:fig9
+
+re-evaluates a packed controller and re-records its reference episode, keeping the model
+(after a change of the simulation core that moves trajectories within its tolerance).
 """
 
 from __future__ import annotations
@@ -37,6 +42,12 @@ def pack(run_dir: Path, name: str, baseline: str, episodes: int = 5) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     for f in ("model.zip", "vecnormalize.pkl", "config.yaml", "summary.json"):
         shutil.copy(run_dir / f, out / f)
+    return refresh(name, baseline, episodes)
+
+
+def refresh(name: str, baseline: str, episodes: int = 5) -> Path:
+    """(Re-)write a packed controller's evaluation.json and check.json."""
+    out = PRETRAINED / name
     evaluation = {}
     for label, spec in (("controller", str(out)), ("baseline", baseline)):
         make_policy, env_id, env_kwargs, normalizer, lab = load_agent(spec)
@@ -58,9 +69,17 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("name")
     p.add_argument("--baseline", required=True, help="baseline:fig9 or baseline:fig8")
     p.add_argument("--episodes", type=int, default=5)
+    r = sub.add_parser("refresh", help="re-evaluate agents/pretrained/NAME, keep its model")
+    r.add_argument("name")
+    r.add_argument("--baseline", required=True, help="baseline:fig9 or baseline:fig8")
+    r.add_argument("--episodes", type=int, default=5)
     args = parser.parse_args(argv)
-    out = pack(args.run_dir, args.name, args.baseline, args.episodes)
-    print(f"packed {args.run_dir} as {out}")
+    if args.command == "pack":
+        out = pack(args.run_dir, args.name, args.baseline, args.episodes)
+        print(f"packed {args.run_dir} as {out}")
+    else:
+        out = refresh(args.name, args.baseline, args.episodes)
+        print(f"re-evaluated {out}")
     return 0
 
 

@@ -108,7 +108,8 @@ def fig4_rigid_batch(tol: float) -> BodyBatch:
 
 # --------------------------------------------------------------------------- helpers
 def snapshot(batch: BodyBatch) -> dict[str, np.ndarray]:
-    return {k: getattr(batch, k).copy() for k in ("state", "t", "h", "status", "counters")}
+    keys = ("state", "t", "h", "status", "counters", "jac_smooth", "jac_age")
+    return {k: getattr(batch, k).copy() for k in keys}
 
 
 def restore(batch: BodyBatch, snap: dict[str, np.ndarray]) -> None:

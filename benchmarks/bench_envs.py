@@ -11,7 +11,8 @@ drawn once from a seeded generator, episodes reset as they end):
    256 bodies in one BodyBatch: total env steps per second, plus the integrator's
    accepted / rejected steps per control step.
 4. When ``mujoco`` is installed (the ``bench`` extra), Hopper-v5's single env and
-   SyncVectorEnv of 8 in the same run, and the ratios to them.
+   SyncVectorEnv of 8 in the same run, and the ratios to them.  Hopper's single env is
+   timed at the start and again at the end, and the better figure is the reference.
 5. Tolerance sweep: the single crawl env at a few integrator tolerances, with the
    energy-balance residual of a random-action episode relative to its energy scale.
 
@@ -217,6 +218,12 @@ def run(args) -> dict:
         log("tolerance sweep ...")
         res["tolerance_sweep"] = tolerance_sweep(args.sweep_tols, args.sweep_steps)
     if mujoco:
+        # the reference again at the end, best of both: a burst of load on this shared
+        # machine during the first measurement must not flatter the ratios
+        log(f"{HOPPER}: single env, again ...")
+        again = time_single(HOPPER, args.steps, args.repeats)
+        if again["steps_per_s"] > res["single"][HOPPER]["steps_per_s"]:
+            res["single"][HOPPER] = again
         hop = res["single"][HOPPER]["steps_per_s"]
         ratios: dict = {}
         for env_id in IDS:
@@ -277,7 +284,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="timed env steps of a single env / SyncVectorEnv run")
     ap.add_argument("--native-factor", type=int, default=2,
                     help="native runs time --steps x this many env steps (min 20 calls)")
-    ap.add_argument("--repeats", type=int, default=3, help="report the best of this many")
+    ap.add_argument("--repeats", type=int, default=5, help="report the best of this many")
     ap.add_argument("--sizes", type=int, nargs="+", default=[8, 64, 256],
                     help="native vector env sizes")
     ap.add_argument("--threads", type=int, default=None, help="numba.set_num_threads")

@@ -222,7 +222,7 @@ def test_empty_file(tmp_path):
 
 @pytest.mark.parametrize("path", EXAMPLE_FILES, ids=lambda p: p.stem)
 def test_simulate_round_trip(path, tmp_path):
-    traj = simulate(path, t_end=0.05)
+    traj = simulate(path, t_end=0.05, tol=1e-6)  # tight, for the energy check below
     assert traj.status == "ok"
     np.testing.assert_allclose(traj.t, np.arange(len(traj.t)) * traj.t[1], atol=1e-15)
     assert traj.t[0] == 0.0 and traj.t[-1] == 0.05
@@ -254,7 +254,7 @@ def test_last_interval_is_shortened():
 
 def test_density_ramp_is_booked_as_work():
     cfg = with_("density_ramp", {"start": 0.01, "rate": 2.0e4, "interval": 0.005})
-    traj = simulate(cfg)
+    traj = simulate(cfg, tol=1e-6)
     assert traj.external_work[-1] != 0.0  # a falling body gains K and loses U as rho grows
     assert traj.relative_energy_residual < 1e-6
     assert len(traj.t) == 6  # density steps do not add samples
@@ -323,7 +323,7 @@ _TABLE_BASE = {"body": {"shape": "disk", "density": 400, "c1": 6e4, "mu": 100, "
 def test_contraction_table_passes_through_its_shapes_continuously():
     table = {"mode": "contraction", "times": [0, 0.25, 0.5],
              "values": [[1.0, 0.0], [1.2, 0.3], [0.9, 1.0]]}
-    tr = simulate({**_TABLE_BASE, "drive_table": table})
+    tr = simulate({**_TABLE_BASE, "drive_table": table}, tol=1e-6)
     cfg = load_config({**_TABLE_BASE, "drive_table": table})
     for k, t in enumerate(table["times"]):
         i = int(np.argmin(abs(tr.t - t)))

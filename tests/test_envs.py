@@ -138,6 +138,11 @@ def test_same_seed_gives_bit_identical_episode(env_id):
     assert i1 == i2
     o3, _, _ = _episode(env, 8, acts[:1])
     assert not np.array_equal(o1[0], o3[0])
+    # a reset forgets the history: the stepper's cache (step size, Jacobian) starts afresh
+    o4, r4, i4 = _episode(env, 7, acts)
+    np.testing.assert_array_equal(o1, o4)
+    np.testing.assert_array_equal(r1, r4)
+    assert i1 == i4
 
 
 def test_reset_noise_is_small_and_switchable():

@@ -26,6 +26,7 @@ initial:
   clearance: 7.2312e-4   # m, A's equilibrium height at this angle
 run:
   t_end: 3.0
+  tol: 1.0e-6          # energy-exact (the core's default, 1e-3, is the RL setting)
   output_interval: 0.005
 plots:
   title: "Fig. 3 left: rigid square falls off its edge A, no friction (centre moves vertically)"

@@ -21,6 +21,7 @@ initial:
   velocity: [5.0, 0.0]   # m/s
 run:
   t_end: 3.0
+  tol: 1.0e-6          # energy-exact (the core's default, 1e-3, is the RL setting)
   output_interval: 0.005
 plots:
   title: "Fig. 4 left: rigid disk dropped at 5 m/s, no friction (bounces, never spins)"

@@ -50,6 +50,7 @@ density_ramp:
   interval: 0.01
 run:
   t_end: 3.5
+  tol: 1.0e-6          # energy-exact (the core's default, 1e-3, is the RL setting)
   output_interval: 0.005
 plots:
   title: "Fig. 5a: rigid square sticks to a ceiling, detaches as its density is ramped up"

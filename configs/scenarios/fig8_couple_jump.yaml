@@ -45,6 +45,7 @@ initial:
   chi: 0.976353            # vertical squash under its weight
 run:
   t_end: 2.5
+  tol: 1.0e-6          # energy-exact (the core's default, 1e-3, is the RL setting)
   output_interval: 0.002
 plots:
   title: "Fig. 8: soft disk driven by a vertical contractile couple Q0 sin(2 pi t/T): it jumps"

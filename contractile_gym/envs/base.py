@@ -32,7 +32,6 @@ from contractile_gym.physics.shapes import disk, square
 from contractile_gym.physics.state import initial_state
 from contractile_gym.physics.system import STATUS_MESSAGES, BodyBatch
 
-FIRST_TRIAL_STEP = 1e-4  # s, the integrator's first trial step after a reset (BodyBatch's)
 SETTLE_SECONDS = 1.5  # damped settling of the resting state (see rest_state)
 SETTLE_BETA_D_AT_D0 = 2.5e5  # Pa s/m, impact damping used only while settling (nu_d = 2)
 SETTLE_TOL = 1e-7
@@ -327,11 +326,7 @@ class BodyGroup:
         b = self.batch
         for i, rng in zip(indices, rngs, strict=True):
             y = self.initial_state(rng)
-            b.state[i] = y
-            b.t[i] = 0.0
-            b.h[i] = FIRST_TRIAL_STEP
-            b.status[i] = L.STATUS_OK
-            b.counters[i] = 0
+            b.reset_body(i, y)
             b.drive[i] = self.drive0
             self.prev[i] = (y[L.Q_X], y[L.Q_Y], y[L.Z_WORK])
             self.scale[i] = 1.0

@@ -77,7 +77,15 @@ _CIRCLE_TRAP_RATIO = 1.0
 _TRAP_LOG_TOL = -39.0
 
 _TWO_PI = 2.0 * math.pi
+# 1/n for the Legendre recurrence (a product is several times cheaper than a division)
+_RECIPROCALS = np.ascontiguousarray(1.0 / np.arange(1, 65, dtype=np.float64))
 _THREE_PI = 3.0 * math.pi
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _reciprocal(n):
+    """1.0 / n for an integer n >= 1 (from a table while it lasts)."""
+    return _RECIPROCALS[n - 1] if n <= _RECIPROCALS.shape[0] else 1.0 / n
 
 
 @numba.njit(cache=True, error_model="numpy", fastmath=False)
@@ -229,25 +237,70 @@ def circle_moments(dmin, rho, k):
     s = math.sqrt(dmin * (dmin + 2.0 * rho))  # sqrt(A^2 - B^2), no cancellation
     x = (dmin + rho) / s
     # Legendre recurrence up to P_{k-1}; keep P_{k-1}, P_{k-2}, P_{k-3}.
+    inv_s = 1.0 / s
     p_km1 = 1.0  # P_0
     p_km2 = 0.0
     p_km3 = 0.0
+    pow_k = inv_s  # s^-k, by products (cheaper than pow for these small k)
     for n in range(k - 1):  # P_{n+1} from P_n, P_{n-1}
-        p_next = ((2 * n + 1) * x * p_km1 - n * p_km2) / (n + 1)
+        p_next = ((2 * n + 1) * x * p_km1 - n * p_km2) * _reciprocal(n + 1)
         p_km3 = p_km2
         p_km2 = p_km1
         p_km1 = p_next
-    inv_s = 1.0 / s
-    j_k = _TWO_PI * p_km1 * math.pow(inv_s, float(k))
+        pow_k *= inv_s
+    j_k = _TWO_PI * p_km1 * pow_k
     if dmin > _CIRCLE_TRAP_RATIO * rho:
         u1, u2 = _circle_u_trap(dmin, rho, k)
         return j_k, u1, u2
-    j_km1 = _TWO_PI * p_km2 * math.pow(inv_s, float(k - 1)) if k >= 2 else _TWO_PI
-    u1_k = (j_km1 - dmin * j_k) / rho
+    pow_km1 = pow_k * s  # s^-(k-1)
+    j_km1 = _TWO_PI * p_km2 * pow_km1 if k >= 2 else _TWO_PI
+    inv_rho = 1.0 / rho
+    u1_k = (j_km1 - dmin * j_k) * inv_rho
     if k >= 2:
-        j_km2 = _TWO_PI * p_km3 * math.pow(inv_s, float(k - 2)) if k >= 3 else _TWO_PI
-        u1_km1 = (j_km2 - dmin * j_km1) / rho
+        j_km2 = _TWO_PI * p_km3 * pow_km1 * s if k >= 3 else _TWO_PI
+        u1_km1 = (j_km2 - dmin * j_km1) * inv_rho
     else:
         u1_km1 = _TWO_PI
-    u2_k = (u1_km1 - dmin * u1_k) / rho
+    u2_k = (u1_km1 - dmin * u1_k) * inv_rho
     return j_k, u1_k, u2_k
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=False)
+def circle_moments3(dmin, rho, k):
+    """(J, U1, U2, U3) = int (1, u, u^2, u^3) d^-k dphi on the circle, for dmin <= rho.
+
+    The recurrences of :func:`circle_moments` one level further (U3_k = (U2_{k-1} -
+    dmin U2_k) / rho).  For derivatives (the implicit stepper's Jacobian), where a
+    relative accuracy far below double precision is enough.  Requires k >= 1 and
+    0 < dmin <= rho, where each level loses at most a factor 2.
+    """
+    if not (dmin > 0.0 and rho >= dmin):
+        raise ValueError("circle_moments3: needs 0 < dmin <= rho")
+    if k < 1:
+        raise ValueError("circle_moments3: k must be >= 1")
+    s = math.sqrt(dmin * (dmin + 2.0 * rho))
+    x = (dmin + rho) / s
+    inv_s = 1.0 / s
+    # J_m = 2 pi s^-m P_{m-1}(x), J_0 = 2 pi; keep J_{k-3}, ..., J_k (unused below J_0)
+    j3 = j2 = j1 = 0.0
+    j0 = _TWO_PI  # J_0
+    p_prev = 0.0
+    p_cur = 1.0  # P_0
+    s_pow = 1.0  # s^-m
+    for m in range(1, k + 1):
+        j3, j2, j1 = j2, j1, j0
+        s_pow *= inv_s
+        j0 = _TWO_PI * p_cur * s_pow
+        n = m - 1
+        p_next = ((2 * n + 1) * x * p_cur - n * p_prev) * _reciprocal(n + 1)
+        p_prev = p_cur
+        p_cur = p_next
+    # U1_m = (J_{m-1} - dmin J_m) / rho, U1_0 = 2 pi; same for U2 (U2_0 = 3 pi), U3 (5 pi)
+    inv_rho = 1.0 / rho
+    u1_k = (j1 - dmin * j0) * inv_rho
+    u1_km1 = (j2 - dmin * j1) * inv_rho if k >= 2 else _TWO_PI
+    u1_km2 = (j3 - dmin * j2) * inv_rho if k >= 3 else _TWO_PI
+    u2_k = (u1_km1 - dmin * u1_k) * inv_rho
+    u2_km1 = (u1_km2 - dmin * u1_km1) * inv_rho if k >= 2 else _THREE_PI
+    u3_k = (u2_km1 - dmin * u2_k) * inv_rho
+    return j0, u1_k, u2_k, u3_k

@@ -24,28 +24,39 @@ from contractile_gym.physics.linalg2 import mtv
 
 
 @njit(cache=True, error_model="numpy")
+def _disk_geometry(prm, dc, ax, ay):
+    """(dmin, rho, ex, ey) of a disk: nearest distance, rho = R |a|, nearest direction."""
+    rad = prm[L.P_RADIUS]
+    na = math.sqrt(ax * ax + ay * ay)
+    rho = rad * na
+    return dc - rho, rho, -ax / na, -ay / na  # e: direction (reference frame) nearest the support
+
+
+@njit(cache=True, error_model="numpy")
+def _disk_moments(rad, dmin, rho, ex, ey, k):
+    """(I0, I1x, I1y, I2xx, I2xy, I2yy) of d^-k over a circle of radius rad."""
+    j0, u1, u2 = circle_moments(dmin, rho, k)
+    cos1 = j0 - u1  # int cos(phi) d^-k dphi
+    cos2 = j0 - 2.0 * u1 + u2  # int cos^2
+    sin2 = 2.0 * u1 - u2  # int sin^2
+    r2 = rad * rad
+    r3 = r2 * rad
+    return (
+        rad * j0,
+        r2 * cos1 * ex,
+        r2 * cos1 * ey,
+        r3 * (cos2 * ex * ex + sin2 * ey * ey),
+        r3 * (cos2 - sin2) * ex * ey,
+        r3 * (cos2 * ey * ey + sin2 * ex * ex),
+    )
+
+
+@njit(cache=True, error_model="numpy")
 def boundary_moments(prm, iprm, verts, dc, ax, ay, k):
     """(I0, I1x, I1y, I2xx, I2xy, I2yy) of d^-k over the reference boundary."""
     if iprm[L.I_SHAPE] == L.SHAPE_DISK:
-        rad = prm[L.P_RADIUS]
-        na = math.sqrt(ax * ax + ay * ay)
-        rho = rad * na
-        ex = -ax / na  # direction (reference frame) of the point nearest the support
-        ey = -ay / na
-        j0, u1, u2 = circle_moments(dc - rho, rho, k)
-        cos1 = j0 - u1  # int cos(phi) d^-k dphi
-        cos2 = j0 - 2.0 * u1 + u2  # int cos^2
-        sin2 = 2.0 * u1 - u2  # int sin^2
-        r2 = rad * rad
-        r3 = r2 * rad
-        return (
-            rad * j0,
-            r2 * cos1 * ex,
-            r2 * cos1 * ey,
-            r3 * (cos2 * ex * ex + sin2 * ey * ey),
-            r3 * (cos2 - sin2) * ex * ey,
-            r3 * (cos2 * ey * ey + sin2 * ex * ex),
-        )
+        dmin, rho, ex, ey = _disk_geometry(prm, dc, ax, ay)
+        return _disk_moments(prm[L.P_RADIUS], dmin, rho, ex, ey, k)
     nv = iprm[L.I_NVERT]
     i0 = i1x = i1y = i2xx = i2xy = i2yy = 0.0
     for i in range(nv):
@@ -116,6 +127,43 @@ ZERO_MOMENTS = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
 @njit(cache=True, error_model="numpy")
+def field_moments(prm, iprm, verts, dc, ax, ay):
+    """``(m_rep, m_adh, m_damp, m_fric)``: boundary moments of each field's exponent.
+
+    Zeros for absent fields; requires the body clear of the support (d > 0).
+    """
+    if iprm[L.I_SHAPE] == L.SHAPE_DISK:  # the geometry once for all fields
+        rad = prm[L.P_RADIUS]
+        dmin, rho, ex, ey = _disk_geometry(prm, dc, ax, ay)
+        m_rep = _disk_moments(rad, dmin, rho, ex, ey, iprm[L.I_NU_R])
+        m_adh = m_damp = m_fric = ZERO_MOMENTS
+        if prm[L.P_BETA_A] != 0.0:
+            m_adh = _disk_moments(rad, dmin, rho, ex, ey, iprm[L.I_NU_A])
+        if prm[L.P_BETA_D] != 0.0:
+            m_damp = _disk_moments(rad, dmin, rho, ex, ey, iprm[L.I_NU_D])
+        if prm[L.P_BETA_F] != 0.0:
+            if prm[L.P_BETA_D] != 0.0 and iprm[L.I_NU_F] == iprm[L.I_NU_D]:
+                m_fric = m_damp
+            else:
+                m_fric = _disk_moments(rad, dmin, rho, ex, ey, iprm[L.I_NU_F])
+        return m_rep, m_adh, m_damp, m_fric
+    m_rep = boundary_moments(prm, iprm, verts, dc, ax, ay, iprm[L.I_NU_R])
+    m_adh = ZERO_MOMENTS
+    if prm[L.P_BETA_A] != 0.0:
+        m_adh = boundary_moments(prm, iprm, verts, dc, ax, ay, iprm[L.I_NU_A])
+    m_damp = ZERO_MOMENTS
+    if prm[L.P_BETA_D] != 0.0:
+        m_damp = boundary_moments(prm, iprm, verts, dc, ax, ay, iprm[L.I_NU_D])
+    m_fric = ZERO_MOMENTS
+    if prm[L.P_BETA_F] != 0.0:
+        if prm[L.P_BETA_D] != 0.0 and iprm[L.I_NU_F] == iprm[L.I_NU_D]:
+            m_fric = m_damp
+        else:
+            m_fric = boundary_moments(prm, iprm, verts, dc, ax, ay, iprm[L.I_NU_F])
+    return m_rep, m_adh, m_damp, m_fric
+
+
+@njit(cache=True, error_model="numpy")
 def contact_moments(prm, iprm, verts, p0, pm):
     """The position-only part of the contact: ``(dmin, m_rep, m_adh, m_damp, m_fric)``.
 
@@ -126,19 +174,7 @@ def contact_moments(prm, iprm, verts, p0, pm):
     dmin = min_distance(prm, iprm, verts, dc, a[0], a[1])
     if not dmin > 0.0:
         return dmin, ZERO_MOMENTS, ZERO_MOMENTS, ZERO_MOMENTS, ZERO_MOMENTS
-    m_rep = boundary_moments(prm, iprm, verts, dc, a[0], a[1], iprm[L.I_NU_R])
-    m_adh = ZERO_MOMENTS
-    if prm[L.P_BETA_A] != 0.0:
-        m_adh = boundary_moments(prm, iprm, verts, dc, a[0], a[1], iprm[L.I_NU_A])
-    m_damp = ZERO_MOMENTS
-    if prm[L.P_BETA_D] != 0.0:
-        m_damp = boundary_moments(prm, iprm, verts, dc, a[0], a[1], iprm[L.I_NU_D])
-    m_fric = ZERO_MOMENTS
-    if prm[L.P_BETA_F] != 0.0:
-        if prm[L.P_BETA_D] != 0.0 and iprm[L.I_NU_F] == iprm[L.I_NU_D]:
-            m_fric = m_damp
-        else:
-            m_fric = boundary_moments(prm, iprm, verts, dc, a[0], a[1], iprm[L.I_NU_F])
+    m_rep, m_adh, m_damp, m_fric = field_moments(prm, iprm, verts, dc, a[0], a[1])
     return dmin, m_rep, m_adh, m_damp, m_fric
 
 

@@ -21,7 +21,7 @@ MODE_COUPLE = 1
 MODE_PRESCRIBED = 2
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def drive_mode(kind):
     if kind == L.DRIVE_COUPLE:
         return MODE_COUPLE

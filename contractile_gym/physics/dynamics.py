@@ -12,7 +12,7 @@ from __future__ import annotations
 from numba import njit
 
 from contractile_gym.physics import layout as L
-from contractile_gym.physics.contact import contact_moments, wrench_from_moments
+from contractile_gym.physics.contact import ZERO_MOMENTS, contact_moments, wrench_from_moments
 from contractile_gym.physics.drives import (
     MODE_COUPLE,
     MODE_FROZEN,
@@ -42,6 +42,7 @@ from contractile_gym.physics.linalg2 import (
 from contractile_gym.physics.material import contraction_rate, elastic_rate, reactive_couple, solve3
 
 ZERO2 = (0.0, 0.0, 0.0, 0.0)
+INADMISSIBLE = (-1.0, ZERO_MOMENTS, ZERO_MOMENTS, ZERO_MOMENTS, ZERO_MOMENTS)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -106,31 +107,32 @@ def relaxed_shape(t, y, prm, iprm, drv, pm, pd):
 
 
 @njit(cache=True, error_model="numpy")
-def rhs(t, y, prm, iprm, verts, drv, ydot):
-    """Fill ydot = dy/dt; return the nearest distance to the support.
+def evaluate(t, y, prm, iprm, verts, drv, ydot):
+    """Fill ydot = dy/dt; return y's contact moments (``contact.contact_moments``).
 
-    A non-positive return value means the state is inadmissible (the body reached
-    the support, or chi <= 0); ydot is then meaningless and the step must be retried.
+    ``moments[0]`` is the nearest distance to the support; a non-positive value means
+    the state is inadmissible (the body reached the support, or chi <= 0), ydot is then
+    meaningless and the step must be retried.
     """
     rigid = iprm[L.I_RIGID] == 1
     if not rigid and not y[L.Q_CH] > 0.0:
-        return -1.0
-    pm = body_matrices(y, rigid)[2]
+        return INADMISSIBLE
+    r, u, pm, pd = body_matrices(y, rigid)
     moments = contact_moments(prm, iprm, verts, (y[L.Q_X], y[L.Q_Y]), pm)
-    if not moments[0] > 0.0:
-        return moments[0]
-    return rhs_given_moments(t, y, prm, iprm, drv, ydot, moments)
+    if moments[0] > 0.0:
+        _rhs(t, y, prm, iprm, drv, ydot, moments, r, u, pm, pd)
+    return moments
 
 
 @njit(cache=True, error_model="numpy")
-def rhs_given_moments(t, y, prm, iprm, drv, ydot, moments):
-    """:func:`rhs` with the contact moments of y's position already computed.
+def rhs(t, y, prm, iprm, verts, drv, ydot):
+    """Fill ydot = dy/dt; return the nearest distance to the support (see :func:`evaluate`)."""
+    return evaluate(t, y, prm, iprm, verts, drv, ydot)[0]
 
-    The moments depend on position only, so a change of velocities alone (the velocity
-    columns of the Jacobian) reuses them.
-    """
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _rhs(t, y, prm, iprm, drv, ydot, moments, r, u, pm, pd):
     rigid = iprm[L.I_RIGID] == 1
-    r, u, pm, pd = body_matrices(y, rigid)
     v0 = (y[L.V_X], y[L.V_Y])
     fc, mc, dissipation = wrench_from_moments(prm, moments, v0, pd)
     dmin = moments[0]

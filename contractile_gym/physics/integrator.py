@@ -4,9 +4,11 @@ ROS34PW2 (Rang & Angermann 2005) has 4 stages, order 3 with an embedded order-2
 solution for step control, and is L-stable and stiffly accurate, so the stiff contact
 (repulsion ~ d^-(k+1), friction and damping up to 1e10 Pa s/m, relaxing in
 microseconds) is damped rather than resolved.  The mechanical unknowns (q, qdot) are
-treated implicitly with a finite-difference Jacobian refreshed every step; the relaxed
-shape and the energy integrals ride along explicitly (a W-method keeps its order
-with such a partial Jacobian).
+treated implicitly; the relaxed shape and the energy integrals ride along explicitly
+(a W-method keeps its order with such a partial Jacobian, and with any matrix).  The
+matrix (:mod:`jacobian`) is the contact part, exact and fresh every step, plus the
+smooth contact-free part by finite differences, refreshed every SMOOTH_REFRESH steps.
+Since qdot = v exactly, the linear systems reduce to ndof x ndof (see advance_body).
 
 A step is rejected and retried smaller when the error estimate exceeds the tolerance,
 when any stage would put a boundary point at d <= 0 (or chi <= 0), or when anything
@@ -22,33 +24,33 @@ import numpy as np
 from numba import njit, prange
 
 from contractile_gym.physics import layout as L
-from contractile_gym.physics.contact import contact_moments
 from contractile_gym.physics.drives import MODE_COUPLE, drive_mode
-from contractile_gym.physics.dynamics import body_matrices, rhs, rhs_given_moments
+from contractile_gym.physics.dynamics import evaluate
+from contractile_gym.physics.jacobian import contact_free, contact_jacobian, smooth_jacobian
 
 GAMMA = 0.435866521508459
-ALPHA = (
+ALPHA = np.array((
     (0.0, 0.0, 0.0),
     (0.87173304301691801, 0.0, 0.0),
     (0.84457060015369423, -0.11299064236484185, 0.0),
     (0.0, 0.0, 1.0),
-)
-GAMMAS = (
+))
+GAMMAS = np.array((
     (0.0, 0.0, 0.0),
     (-0.87173304301691801, 0.0, 0.0),
     (-0.90338057013044082, 0.054180672388095326, 0.0),
     (0.24212380706095346, -1.2232505839045147, 0.54526025533510214),
-)
-B = (0.24212380706095346, -1.2232505839045147, 1.5452602553351020, 0.435866521508459)
-B_HAT = (0.37810903145819369, -0.096042292212423178, 0.5, 0.2179332607542295)
-C = (0.0, 0.87173304301691801, 0.73157995778885238, 1.0)
+))
+B = np.array((0.24212380706095346, -1.2232505839045147, 1.5452602553351020, 0.435866521508459))
+B_HAT = np.array((0.37810903145819369, -0.096042292212423178, 0.5, 0.2179332607542295))
+C = np.array((0.0, 0.87173304301691801, 0.73157995778885238, 1.0))
 
 SAFETY = 0.9
 GROW_MAX = 5.0
 SHRINK_MIN = 0.2
 INADMISSIBLE_SHRINK = 0.25
 H_MIN = 1e-14
-FD_STEP = 1e-7
+SMOOTH_REFRESH = 20  # accepted steps between refreshes of the smooth part of the Jacobian
 
 
 @njit(cache=True, error_model="numpy")
@@ -97,7 +99,7 @@ def absolute_tolerances(prm, iprm, tol, atol):
     relative to d0 / L, velocities relative to sqrt(|g| d0), energies to m |g| d0.
     """
     d0 = prm[L.P_D0]
-    size = prm[L.P_LENGTH]
+    size = 0.5 * prm[L.P_LENGTH]  # the radius: a shape error moves the boundary by ~ size
     g = math.sqrt(prm[L.P_GX] ** 2 + prm[L.P_GY] ** 2)
     vs = math.sqrt(g * d0) if g > 0.0 else d0
     es = prm[L.P_MASS] * (g * d0 + vs * vs)
@@ -136,85 +138,57 @@ def _finite(v, n):
 
 
 @njit(cache=True, error_model="numpy")
-def _jacobian(t, y, f0, prm, iprm, verts, drv, atol, tol, ndof, yst, f, jac):
-    """Forward-difference Jacobian of (qdot, qddot) w.r.t. (q, qdot); False if inadmissible.
-
-    An exact Jacobian matters here: the friction force depends steeply on position
-    (d^-(nu_f+1)), and a W matrix without that coupling forces tiny steps.  Two exact
-    savings: the dynamics is invariant under translation along the support, so one
-    difference along the normal n gives both translation columns (d/dx = n_x d/dn,
-    d/dy = n_y d/dn); and velocity columns reuse the contact moments of y.
-    """
-    nn = 2 * ndof
-    nx = prm[L.P_NX]
-    ny_ = prm[L.P_NY]
-    pm = body_matrices(y, iprm[L.I_RIGID] == 1)[2]
-    moments = contact_moments(prm, iprm, verts, (y[L.Q_X], y[L.Q_Y]), pm)
-    for j in range(1, nn):
-        for i in range(L.NY):
-            yst[i] = y[i]
-        if j == 1:  # translation along the normal
-            dlt = FD_STEP * max(abs(y[L.Q_X]), abs(y[L.Q_Y]), atol[L.Q_X] / tol)
-            yst[L.Q_X] += dlt * nx
-            yst[L.Q_Y] += dlt * ny_
-            if not rhs(t, yst, prm, iprm, verts, drv, f) > 0.0:
-                return False
-        else:
-            cj = _component(j, ndof)
-            dlt = FD_STEP * max(abs(y[cj]), atol[cj] / tol)
-            yst[cj] += dlt
-            if j < ndof:
-                if not rhs(t, yst, prm, iprm, verts, drv, f) > 0.0:
-                    return False
-            else:
-                rhs_given_moments(t, yst, prm, iprm, drv, f, moments)
-        for i in range(nn):
-            ci = _component(i, ndof)
-            jac[i, j] = (f[ci] - f0[ci]) / dlt
-    for i in range(nn):
-        jn = jac[i, 1]
-        jac[i, 0] = nx * jn
-        jac[i, 1] = ny_ * jn
-    return True
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _component(i, ndof):
-    """State index of the i-th implicit unknown: q_0..q_{n-1}, then qdot_0..qdot_{n-1}."""
-    return L.Q_X + i if i < ndof else L.V_X + i - ndof
-
-
-@njit(cache=True, error_model="numpy")
-def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters):
+def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters,
+                 jac_smooth, smooth_age):
     """Advance one body's state row ``y`` in place from t to t_end.
 
     ``h`` is the first trial step (the last accepted step of a previous call).
     Returns ``(t_reached, h_next, status)``; counters[0] += accepted steps,
-    counters[1] += rejected steps.
+    counters[1] += rejected steps.  ``jac_smooth`` (NQ, 2 NQ) carries the smooth part
+    of the Jacobian from call to call; ``smooth_age[0]`` counts the accepted steps since
+    it was computed (set it to SMOOTH_REFRESH or more to force a refresh).
+
+    With J = [[0, I], [Jq, Jv]] (qdot = v exactly), each stage's linear system
+    (I - h gamma J) k = r reduces to the ndof x ndof Schur complement
+    S = I - h gamma Jv - (h gamma)^2 Jq:  S k_v = r_v + h gamma Jq r_q,  k_q = r_q + h gamma k_v.
     """
     ny = L.NY
     ndof = 3 if iprm[L.I_RIGID] == 1 else 5
-    nn = 2 * ndof
-    k = np.zeros((4, ny))
-    yst = np.empty(ny)
-    f = np.zeros(ny)
-    f0 = np.zeros(ny)
-    ynew = np.empty(ny)
-    atol = np.empty(ny)
-    jac = np.zeros((nn, nn))
-    wmat = np.zeros((nn, nn))
-    piv = np.zeros(nn, np.int64)
-    u = np.zeros(nn)
-    r = np.zeros(nn)
+    # scratch arrays as views of one buffer (a call is one control step: allocations count)
+    nj = ndof * 2 * ndof
+    buf = np.zeros(11 * ny + 2 * nj + ndof * ndof + 4 * ndof)
+    k = buf[:4 * ny].reshape((4, ny))  # stage increments
+    yst = buf[4 * ny:5 * ny]  # stage value
+    f = buf[5 * ny:6 * ny]
+    f0 = buf[6 * ny:7 * ny]  # dy/dt at y
+    ynew = buf[7 * ny:8 * ny]
+    fs0 = buf[8 * ny:9 * ny]  # scratch of the smooth Jacobian
+    fs = buf[9 * ny:10 * ny]
+    atol = buf[10 * ny:11 * ny]
+    o = 11 * ny
+    jac = buf[o:o + nj].reshape((ndof, 2 * ndof))  # d(accelerations)/d(q, qdot)
+    jac_contact = buf[o + nj:o + 2 * nj].reshape((ndof, 2 * ndof))
+    o += 2 * nj
+    smat = buf[o:o + ndof * ndof].reshape((ndof, ndof))  # Schur complement, LU-factored
+    o += ndof * ndof
+    uq = buf[o:o + ndof]
+    uv = buf[o + ndof:o + 2 * ndof]
+    rq = buf[o + 2 * ndof:o + 3 * ndof]
+    rv = buf[o + 3 * ndof:o + 4 * ndof]
+    piv = np.zeros(ndof, np.int64)
+    prm_free = np.empty_like(prm)  # for the smooth Jacobian (filled when it is refreshed)
     absolute_tolerances(prm, iprm, tol, atol)
     couple = drive_mode(iprm[L.I_DRIVE]) == MODE_COUPLE
 
     if not _finite(y, ny) or not (h > 0.0) or not math.isfinite(t_end):
         return t, h, L.STATUS_BAD_INPUT
-    if not rhs(t, y, prm, iprm, verts, drv, f0) > 0.0 or not _finite(f0, ny):
+    moments = evaluate(t, y, prm, iprm, verts, drv, f0)
+    if not moments[0] > 0.0 or not _finite(f0, ny):
         return t, h, L.STATUS_BAD_INPUT
 
     steps = 0
+    just_rejected = False  # no growth right after a rejection (avoids accept/reject cycles)
+    fresh = False  # jac is up to date for y
     while t < t_end:
         if steps >= max_steps:
             return t, h, L.STATUS_TOO_MANY_STEPS
@@ -225,12 +199,25 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
         if last:
             hh = t_end - t
         hg = hh * GAMMA
-        ok = _jacobian(t, y, f0, prm, iprm, verts, drv, atol, tol, ndof, yst, f, jac)
+        ok = True
+        if not fresh:
+            if smooth_age[0] >= SMOOTH_REFRESH:
+                contact_free(prm, prm_free)
+                if evaluate(t, y, prm_free, iprm, verts, drv, fs0)[0] > 0.0:
+                    smooth_jacobian(t, y, fs0, prm_free, iprm, verts, drv, ndof, yst, fs,
+                                    jac_smooth)
+                smooth_age[0] = 0
+            ok = contact_jacobian(y, prm, iprm, verts, moments, ndof, jac_contact)
+            for i in range(ndof):
+                for j in range(2 * ndof):
+                    jac[i, j] = jac_contact[i, j] + jac_smooth[i, j]
+            fresh = ok
         if ok:
-            for i in range(nn):
-                for j in range(nn):
-                    wmat[i, j] = (1.0 if i == j else 0.0) - hg * jac[i, j]
-            ok = _lu_factor(wmat, piv, nn)
+            for i in range(ndof):
+                for j in range(ndof):
+                    smat[i, j] = ((1.0 if i == j else 0.0) - hg * jac[i, ndof + j]
+                                  - hg * hg * jac[i, j])
+            ok = _lu_factor(smat, piv, ndof)
         if ok:
             for s in range(4):
                 # stage value and its derivative (stage 0 reuses f(y))
@@ -241,9 +228,9 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
                     for i in range(ny):
                         acc = y[i]
                         for j in range(s):
-                            acc += ALPHA[s][j] * k[j, i]
+                            acc += ALPHA[s, j] * k[j, i]
                         yst[i] = acc
-                    if not rhs(t + C[s] * hh, yst, prm, iprm, verts, drv, f) > 0.0:
+                    if not evaluate(t + C[s] * hh, yst, prm, iprm, verts, drv, f)[0] > 0.0:
                         ok = False
                         break
                     if not _finite(f, ny):
@@ -251,22 +238,31 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
                         break
                 # (I - h gamma J) k_s = h f(Y_s) + h J sum_j gamma_sj k_j on (q, qdot);
                 # the other components (G, energy integrals) are explicit: k_s = h f.
-                for i in range(nn):
-                    ci = _component(i, ndof)
-                    acc = 0.0
+                for i in range(ndof):
+                    aq = 0.0
+                    av = 0.0
                     for j in range(s):
-                        acc += GAMMAS[s][j] * k[j, ci]
-                    u[i] = acc
-                for i in range(nn):
-                    acc = f[_component(i, ndof)]
-                    for j in range(nn):
-                        acc += jac[i, j] * u[j]
-                    r[i] = hh * acc
-                _lu_solve(wmat, piv, nn, r)
+                        aq += GAMMAS[s, j] * k[j, L.Q_X + i]
+                        av += GAMMAS[s, j] * k[j, L.V_X + i]
+                    uq[i] = aq
+                    uv[i] = av
+                for i in range(ndof):
+                    acc = f[L.V_X + i]
+                    for j in range(ndof):
+                        acc += jac[i, j] * uq[j] + jac[i, ndof + j] * uv[j]
+                    rq[i] = hh * (f[L.Q_X + i] + uv[i])
+                    rv[i] = hh * acc
+                for i in range(ndof):
+                    acc = rv[i]
+                    for j in range(ndof):
+                        acc += hg * jac[i, j] * rq[j]
+                    uv[i] = acc
+                _lu_solve(smat, piv, ndof, uv)
                 for i in range(ny):
                     k[s, i] = hh * f[i]
-                for i in range(nn):
-                    k[s, _component(i, ndof)] = r[i]
+                for i in range(ndof):
+                    k[s, L.V_X + i] = uv[i]
+                    k[s, L.Q_X + i] = rq[i] + hg * uv[i]
         err = math.inf
         if ok:
             err = 0.0
@@ -283,7 +279,11 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
             ok = math.isfinite(err)
         if ok and err <= 1.0:
             # the accepted state must be admissible too; its derivative starts the next step
-            if rhs(t + hh, ynew, prm, iprm, verts, drv, f) > 0.0 and _finite(f, ny):
+            new_moments = evaluate(t + hh, ynew, prm, iprm, verts, drv, f)
+            if new_moments[0] > 0.0 and _finite(f, ny):
+                moments = new_moments
+                fresh = False
+                smooth_age[0] += 1
                 t = t_end if last else t + hh
                 for i in range(ny):
                     y[i] = ynew[i]
@@ -291,11 +291,15 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
                 steps += 1
                 counters[0] += 1
                 fac = GROW_MAX if err == 0.0 else min(GROW_MAX, SAFETY * err ** (-1.0 / 3.0))
+                if just_rejected:
+                    fac = min(fac, 1.0)
+                just_rejected = False
                 if not last or fac < 1.0:
                     h = hh * max(SHRINK_MIN, fac)
                 continue
             ok = False
         counters[1] += 1
+        just_rejected = True
         if ok:
             h = hh * max(SHRINK_MIN, min(1.0, SAFETY * err ** (-1.0 / 3.0)))
         else:
@@ -304,10 +308,11 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
 
 
 @njit(cache=True, error_model="numpy")
-def _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters, max_steps):
+def _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters, max_steps,
+                 jac_smooth, smooth_age):
     tb, hb, sb = advance_body(
         t[b], t_end[b], state[b], prm[b], iprm[b], verts[b], drive[b], tol, h[b], max_steps,
-        counters[b],
+        counters[b], jac_smooth[b], smooth_age[b:b + 1],
     )
     t[b] = tb
     h[b] = hb
@@ -315,19 +320,31 @@ def _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, co
 
 
 @njit(cache=True, error_model="numpy")
-def advance_serial(t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters, max_steps):
-    """Advance every body b from t[b] to t_end[b] (one thread)."""
+def advance_serial(t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters, max_steps,
+                   jac_smooth, smooth_age):
+    """Advance every body b from t[b] to t_end[b] (one thread); returns the failed count."""
     for b in range(state.shape[0]):
         if status[b] == L.STATUS_OK:
             _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters,
-                         max_steps)
+                         max_steps, jac_smooth, smooth_age)
+    return _failures(status)
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
 def advance_parallel(t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters,
-                     max_steps):
+                     max_steps, jac_smooth, smooth_age):
     """Advance every body b from t[b] to t_end[b], bodies spread over threads."""
     for b in prange(state.shape[0]):
         if status[b] == L.STATUS_OK:
             _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters,
-                         max_steps)
+                         max_steps, jac_smooth, smooth_age)
+    return _failures(status)
+
+
+@njit(cache=True, error_model="numpy")
+def _failures(status):
+    n = 0
+    for b in range(status.shape[0]):
+        if status[b] != L.STATUS_OK:
+            n += 1
+    return n

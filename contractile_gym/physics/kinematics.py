@@ -21,28 +21,28 @@ from numba import njit
 from contractile_gym.physics.linalg2 import ROT90, mm, mtm, rot
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def stretch(ka, ch):
     return ((1.0 + ka * ka) / ch, ka, ka, ch)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def stretch_dka(ka, ch):
     return (2.0 * ka / ch, 1.0, 1.0, 0.0)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def stretch_dch(ka, ch):
     return (-(1.0 + ka * ka) / (ch * ch), 0.0, 0.0, 1.0)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def matrix_of(th, ka, ch):
     """P = R(theta) U(kappa, chi)."""
     return mm(rot(th), stretch(ka, ch))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def stretch_rate(ka, ch, kad, chd):
     """dU/dt."""
     a = stretch_dka(ka, ch)
@@ -50,7 +50,7 @@ def stretch_rate(ka, ch, kad, chd):
     return (a[0] * kad + b[0] * chd, kad, kad, chd)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def matrix_rate(th, ka, ch, thd, kad, chd):
     """dP/dt = R (thd J U + dU/dt)."""
     u = stretch(ka, ch)
@@ -60,7 +60,7 @@ def matrix_rate(th, ka, ch, thd, kad, chd):
     return mm(rot(th), b)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def quadratic_acceleration(ka, ch, thd, kad, chd):
     """Body-frame W with sum_jk d2P/dq_j dq_k qd_j qd_k = R W.
 
@@ -84,7 +84,7 @@ def quadratic_acceleration(ka, ch, thd, kad, chd):
     )
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def coordinates_of(p):
     """(theta, kappa, chi) of a matrix with det 1 (polar decomposition P = R U)."""
     th = math.atan2(p[2] - p[1], p[0] + p[3])
@@ -92,7 +92,7 @@ def coordinates_of(p):
     return th, 0.5 * (u[1] + u[2]), u[3]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def coordinate_rates_of(th, ka, ch, pdot):
     """(thd, kad, chd) with matrix_rate(th, ka, ch, thd, kad, chd) == pdot.
 

@@ -15,7 +15,7 @@ IDENTITY = (1.0, 0.0, 0.0, 1.0)
 ROT90 = (0.0, -1.0, 1.0, 0.0)  # J: rotation by +pi/2, the generator of rotations
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def mm(a, b):
     """Matrix product a b."""
     return (
@@ -26,7 +26,7 @@ def mm(a, b):
     )
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def mtm(a, b):
     """a^T b."""
     return (
@@ -37,83 +37,83 @@ def mtm(a, b):
     )
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def tr(a):
     return a[0] + a[3]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def det(a):
     return a[0] * a[3] - a[1] * a[2]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def transpose(a):
     return (a[0], a[2], a[1], a[3])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def inv(a):
     d = a[0] * a[3] - a[1] * a[2]
     return (a[3] / d, -a[1] / d, -a[2] / d, a[0] / d)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def add(a, b):
     return (a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def sub(a, b):
     return (a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def scale(s, a):
     return (s * a[0], s * a[1], s * a[2], s * a[3])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def axpy(s, a, b):
     """s a + b."""
     return (s * a[0] + b[0], s * a[1] + b[1], s * a[2] + b[2], s * a[3] + b[3])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def ddot(a, b):
     """Frobenius product a . b = tr(a^T b)."""
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def sym(a):
     o = 0.5 * (a[1] + a[2])
     return (a[0], o, o, a[3])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def dev(a):
     h = 0.5 * (a[0] + a[3])
     return (a[0] - h, a[1], a[2], a[3] - h)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def mv(a, v):
     return (a[0] * v[0] + a[1] * v[1], a[2] * v[0] + a[3] * v[1])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def mtv(a, v):
     """a^T v."""
     return (a[0] * v[0] + a[2] * v[1], a[1] * v[0] + a[3] * v[1])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def outer(u, v):
     return (u[0] * v[0], u[0] * v[1], u[1] * v[0], u[1] * v[1])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def rot(theta):
     c = math.cos(theta)
     s = math.sin(theta)
@@ -124,7 +124,12 @@ def rot(theta):
 def expm_traceless(x, s):
     """exp(s X) for a traceless X, exactly: X^2 = -det(X) I (Cayley-Hamilton)."""
     delta = -(x[0] * x[3] - x[1] * x[2]) * s * s  # (sX)^2 = delta I
-    if delta > 1e-8:
+    if delta > 0.01:  # one exp for cosh and sinh (no cancellation for r > 0.1)
+        r = math.sqrt(delta)
+        e = math.exp(r)
+        c = 0.5 * (e + 1.0 / e)
+        f = 0.5 * (e - 1.0 / e) / r
+    elif delta > 1e-8:
         r = math.sqrt(delta)
         c = math.cosh(r)
         f = math.sinh(r) / r

@@ -14,19 +14,19 @@ from numba import njit
 from contractile_gym.physics.linalg2 import ddot, dev, inv, mm, mtm, sub, sym, transpose
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def strain_energy_density(f, c1):
     """phi(F) per unit relaxed volume, plane strain, det F = 1."""
     return c1 * (ddot(f, f) - 2.0)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def elastic_rate(pdot, pinv, f, finv, x):
     """L_e = dP/dt P^-1 - F X F^-1."""
     return sub(mm(pdot, pinv), mm(mm(f, x), finv))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def _pull(f, finv_t, a):
     """F^T a F^-T."""
     return mm(mtm(f, a), finv_t)
@@ -78,7 +78,7 @@ def reactive_couple(f, le, x, c1, mu, muv):
     )
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def solve3(r0, r1, r2, b):
     """Cramer's rule for a well-conditioned 3x3 system given by its rows."""
     a00, a01, a02 = r0

@@ -13,11 +13,12 @@ import numpy as np
 
 from contractile_gym.physics import layout as L
 from contractile_gym.physics.energy import O_GRAVITY, O_KINETIC, observe_parallel, observe_serial
-from contractile_gym.physics.integrator import advance_parallel, advance_serial
+from contractile_gym.physics.integrator import SMOOTH_REFRESH, advance_parallel, advance_serial
 from contractile_gym.physics.params import BodyModel
 
-DEFAULT_TOL = 1e-6
+DEFAULT_TOL = 1e-3
 DEFAULT_MAX_STEPS = 10_000_000
+FIRST_TRIAL_STEP = 1e-4  # s; the controller adapts it within a few steps
 PARALLEL_MIN_BODIES = 8  # below this, thread start-up costs more than it saves
 
 STATUS_MESSAGES = {
@@ -60,9 +61,13 @@ class BodyBatch:
         self.t = np.broadcast_to(np.asarray(t0, dtype=float), (n,)).copy()
         self.tol = float(tol)
         self.max_steps = int(max_steps)
-        self.h = np.full(n, 1e-4)  # first trial step; afterwards the last accepted one
+        self.h = np.full(n, FIRST_TRIAL_STEP)  # afterwards the last accepted step
         self.status = np.zeros(n, dtype=np.int64)
         self.counters = np.zeros((n, 2), dtype=np.int64)  # accepted, rejected steps
+        # the stepper's cache: the smooth part of each body's Jacobian and its age (steps)
+        self.jac_smooth = np.zeros((n, L.NQ, 2 * L.NQ))
+        self.jac_age = np.full(n, SMOOTH_REFRESH, dtype=np.int64)
+        self._t_end = np.empty(n)
 
     def __len__(self) -> int:
         return self.state.shape[0]
@@ -72,17 +77,32 @@ class BodyBatch:
 
         Returns the status per body (0 = ok).  Bodies that failed earlier stay put.
         """
-        t_end = self.t + np.broadcast_to(np.asarray(duration, dtype=float), self.t.shape)
+        if isinstance(duration, (float, int)):
+            np.add(self.t, duration, out=self._t_end)
+        else:
+            np.add(self.t, np.broadcast_to(np.asarray(duration, dtype=float), self.t.shape),
+                   out=self._t_end)
         kernel = advance_parallel if len(self) >= PARALLEL_MIN_BODIES else advance_serial
-        kernel(self.t, t_end, self.state, self.prm, self.iprm, self.verts, self.drive,
-               self.tol, self.h, self.status, self.counters, self.max_steps)
-        if raise_on_failure and np.any(self.status != L.STATUS_OK):
+        failed = kernel(self.t, self._t_end, self.state, self.prm, self.iprm, self.verts,
+                        self.drive, self.tol, self.h, self.status, self.counters,
+                        self.max_steps, self.jac_smooth, self.jac_age)
+        if failed and raise_on_failure:
             bad = np.flatnonzero(self.status != L.STATUS_OK)
             b = int(bad[0])
             raise IntegrationError(
                 f"{len(bad)} of {len(self)} bodies could not be advanced; body {b} stopped at "
                 f"t = {self.t[b]:.6g} s: {STATUS_MESSAGES[int(self.status[b])]}")
         return self.status
+
+    def reset_body(self, body: int, state: np.ndarray, t: float = 0.0) -> None:
+        """Restart one body from ``state`` at time ``t``: fresh step size, status,
+        counters and stepper cache, so its run does not depend on what it did before."""
+        self.state[body] = state
+        self.t[body] = t
+        self.h[body] = FIRST_TRIAL_STEP
+        self.status[body] = L.STATUS_OK
+        self.counters[body] = 0
+        self.jac_age[body] = SMOOTH_REFRESH
 
     def observe(self) -> np.ndarray:
         """Observation rows (N, energy.NO): energies, P, dP/dt, G, Q, power, ..."""
@@ -101,6 +121,7 @@ class BodyBatch:
         ratio = density / self.prm[body, L.P_RHO]
         for idx in (L.P_RHO, L.P_MASS, L.P_E11, L.P_E12, L.P_E22):
             self.prm[body, idx] *= ratio
+        self.jac_age[body] = SMOOTH_REFRESH  # the mass changed
         after = self.observe()[body]
         self.state[body, L.Z_WORK] += (after[O_KINETIC] + after[O_GRAVITY]
                                        - before[O_KINETIC] - before[O_GRAVITY])
