@@ -121,6 +121,14 @@ def _baseline_settings(name: str) -> dict[str, Any]:
     return (read_yaml(BASELINES_CONFIG) or {}).get(name, {}) or {}
 
 
+def same_tolerance(env_kwargs: dict[str, Any], reference: dict[str, Any]) -> dict[str, Any]:
+    """``env_kwargs`` with the integrator tolerance of ``reference`` (if it sets one), so
+    that a baseline is measured on the same physics as the controller it is compared to."""
+    if "tol" not in reference:
+        return dict(env_kwargs)
+    return {**env_kwargs, "tol": reference["tol"]}
+
+
 def load_agent(spec: str, env_id: str | None = None
                ) -> tuple[Callable[[Any], Any], str, dict[str, Any], Any, str]:
     """(make_policy, env_id, env_kwargs, normalizer, label) of a run, model or baseline."""

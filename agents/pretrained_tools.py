@@ -21,7 +21,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from agents.evaluate import evaluate_policy, load_agent
+from agents.evaluate import evaluate_policy, load_agent, same_tolerance
 
 PRETRAINED = Path(__file__).resolve().parent / "pretrained"
 CHECK_STEPS = 200  # length of the reference episode replayed by the test
@@ -49,12 +49,18 @@ def refresh(name: str, baseline: str, episodes: int = 5) -> Path:
     """(Re-)write a packed controller's evaluation.json and check.json."""
     out = PRETRAINED / name
     evaluation = {}
+    reference: dict[str, Any] = {}  # the baseline runs at the controller's tolerance
     for label, spec in (("controller", str(out)), ("baseline", baseline)):
         make_policy, env_id, env_kwargs, normalizer, lab = load_agent(spec)
+        if label == "controller":
+            reference = env_kwargs
+        else:
+            env_kwargs = same_tolerance(env_kwargs, reference)
         res = evaluate_policy(make_policy, env_id, env_kwargs, episodes=episodes,
                               normalizer=normalizer, label=lab)
         evaluation[label] = {"agent": spec if label == "baseline" else name,
-                             "env_id": env_id, "summary": res.summary(),
+                             "env_id": env_id, "env_kwargs": env_kwargs,
+                             "summary": res.summary(),
                              "episodes": [asdict(e) for e in res.episodes]}
     (out / "evaluation.json").write_text(json.dumps(evaluation, indent=1))
     (out / "check.json").write_text(json.dumps(reference_episode(str(out)), indent=1))

@@ -13,7 +13,13 @@ import argparse
 from pathlib import Path
 
 from agents.config import load_agent_config
-from agents.evaluate import METRICS, evaluate_policy, load_agent, plot_learning_curve
+from agents.evaluate import (
+    METRICS,
+    evaluate_policy,
+    load_agent,
+    plot_learning_curve,
+    same_tolerance,
+)
 from agents.train import train
 
 CONFIG = Path(__file__).resolve().parent.parent / "configs" / "agents" / "ppo_crawl.yaml"
@@ -38,6 +44,7 @@ def run(args: argparse.Namespace) -> int:
     results = []
     for spec in (str(run_dir), "baseline:fig9"):
         make_policy, env_id, env_kwargs, normalizer, label = load_agent(spec)
+        env_kwargs = same_tolerance(env_kwargs, cfg.env_kwargs)  # both on the same physics
         results.append(evaluate_policy(make_policy, env_id, env_kwargs, args.episodes,
                                        normalizer=normalizer, label=label,
                                        video=video if spec == str(run_dir) else None))

@@ -79,3 +79,13 @@ def test_train_save_load_evaluate_loop(tmp_path, capsys):
     assert out["env_id"] == "ContractileCrawl-v0"
     assert set(out["summary"]) >= {"distance", "cost_of_transport", "episode_return"}
     assert curve.stat().st_size > 1000
+
+
+def test_baselines_are_compared_at_the_controllers_tolerance():
+    from agents.evaluate import same_tolerance
+
+    base = {"action_mode": "contraction"}
+    assert same_tolerance(base, {"action_mode": "couple", "tol": 1e-4}) == {
+        "action_mode": "contraction", "tol": 1e-4}
+    assert same_tolerance(base, {"action_mode": "couple"}) == base
+    assert "tol" not in base  # not modified in place

@@ -38,8 +38,20 @@ def _evaluation(name: str) -> dict:
     return json.loads((Path(PRETRAINED) / name / "evaluation.json").read_text())
 
 
+def test_controller_and_baseline_were_evaluated_alike():
+    for name in NAMES:
+        ev = _evaluation(name)
+        ctrl, base = ev["controller"], ev["baseline"]
+        assert ctrl["env_id"] == base["env_id"]
+        assert ctrl["env_kwargs"].get("tol") == base["env_kwargs"].get("tol")
+        assert len(ctrl["episodes"]) == len(base["episodes"]) >= 5
+
+
 def test_crawler_beats_the_fig9_gait_as_recorded():
+    """Issue 5's bar, measured at tol 1e-4 where the motion no longer depends on the
+    tolerance (the first crawler's score did: agents/pretrained/README.md)."""
     ev = _evaluation("crawl_contraction")
+    assert ev["controller"]["env_kwargs"]["tol"] <= 1e-4
     ctrl, base = ev["controller"]["summary"], ev["baseline"]["summary"]
     assert ctrl["distance"]["mean"] >= 2.0 * base["distance"]["mean"]
     assert ctrl["cost_of_transport"]["mean"] < base["cost_of_transport"]["mean"]

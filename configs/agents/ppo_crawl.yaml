@@ -3,6 +3,7 @@
 env_id: ContractileCrawl-v0
 env_kwargs:
   action_mode: contraction
+  tol: 1.0e-4           # train where the physics is converged (docs/envs.md "Tolerance")
 n_envs: 64              # bodies stepped in one compiled call
 normalize:
   norm_obs: true

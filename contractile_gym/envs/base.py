@@ -30,7 +30,7 @@ from contractile_gym.physics import layout as L
 from contractile_gym.physics.params import BodyModel, Contact, Drive, Material, Support
 from contractile_gym.physics.shapes import disk, square
 from contractile_gym.physics.state import initial_state
-from contractile_gym.physics.system import STATUS_MESSAGES, BodyBatch
+from contractile_gym.physics.system import DEFAULT_TOL, STATUS_MESSAGES, BodyBatch
 
 SETTLE_SECONDS = 1.5  # damped settling of the resting state (see rest_state)
 SETTLE_BETA_D_AT_D0 = 2.5e5  # Pa s/m, impact damping used only while settling (nu_d = 2)
@@ -108,7 +108,7 @@ class EnvConfig:
     max_rate: float = 2.0  # 1/s, contraction mode: |X_ij| <= max_rate
     max_couple: float | None = None  # Pa, couple mode; None: max_rate * mu_v
     stretch_limit: float = 1.3  # principal stretches of G kept in [1/limit, limit]
-    tol: float = 1e-3  # integrator tolerance (relative; docs/envs.md "Tolerance")
+    tol: float = DEFAULT_TOL  # integrator tolerance (relative; docs/envs.md "Tolerance")
     max_substeps: int = 200_000  # integrator steps per control interval before failing
     reset_noise_scale: float = 0.01
     # reward

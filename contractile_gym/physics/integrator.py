@@ -96,10 +96,12 @@ def absolute_tolerances(prm, iprm, tol, atol):
     """Per-component absolute tolerances, scaled by the contact length d0.
 
     Positions are resolved relative to d0 (the contact scale), shape coordinates
-    relative to d0 / L, velocities relative to sqrt(|g| d0), energies to m |g| d0.
+    relative to d0 / R (R = half the body size: a shape error e moves the boundary by
+    about R e, so both move it by about tol d0), velocities relative to sqrt(|g| d0),
+    energies to m |g| d0.
     """
     d0 = prm[L.P_D0]
-    size = 0.5 * prm[L.P_LENGTH]  # the radius: a shape error moves the boundary by ~ size
+    size = 0.5 * prm[L.P_LENGTH]
     g = math.sqrt(prm[L.P_GX] ** 2 + prm[L.P_GY] ** 2)
     vs = math.sqrt(g * d0) if g > 0.0 else d0
     es = prm[L.P_MASS] * (g * d0 + vs * vs)

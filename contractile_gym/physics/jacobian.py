@@ -45,6 +45,7 @@ from contractile_gym.physics.dynamics import (
 )
 from contractile_gym.physics.kinematics import stretch_dch, stretch_dka
 from contractile_gym.physics.linalg2 import ROT90, ddot, mm, mtv
+from contractile_gym.physics.material import inverse3
 
 MOMENT_FD_STEP = 1e-6  # relative to the nearest distance (moments vary on that scale)
 SMOOTH_FD_STEP = 1e-7  # relative to the coordinate (or 1)
@@ -155,23 +156,6 @@ def _combine(c0, w0, c1, w1, c2, w2, w3, w4):
 
 
 @njit(cache=True, error_model="numpy")
-def _inverse3(r0, r1, r2):
-    """Rows of the inverse of the 3x3 matrix with rows r0, r1, r2 (cofactors)."""
-    a00, a01, a02 = r0
-    a10, a11, a12 = r1
-    a20, a21, a22 = r2
-    c00 = a11 * a22 - a12 * a21
-    c01 = a12 * a20 - a10 * a22
-    c02 = a10 * a21 - a11 * a20
-    s = 1.0 / (a00 * c00 + a01 * c01 + a02 * c02)
-    return (
-        (c00 * s, (a02 * a21 - a01 * a22) * s, (a01 * a12 - a02 * a11) * s),
-        (c01 * s, (a00 * a22 - a02 * a20) * s, (a02 * a10 - a00 * a12) * s),
-        (c02 * s, (a01 * a20 - a00 * a21) * s, (a00 * a11 - a01 * a10) * s),
-    )
-
-
-@njit(cache=True, error_model="numpy")
 def _accelerations(dw, inv_mass, rigid, d_th, d_ka, d_ch, kinv):
     """Generalized accelerations caused by a wrench change dw (mass matrix at y)."""
     mt = (dw[2], dw[3], dw[4], dw[5])
@@ -215,7 +199,7 @@ def contact_jacobian(y, prm, iprm, verts, moments, ndof, jac):
     if rigid:
         kinv = ((1.0 / k00, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
     else:
-        kinv = _inverse3(
+        kinv = inverse3(
             (k00, ddot(d_th, m_ka), ddot(d_th, m_ch)),
             (ddot(d_ka, m_th), ddot(d_ka, m_ka), ddot(d_ka, m_ch)),
             (ddot(d_ch, m_th), ddot(d_ch, m_ka), ddot(d_ch, m_ch)),

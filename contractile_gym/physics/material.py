@@ -79,16 +79,28 @@ def reactive_couple(f, le, x, c1, mu, muv):
 
 
 @njit(cache=True, error_model="numpy")
-def solve3(r0, r1, r2, b):
-    """Cramer's rule for a well-conditioned 3x3 system given by its rows."""
+def inverse3(r0, r1, r2):
+    """Rows of the inverse of the 3x3 matrix with rows r0, r1, r2 (cofactors)."""
     a00, a01, a02 = r0
     a10, a11, a12 = r1
     a20, a21, a22 = r2
     c00 = a11 * a22 - a12 * a21
     c01 = a12 * a20 - a10 * a22
     c02 = a10 * a21 - a11 * a20
-    det = a00 * c00 + a01 * c01 + a02 * c02
-    x0 = (b[0] * c00 + b[1] * (a02 * a21 - a01 * a22) + b[2] * (a01 * a12 - a02 * a11)) / det
-    x1 = (b[0] * c01 + b[1] * (a00 * a22 - a02 * a20) + b[2] * (a02 * a10 - a00 * a12)) / det
-    x2 = (b[0] * c02 + b[1] * (a01 * a20 - a00 * a21) + b[2] * (a00 * a11 - a01 * a10)) / det
-    return (x0, x1, x2)
+    s = 1.0 / (a00 * c00 + a01 * c01 + a02 * c02)
+    return (
+        (c00 * s, (a02 * a21 - a01 * a22) * s, (a01 * a12 - a02 * a11) * s),
+        (c01 * s, (a00 * a22 - a02 * a20) * s, (a02 * a10 - a00 * a12) * s),
+        (c02 * s, (a01 * a20 - a00 * a21) * s, (a00 * a11 - a01 * a10) * s),
+    )
+
+
+@njit(cache=True, error_model="numpy")
+def solve3(r0, r1, r2, b):
+    """x with A x = b for a well-conditioned 3x3 matrix A given by its rows."""
+    m = inverse3(r0, r1, r2)
+    return (
+        m[0][0] * b[0] + m[0][1] * b[1] + m[0][2] * b[2],
+        m[1][0] * b[0] + m[1][1] * b[1] + m[1][2] * b[2],
+        m[2][0] * b[0] + m[2][1] * b[1] + m[2][2] * b[2],
+    )

@@ -1,6 +1,7 @@
 env_id: ContractileCrawl-v0
 env_kwargs:
   action_mode: contraction
+  tol: 0.0001
 n_envs: 64
 normalize:
   norm_obs: true
@@ -22,7 +23,7 @@ ppo:
   clip_range: 0.2
   ent_coef: 0.0
   max_grad_norm: 0.5
-total_timesteps: 2000000
-seed: 0
+total_timesteps: 4000000
+seed: 1
 checkpoint_every: 200000
 eval_episodes: 5
