@@ -38,7 +38,10 @@ def test_circle_moments3_against_quadrature(dmin, rho, k):
         def f(p):
             u = 1.0 - math.cos(p)
             return u**n * (dmin + rho * u) ** -k
-        return 2.0 * quad(f, 0.0, math.pi, epsabs=0.0, epsrel=1e-13, limit=500)[0]
+        width = math.sqrt(dmin / rho)  # of the peak at phi = 0
+        breaks = [p for p in (width, 10 * width, 100 * width) if p < math.pi]
+        return 2.0 * quad(f, 0.0, math.pi, epsabs=0.0, epsrel=1e-12, limit=500,
+                          points=breaks)[0]
 
     for n in range(4):
         assert got[n] == pytest.approx(ref(n), rel=1e-9), n
