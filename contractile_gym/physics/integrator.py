@@ -158,7 +158,7 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
     ndof = 3 if iprm[L.I_RIGID] == 1 else 5
     # scratch arrays as views of one buffer (a call is one control step: allocations count)
     nj = ndof * 2 * ndof
-    buf = np.zeros(11 * ny + 2 * nj + ndof * ndof + 4 * ndof)
+    buf = np.zeros(11 * ny + 2 * nj + ndof * ndof + 4 * ndof + L.NP)
     k = buf[:4 * ny].reshape((4, ny))  # stage increments
     yst = buf[4 * ny:5 * ny]  # stage value
     f = buf[5 * ny:6 * ny]
@@ -177,8 +177,9 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
     uv = buf[o + ndof:o + 2 * ndof]
     rq = buf[o + 2 * ndof:o + 3 * ndof]
     rv = buf[o + 3 * ndof:o + 4 * ndof]
+    o += 4 * ndof
+    prm_free = buf[o:o + L.NP]  # for the smooth Jacobian (filled when it is refreshed)
     piv = np.zeros(ndof, np.int64)
-    prm_free = np.empty_like(prm)  # for the smooth Jacobian (filled when it is refreshed)
     absolute_tolerances(prm, iprm, tol, atol)
     couple = drive_mode(iprm[L.I_DRIVE]) == MODE_COUPLE
 
