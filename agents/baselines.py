@@ -96,7 +96,7 @@ def tune(name: str, env_id: str, grid: dict[str, list[Any]], score: str, episode
          env_kwargs: dict[str, Any] | None = None, max_steps: int | None = None,
          seed: int = 0) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     """Grid search of a gait's parameters; returns (best parameters, every result)."""
-    from agents.evaluate import evaluate_policy
+    from contractile_gym.agents.evaluate import evaluate_policy
 
     base = make_gait(name)
     results = []

@@ -3,8 +3,9 @@
     contractile-gym evaluate RUN_OR_MODEL [--env ID] [--episodes N] [--video out.mp4]
                                           [--plot curve.png] [--json]
 
-RUN_OR_MODEL is a run folder of ``agents.train``, a ``model.zip``, or ``baseline:fig9`` /
-``baseline:fig8`` (parameters from ``configs/agents/baselines.yaml`` when present).
+RUN_OR_MODEL is a run folder of ``contractile_gym.agents.train``, a ``model.zip``, or
+``baseline:fig9`` / ``baseline:fig8`` (parameters from ``configs/agents/baselines.yaml``
+when present).
 Metrics per episode: return; distance crawled (x at the end minus x at the start, in the
 task's forward direction); peak clearance (highest distance of the lowest boundary point
 from the floor); mean speed (distance / duration); energy spent (the actuator's positive
@@ -22,8 +23,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-
-from agents import baselines
+from contractile_gym.agents import baselines
 
 BASELINES_CONFIG = Path(__file__).resolve().parent.parent / "configs" / "agents" / "baselines.yaml"
 METRICS = ("episode_return", "distance", "peak_clearance", "mean_speed", "energy",
@@ -139,9 +139,8 @@ def load_agent(spec: str, env_id: str | None = None
         env_kwargs = {**settings.get("env_kwargs", {}), "action_mode": gait.action_mode}
         env = env_id or settings.get("env_id") or baselines.DEFAULT_ENV[name]
         return (lambda e: baselines.OpenLoopPolicy(gait, e)), env, env_kwargs, None, spec
+    from contractile_gym.agents.config import load_agent_config
     from stable_baselines3 import PPO
-
-    from agents.config import load_agent_config
 
     path = Path(spec)
     run_dir = path if path.is_dir() else path.parent
@@ -186,7 +185,7 @@ def plot_learning_curve(run_dir: str | Path, out: str | Path) -> Path:
 
 
 def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:
-    parser = parser or argparse.ArgumentParser(prog="python -m agents.evaluate",
+    parser = parser or argparse.ArgumentParser(prog="python -m contractile_gym.agents.evaluate",
                                                description=__doc__.splitlines()[0])
     parser.add_argument("agent", help="run folder, model.zip, or baseline:fig9 / baseline:fig8")
     parser.add_argument("--env", help="environment id (default: the run's or the baseline's)")

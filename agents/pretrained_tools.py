@@ -1,12 +1,12 @@
 """Package a training run as a pretrained controller, and check one against its record.
 
-    python -m agents.pretrained_tools pack RUN_DIR NAME --baseline baseline:fig9
+    python -m contractile_gym.agents.pretrained_tools pack RUN_DIR NAME --baseline baseline:fig9
 
 writes ``agents/pretrained/NAME/`` with the model, its normalisation statistics, config,
 training summary, the evaluation next to the baseline's (5 episodes each), and a short
 reference episode (``check.json``) that ``tests/test_pretrained.py`` replays.
 
-    python -m agents.pretrained_tools refresh NAME --baseline baseline:fig9
+    python -m contractile_gym.agents.pretrained_tools refresh NAME --baseline baseline:fig9
 
 re-evaluates a packed controller and re-records its reference episode, keeping the model
 (after a change of the simulation core that moves trajectories within its tolerance).
@@ -21,7 +21,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from agents.evaluate import evaluate_policy, load_agent, same_tolerance
+from contractile_gym.agents.evaluate import evaluate_policy, load_agent, same_tolerance
 
 PRETRAINED = Path(__file__).resolve().parent / "pretrained"
 CHECK_STEPS = 200  # length of the reference episode replayed by the test
@@ -68,7 +68,7 @@ def refresh(name: str, baseline: str, episodes: int = 5) -> Path:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m agents.pretrained_tools")
+    parser = argparse.ArgumentParser(prog="python -m contractile_gym.agents.pretrained_tools")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("pack", help="package a run folder as agents/pretrained/NAME")
     p.add_argument("run_dir", type=Path)

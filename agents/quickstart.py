@@ -12,21 +12,21 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from agents.config import load_agent_config
-from agents.evaluate import (
+from contractile_gym.agents.config import load_agent_config
+from contractile_gym.agents.evaluate import (
     METRICS,
     evaluate_policy,
     load_agent,
     plot_learning_curve,
     same_tolerance,
 )
-from agents.train import train
+from contractile_gym.agents.train import train
 
 CONFIG = Path(__file__).resolve().parent.parent / "configs" / "agents" / "ppo_crawl.yaml"
 
 
 def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:
-    parser = parser or argparse.ArgumentParser(prog="python -m agents.quickstart",
+    parser = parser or argparse.ArgumentParser(prog="python -m contractile_gym.agents.quickstart",
                                                description=__doc__.splitlines()[0])
     parser.add_argument("--timesteps", type=int, default=200_000,
                         help="training budget (default 200000: a few minutes on 2 cores)")

@@ -1,6 +1,6 @@
 """Train PPO on a contractile_gym task from a YAML config.
 
-    python -m agents.train configs/agents/ppo_crawl.yaml [--timesteps N] [--seed S]
+    python -m contractile_gym.agents.train configs/agents/ppo_crawl.yaml [--timesteps N] [--seed S]
                                                           [--n-envs N] [--out DIR]
 
 All bodies of the run step in one compiled call (the native vector env behind an SB3
@@ -18,9 +18,8 @@ from datetime import datetime
 from pathlib import Path
 
 import yaml
-
-from agents.config import AgentConfig, load_agent_config
-from agents.envs import make_vec_env
+from contractile_gym.agents.config import AgentConfig, load_agent_config
+from contractile_gym.agents.envs import make_vec_env
 
 
 def default_run_dir(cfg: AgentConfig) -> Path:
@@ -67,7 +66,7 @@ def train(cfg: AgentConfig, out: str | Path | None = None, progress: bool = True
 
 
 def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:
-    parser = parser or argparse.ArgumentParser(prog="python -m agents.train",
+    parser = parser or argparse.ArgumentParser(prog="python -m contractile_gym.agents.train",
                                                description=__doc__.splitlines()[0])
     parser.add_argument("config", help="agent config YAML (configs/agents/*.yaml)")
     parser.add_argument("--timesteps", type=int, help="override total_timesteps")

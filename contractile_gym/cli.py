@@ -125,7 +125,8 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-# agents' subcommands: (help, description); each agents.NAME module has build_parser/run
+# agents' subcommands: (help, description); each contractile_gym.agents.NAME module
+# has build_parser/run
 _AGENT_COMMANDS = {
     "train": ("train PPO from an agent config (configs/agents/*.yaml)",
               "Train a controller with PPO on the native vector environment; the run folder "
@@ -140,12 +141,12 @@ _AGENT_COMMANDS = {
 
 
 def _agent_command(name: str) -> Callable[[argparse._SubParsersAction], None]:
-    """The ``add`` function of the agents' subcommand ``name`` (module agents.NAME)."""
+    """The ``add`` function of the agents' subcommand ``name``."""
 
     def add(subparsers: argparse._SubParsersAction) -> None:
         import importlib
 
-        module = importlib.import_module(f"agents.{name}")
+        module = importlib.import_module(f"contractile_gym.agents.{name}")
         help_, description = _AGENT_COMMANDS[name]
         p = subparsers.add_parser(name, help=help_, description=description)
         module.build_parser(p)

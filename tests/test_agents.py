@@ -10,9 +10,10 @@ import pytest
 
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 
-from agents.baselines import Fig8Couple, Fig9Gait, OpenLoopPolicy  # noqa: E402
-from agents.config import AgentConfigError, load_agent_config, parse_agent_config  # noqa: E402
-from agents.evaluate import evaluate_policy, load_agent  # noqa: E402
+from contractile_gym.agents.baselines import Fig8Couple, Fig9Gait, OpenLoopPolicy  # noqa: E402
+from contractile_gym.agents.config import AgentConfigError, load_agent_config, parse_agent_config  # noqa: E402
+from contractile_gym.agents.evaluate import evaluate_policy, load_agent  # noqa: E402
+
 from contractile_gym.cli import main  # noqa: E402
 
 
@@ -82,7 +83,7 @@ def test_train_save_load_evaluate_loop(tmp_path, capsys):
 
 
 def test_baselines_are_compared_at_the_controllers_tolerance():
-    from agents.evaluate import same_tolerance
+    from contractile_gym.agents.evaluate import same_tolerance
 
     base = {"action_mode": "contraction"}
     assert same_tolerance(base, {"action_mode": "couple", "tol": 1e-4}) == {

@@ -15,7 +15,7 @@ import pytest
 
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 
-from agents.pretrained_tools import PRETRAINED, reference_episode  # noqa: E402
+from contractile_gym.agents.pretrained_tools import PRETRAINED, reference_episode  # noqa: E402
 
 NAMES = sorted(p.name for p in PRETRAINED.iterdir() if (p / "model.zip").exists())
 METRICS = ("episode_return", "distance", "peak_clearance", "energy")
