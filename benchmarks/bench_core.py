@@ -49,11 +49,11 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from contractile_gym.physics import energy as E
+from contractile_gym.physics import layout
+from contractile_gym.physics.batch import DEFAULT_TOL, BodyBatch
 from contractile_gym.physics.params import BodyModel, Contact, Drive, Material
 from contractile_gym.physics.shapes import disk
 from contractile_gym.physics.state import initial_state
-from contractile_gym.physics.system import DEFAULT_TOL, BodyBatch
 
 REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 D0 = 0.002
@@ -122,10 +122,10 @@ def energy_residual(rows: np.ndarray) -> dict[str, float]:
 
     Returns the worst body's max |residual| / scale and final |residual| / scale.
     """
-    k, u, phi, w = (rows[..., c] for c in (E.O_KINETIC, E.O_GRAVITY, E.O_ELASTIC,
-                                           E.O_CONTACT))
-    work = rows[..., E.O_WORK] - rows[0, :, E.O_WORK]
-    diss = rows[..., E.O_DISSIPATED] - rows[0, :, E.O_DISSIPATED]
+    k, u, phi, w = (rows[..., c] for c in (layout.O_KINETIC, layout.O_GRAVITY, layout.O_ELASTIC,
+                                           layout.O_CONTACT))
+    work = rows[..., layout.O_WORK] - rows[0, :, layout.O_WORK]
+    diss = rows[..., layout.O_DISSIPATED] - rows[0, :, layout.O_DISSIPATED]
     mech = k + u + phi + w
     res = (mech - mech[0]) - work + diss
     scale = np.max(np.maximum.reduce([k + np.abs(u - u[0]) + phi + np.abs(w - w[0]),
@@ -228,7 +228,7 @@ COMPILE_SNIPPET = textwrap.dedent("""
     from contractile_gym.physics.params import BodyModel, Contact, Drive, Material
     from contractile_gym.physics.shapes import disk
     from contractile_gym.physics.state import initial_state
-    from contractile_gym.physics.system import BodyBatch
+    from contractile_gym.physics.batch import BodyBatch
     t_import = time.perf_counter() - t
     d0 = 0.002
     m = BodyModel(shape=disk(1.0), material=Material(density=400, c1=6e4, mu=100, mu_v=1e3),

@@ -41,7 +41,7 @@ import numba
 import numpy as np
 
 import contractile_gym  # noqa: F401  (registers the environments)
-from contractile_gym.physics import energy as E
+from contractile_gym.physics import layout
 
 IDS = ("ContractileCrawl-v0", "ContractileJump-v0")
 HOPPER = "Hopper-v5"
@@ -158,9 +158,10 @@ def tolerance_sweep(tols: list[float], steps: int) -> list[dict]:
             obs_rows.append(g.rows[0].copy())
         wall = time.perf_counter() - t0
         o = np.array(obs_rows)
-        k, u, phi, w = (o[:, c] for c in (E.O_KINETIC, E.O_GRAVITY, E.O_ELASTIC, E.O_CONTACT))
-        work = o[:, E.O_WORK] - o[0, E.O_WORK]
-        diss = o[:, E.O_DISSIPATED] - o[0, E.O_DISSIPATED]
+        k, u, phi, w = (o[:, c] for c in (layout.O_KINETIC, layout.O_GRAVITY,
+                                          layout.O_ELASTIC, layout.O_CONTACT))
+        work = o[:, layout.O_WORK] - o[0, layout.O_WORK]
+        diss = o[:, layout.O_DISSIPATED] - o[0, layout.O_DISSIPATED]
         mech = k + u + phi + w
         res = (mech - mech[0]) - work + diss
         scale = float(np.max(np.maximum.reduce(

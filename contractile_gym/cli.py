@@ -16,7 +16,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from contractile_gym.config import ConfigError
-from contractile_gym.physics.system import IntegrationError
+from contractile_gym.physics.batch import IntegrationError
 
 PROG = "contractile-gym"
 

@@ -23,9 +23,9 @@ import numpy as np
 import yaml
 
 from contractile_gym.physics import shapes
+from contractile_gym.physics.batch import DEFAULT_MAX_STEPS, DEFAULT_TOL
 from contractile_gym.physics.params import BodyModel, Contact, Drive, Material, Support
 from contractile_gym.physics.state import initial_state
-from contractile_gym.physics.system import DEFAULT_MAX_STEPS, DEFAULT_TOL
 
 __all__ = [
     "ConfigError",

@@ -433,36 +433,36 @@ def trajectory_rows(traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
     Rebuilt from the trajectory's arrays (which hold every observed quantity and the
     chart coordinates), so a run can be rendered without re-simulating it.
     """
-    from contractile_gym.physics import energy as E
-    from contractile_gym.physics import layout as L
+    from contractile_gym.physics import layout
     from contractile_gym.physics.kinematics import coordinate_rates_of, coordinates_of
 
     n = len(traj.t)
-    obs = np.zeros((n, E.NO))
-    for name, col in (("energy_kinetic", E.O_KINETIC), ("energy_gravity", E.O_GRAVITY),
-                      ("energy_elastic", E.O_ELASTIC), ("energy_contact", E.O_CONTACT),
-                      ("dissipated", E.O_DISSIPATED), ("external_work", E.O_WORK),
-                      ("power", E.O_POWER), ("min_distance", E.O_MIN_DISTANCE)):
+    obs = np.zeros((n, layout.NO))
+    for name, col in (("energy_kinetic", layout.O_KINETIC), ("energy_gravity", layout.O_GRAVITY),
+                      ("energy_elastic", layout.O_ELASTIC), ("energy_contact", layout.O_CONTACT),
+                      ("dissipated", layout.O_DISSIPATED), ("external_work", layout.O_WORK),
+                      ("power", layout.O_POWER), ("min_distance", layout.O_MIN_DISTANCE)):
         obs[:, col] = getattr(traj, name)
-    for name, col in (("P", E.O_P), ("Pdot", E.O_PDOT), ("G", E.O_G), ("Q", E.O_Q)):
+    for name, col in (("P", layout.O_P), ("Pdot", layout.O_PDOT), ("G", layout.O_G),
+                      ("Q", layout.O_Q)):
         obs[:, col:col + 4] = getattr(traj, name).reshape(n, 4)
-    y = np.zeros((n, L.NY))
-    y[:, [L.Q_X, L.Q_Y]] = traj.p0
-    y[:, [L.V_X, L.V_Y]] = traj.v0
-    y[:, L.Q_TH] = traj.angle
-    y[:, L.V_TH] = traj.angular_velocity
-    y[:, L.Q_KA] = traj.kappa
-    y[:, L.Q_CH] = traj.chi
-    y[:, L.Z_DISSIPATED] = traj.dissipated
-    y[:, L.Z_WORK] = traj.external_work
+    y = np.zeros((n, layout.NY))
+    y[:, [layout.Q_X, layout.Q_Y]] = traj.p0
+    y[:, [layout.V_X, layout.V_Y]] = traj.v0
+    y[:, layout.Q_TH] = traj.angle
+    y[:, layout.V_TH] = traj.angular_velocity
+    y[:, layout.Q_KA] = traj.kappa
+    y[:, layout.Q_CH] = traj.chi
+    y[:, layout.Z_DISSIPATED] = traj.dissipated
+    y[:, layout.Z_WORK] = traj.external_work
     rigid = _rigid(traj)
     for i in range(n):
         if not rigid:
             _, kad, chd = coordinate_rates_of(float(traj.angle[i]), float(traj.kappa[i]),
                                               float(traj.chi[i]),
                                               tuple(float(v) for v in traj.Pdot[i].ravel()))
-            y[i, L.V_KA], y[i, L.V_CH] = kad, chd
-        y[i, [L.G_TH, L.G_KA, L.G_CH]] = coordinates_of(tuple(float(v)
+            y[i, layout.V_KA], y[i, layout.V_CH] = kad, chd
+        y[i, [layout.G_TH, layout.G_KA, layout.G_CH]] = coordinates_of(tuple(float(v)
                                                               for v in traj.G[i].ravel()))
     return y, obs
 
@@ -478,7 +478,7 @@ def write_trajectory_video(traj: Trajectory, path: str | Path, fps: float = 25.0
     path written (``.gif`` when no MP4 encoder is available).
     """
     from contractile_gym.config import load_config
-    from contractile_gym.physics import layout as L
+    from contractile_gym.physics import layout
     from contractile_gym.rendering import Renderer, scene_from_state, write_video
 
     cfg = load_config(_config(traj))
@@ -500,7 +500,7 @@ def write_trajectory_video(traj: Trajectory, path: str | Path, fps: float = 25.0
             if cfg.density_ramp is not None:  # the weight arrow follows the ramped density
                 ratio = cfg.density_ramp.density(rho0, float(traj.t[i])) / rho0
                 p = prm.copy()
-                for k in (L.P_RHO, L.P_MASS, L.P_E11, L.P_E12, L.P_E22):
+                for k in (layout.P_RHO, layout.P_MASS, layout.P_E11, layout.P_E12, layout.P_E22):
                     p[k] *= ratio
             scene = scene_from_state(model, states[i], observations[i],
                                      trace=traj.p0[:i + 1] if trace else None,

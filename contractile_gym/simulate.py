@@ -16,19 +16,20 @@ from pathlib import Path
 import numpy as np
 
 from contractile_gym.config import RunConfig, load_config
-from contractile_gym.physics import energy as E
-from contractile_gym.physics import layout as L
-from contractile_gym.physics.system import STATUS_MESSAGES, BodyBatch, IntegrationError
+from contractile_gym.physics import layout
+from contractile_gym.physics.batch import STATUS_MESSAGES, BodyBatch, IntegrationError
 
 __all__ = ["Trajectory", "simulate"]
 
 # Trajectory array -> observation column (energy.O_*) or state column (layout.*)
-_OBSERVED = {"energy_kinetic": E.O_KINETIC, "energy_gravity": E.O_GRAVITY,
-             "energy_elastic": E.O_ELASTIC, "energy_contact": E.O_CONTACT,
-             "dissipated": E.O_DISSIPATED, "external_work": E.O_WORK, "power": E.O_POWER,
-             "min_distance": E.O_MIN_DISTANCE}
-_MATRICES = {"P": E.O_P, "Pdot": E.O_PDOT, "G": E.O_G, "Q": E.O_Q}
-_STATE = {"angle": L.Q_TH, "angular_velocity": L.V_TH, "kappa": L.Q_KA, "chi": L.Q_CH}
+_OBSERVED = {"energy_kinetic": layout.O_KINETIC, "energy_gravity": layout.O_GRAVITY,
+             "energy_elastic": layout.O_ELASTIC, "energy_contact": layout.O_CONTACT,
+             "dissipated": layout.O_DISSIPATED, "external_work": layout.O_WORK,
+             "power": layout.O_POWER,
+             "min_distance": layout.O_MIN_DISTANCE}
+_MATRICES = {"P": layout.O_P, "Pdot": layout.O_PDOT, "G": layout.O_G, "Q": layout.O_Q}
+_STATE = {"angle": layout.Q_TH, "angular_velocity": layout.V_TH, "kappa": layout.Q_KA,
+          "chi": layout.Q_CH}
 
 
 @dataclass
@@ -150,7 +151,7 @@ def simulate(config: dict | str | Path | RunConfig, t_end: float | None = None,
     """Simulate the run described by ``config`` (see docs/config.md).
 
     ``t_end`` and ``tol`` override ``run.t_end`` and ``run.tol``.  If the integrator fails,
-    :class:`~contractile_gym.physics.system.IntegrationError` is raised naming the time
+    :class:`~contractile_gym.physics.batch.IntegrationError` is raised naming the time
     reached; with ``raise_on_failure=False`` the trajectory up to that time is returned
     instead, its last sample at the failure time and ``status`` saying why.
     """
@@ -177,7 +178,7 @@ def simulate(config: dict | str | Path | RunConfig, t_end: float | None = None,
         # run.max_steps budgets the whole run, not one interval
         batch.max_steps = max(run.max_steps - int(batch.counters[0, 0]), 0)
         code = int(batch.advance(target - batch.t[0], raise_on_failure=False)[0])
-        if code != L.STATUS_OK:
+        if code != layout.STATUS_OK:
             status = (f"stopped at t = {batch.t[0]:.6g} s of {run.t_end:g} s: "
                       f"{STATUS_MESSAGES[code]}")
             if raise_on_failure:
@@ -198,8 +199,8 @@ def simulate(config: dict | str | Path | RunConfig, t_end: float | None = None,
     obs_a, states_a, n = np.array(obs), np.array(states), len(obs)
     return Trajectory(
         t=np.array(ts),
-        p0=states_a[:, [L.Q_X, L.Q_Y]],
-        v0=states_a[:, [L.V_X, L.V_Y]],
+        p0=states_a[:, [layout.Q_X, layout.Q_Y]],
+        v0=states_a[:, [layout.V_X, layout.V_Y]],
         **{k: obs_a[:, c:c + 4].reshape(n, 2, 2) for k, c in _MATRICES.items()},
         **{k: obs_a[:, c] for k, c in _OBSERVED.items()},
         **{k: states_a[:, c] for k, c in _STATE.items()},

@@ -9,8 +9,8 @@ import pytest
 
 from contractile_gym.cli import main
 from contractile_gym.config import ConfigError, load_config
-from contractile_gym.physics import layout as L
-from contractile_gym.physics.system import IntegrationError
+from contractile_gym.physics import layout
+from contractile_gym.physics.batch import IntegrationError
 from contractile_gym.simulate import Trajectory, simulate
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "configs" / "examples"
@@ -53,7 +53,7 @@ def test_example_files_exist():
 @pytest.mark.parametrize("path", EXAMPLE_FILES, ids=lambda p: p.stem)
 def test_examples_load(path):
     cfg = load_config(path)
-    assert cfg.state0.shape == (L.NY,)
+    assert cfg.state0.shape == (layout.NY,)
     assert cfg.alpha_r > 0
     # the normalised data is a valid config of the same run
     again = load_config(cfg.data)
@@ -69,8 +69,8 @@ def test_rigid_disk_drop_values():
     assert math.isclose(c.beta_d, 1e-5, rel_tol=1e-12)
     assert math.isclose(c.beta_f, 1.6e10 * 0.002**6, rel_tol=1e-12)  # 1.024e-6, "1e-6"
     # lowest point 0.15 m up, 5 m/s horizontally
-    assert math.isclose(cfg.state0[L.Q_Y], 0.65, rel_tol=1e-12)
-    assert tuple(cfg.state0[[L.V_X, L.V_Y]]) == (5.0, 0.0)
+    assert math.isclose(cfg.state0[layout.Q_Y], 0.65, rel_tol=1e-12)
+    assert tuple(cfg.state0[[layout.V_X, layout.V_Y]]) == (5.0, 0.0)
 
 
 def test_soft_crawler_values():
@@ -79,7 +79,7 @@ def test_soft_crawler_values():
     assert d.kind == "rotating_contraction" and d.gamma0 == 1.2
     assert math.isclose(d.omega, 2 * math.pi / 1.15, rel_tol=1e-12)
     assert math.isclose(d.spin, 0.87 * math.pi / 1.15, rel_tol=1e-9)
-    assert math.isclose(cfg.state0[L.Q_Y], 0.5013, rel_tol=1e-12)
+    assert math.isclose(cfg.state0[layout.Q_Y], 0.5013, rel_tol=1e-12)
 
 
 @pytest.mark.parametrize("nu_d, nu_f", [(2, 2), (4, 6), (3, 1)])
@@ -113,7 +113,7 @@ initial: {clearance: 2e-3}
     assert cfg.model.material.density == 1000.0  # "1e3" is a float, not a string
     assert cfg.model.support.normal == (0.0, 1.0)
     assert math.isclose(cfg.model.drive.omega, 2 * math.pi / 0.4)
-    assert math.isclose(cfg.state0[L.Q_Y], 1.0 + 1.0 + 0.002)
+    assert math.isclose(cfg.state0[layout.Q_Y], 1.0 + 1.0 + 0.002)
 
 
 # --------------------------------------------------------------------------- refused configs

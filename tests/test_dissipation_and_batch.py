@@ -9,12 +9,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from contractile_gym.physics import layout as L
+from contractile_gym.physics import layout
+from contractile_gym.physics.batch import BodyBatch, IntegrationError
 from contractile_gym.physics.contact import contact_wrench
 from contractile_gym.physics.kinematics import matrix_of
 from contractile_gym.physics.params import BodyModel, Contact, Drive, Material
 from contractile_gym.physics.shapes import disk, square
-from contractile_gym.physics.system import BodyBatch, IntegrationError
 from tests.models import fig4_friction_disk, fig9_crawler, soft_couple_disk
 
 finite = st.floats(-10, 10, allow_nan=False)
@@ -80,7 +80,7 @@ def test_halving_tolerance_changes_trajectory_less_than_error_estimate(case):
     a = _run(model, state, 1.0, tol)
     b = _run(model, state, 1.0, tol / 2)
     est = global_error_estimate(model.pack()[0], np.maximum(abs(a), abs(b)), tol, 1.0)
-    for idx in range(L.Z_DISSIPATED):
+    for idx in range(layout.Z_DISSIPATED):
         assert abs(a[idx] - b[idx]) < est[idx], (idx, abs(a[idx] - b[idx]), est[idx])
 
 
@@ -89,7 +89,7 @@ def test_batch_equals_single_bodies():
     cases = cases * 3  # 12 bodies: the parallel kernel
     models = [c[0] for c in cases]
     states = np.stack([c[1] for c in cases])
-    states[:, L.V_X] += np.linspace(0, 0.1, len(cases))
+    states[:, layout.V_X] += np.linspace(0, 0.1, len(cases))
     batch = BodyBatch(models, states, tol=1e-6)
     for _ in range(10):
         batch.advance(0.02)
@@ -103,11 +103,11 @@ def test_batch_equals_single_bodies():
 def test_non_finite_state_is_refused_not_propagated():
     model, state = soft_couple_disk()
     state = state.copy()
-    state[L.V_X] = np.nan
+    state[layout.V_X] = np.nan
     batch = BodyBatch([model], state[None])
     with pytest.raises(IntegrationError, match="non-finite"):
         batch.advance(0.02)
-    assert np.isnan(batch.state[0, L.V_X]) and batch.t[0] == 0.0  # left where it was
+    assert np.isnan(batch.state[0, layout.V_X]) and batch.t[0] == 0.0  # left where it was
 
 
 @pytest.mark.parametrize("build,match", [
@@ -130,8 +130,8 @@ def test_division_by_zero_inside_the_kernel_is_a_status_not_an_exception():
     the kernels use numpy's error model, so x / 0 is inf and the step is refused."""
     model, state = soft_couple_disk()
     state = state.copy()
-    state[L.G_CH] = 0.0
+    state[layout.G_CH] = 0.0
     batch = BodyBatch([model] * 8, np.stack([state] * 8))  # the threaded kernel too
     status = batch.advance(0.02, raise_on_failure=False)
-    assert np.all(status == L.STATUS_BAD_INPUT)
+    assert np.all(status == layout.STATUS_BAD_INPUT)
     assert np.all(batch.t == 0.0)

@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from contractile_gym.physics import energy as E
-from contractile_gym.physics.system import BodyBatch
+from contractile_gym.physics import layout
+from contractile_gym.physics.batch import BodyBatch
 from tests.models import fig4_friction_disk, fig9_crawler, soft_couple_disk
 
 
@@ -21,12 +21,13 @@ def run_balance(model, state, t_end, tol, dt=0.01):
         batch.advance(min(dt, t_end - batch.t[0]))
         rows.append(batch.observe()[0])
     o = np.array(rows)
-    mech = o[:, E.O_KINETIC] + o[:, E.O_GRAVITY] + o[:, E.O_ELASTIC] + o[:, E.O_CONTACT]
-    work = o[:, E.O_WORK] - o[0, E.O_WORK]
-    diss = o[:, E.O_DISSIPATED] - o[0, E.O_DISSIPATED]
+    mech = (o[:, layout.O_KINETIC] + o[:, layout.O_GRAVITY] + o[:, layout.O_ELASTIC]
+            + o[:, layout.O_CONTACT])
+    work = o[:, layout.O_WORK] - o[0, layout.O_WORK]
+    diss = o[:, layout.O_DISSIPATED] - o[0, layout.O_DISSIPATED]
     residual = (mech - mech[0]) - work + diss
-    variation = (o[:, E.O_KINETIC] + np.abs(o[:, E.O_GRAVITY] - o[0, E.O_GRAVITY])
-                 + o[:, E.O_ELASTIC] + np.abs(o[:, E.O_CONTACT] - o[0, E.O_CONTACT]))
+    variation = (o[:, layout.O_KINETIC] + np.abs(o[:, layout.O_GRAVITY] - o[0, layout.O_GRAVITY])
+                 + o[:, layout.O_ELASTIC] + np.abs(o[:, layout.O_CONTACT] - o[0, layout.O_CONTACT]))
     scale = max(variation.max(), np.abs(work).max(), diss.max())
     return np.abs(residual).max() / scale, o, batch
 
@@ -35,8 +36,8 @@ def test_rigid_disk_with_stiffest_friction():
     model, state = fig4_friction_disk()
     rel, o, batch = run_balance(model, state, 2.0, tol=1e-6)
     assert rel < 1e-5, rel
-    assert o[:, E.O_DISSIPATED].max() > 1e3  # friction and damping really acted (J)
-    assert o[:, E.O_MIN_DISTANCE].min() > 0.0
+    assert o[:, layout.O_DISSIPATED].max() > 1e3  # friction and damping really acted (J)
+    assert o[:, layout.O_MIN_DISTANCE].min() > 0.0
 
 
 @pytest.mark.parametrize("case", [soft_couple_disk, fig9_crawler])
@@ -44,4 +45,4 @@ def test_soft_contractile_run(case):
     model, state = case()
     rel, o, batch = run_balance(model, state, 2.0, tol=1e-6)
     assert rel < 1e-5, rel
-    assert np.abs(o[:, E.O_WORK]).max() > 1.0  # the actuator did work
+    assert np.abs(o[:, layout.O_WORK]).max() > 1.0  # the actuator did work

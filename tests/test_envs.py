@@ -23,7 +23,7 @@ from contractile_gym.envs import kernels as K  # noqa: E402
 from contractile_gym.envs.base import EnvConfig  # noqa: E402
 from contractile_gym.envs.crawl import CrawlEnv  # noqa: E402
 from contractile_gym.envs.scripted import fig8_actions, fig9_actions  # noqa: E402
-from contractile_gym.physics import energy as E  # noqa: E402
+from contractile_gym.physics import layout  # noqa: E402
 
 IDS = ["ContractileCrawl-v0", "ContractileJump-v0"]
 MODES = ["contraction", "couple"]
@@ -244,7 +244,7 @@ def test_contraction_mode_g_is_continuous_isochoric_and_bounded():
         x = s * xmax * np.array([[a[0], a[1]], [a[2], -a[0]]])
         w, v = np.linalg.eig(dt * x)
         expected = np.real(v @ np.diag(np.exp(w)) @ np.linalg.inv(v)) @ g
-        g = u._group.rows[0, E.O_G:E.O_G + 4].reshape(2, 2)
+        g = u._group.rows[0, layout.O_G:layout.O_G + 4].reshape(2, 2)
         np.testing.assert_allclose(g, expected, atol=1e-12)  # G(t_k+1) = exp(dt X) G(t_k)
         assert np.linalg.det(g) == pytest.approx(1.0, abs=1e-12)
         assert _stretch(g) <= u.config.stretch_limit * (1 + 1e-9)
@@ -260,7 +260,7 @@ def test_couple_mode_respects_the_stretch_bound():
     for _ in range(60):
         _, _, _, trunc, info = env.step(np.array([1.0, 0.0], np.float32))
         assert not trunc
-        worst = max(worst, _stretch(u._group.rows[0, E.O_G:E.O_G + 4]))
+        worst = max(worst, _stretch(u._group.rows[0, layout.O_G:layout.O_G + 4]))
     assert worst > 1.25  # it got there ...
     assert worst <= u.config.stretch_limit * 1.005  # ... and no further (elastic drift only)
     assert info["drive_scale"] < 0.2
@@ -271,11 +271,11 @@ def test_power_and_control_cost(mode):
     env = gym.make(IDS[0], action_mode=mode)
     env.reset(seed=0)
     u = env.unwrapped
-    work0 = u._group.rows[0, E.O_WORK]
+    work0 = u._group.rows[0, layout.O_WORK]
     weight = u.model.mass * 9.81
     for a in np.random.default_rng(2).uniform(-1, 1, (10, env.action_space.shape[0])):
         _, r, _, _, info = env.step(a.astype(np.float32))
-        work1 = u._group.rows[0, E.O_WORK]
+        work1 = u._group.rows[0, layout.O_WORK]
         assert info["power"] == pytest.approx((work1 - work0) / u.dt, rel=1e-9)
         work0 = work1
         cost = u.config.ctrl_cost_weight * max(info["power"], 0.0) / weight
@@ -430,7 +430,9 @@ def test_observation_layout_matches_the_physics():
     obs, _, _, _, info = env.step(env.action_space.sample())
     u = env.unwrapped
     row, y = u._group.rows[0], u.batch.state[0]
-    expect = np.concatenate([[y[0], y[1]], row[E.O_P:E.O_P + 4], row[E.O_PDOT:E.O_PDOT + 4],
-                             row[E.O_G:E.O_G + 4], [y[5], y[6], row[E.O_MIN_DISTANCE]]])
+    expect = np.concatenate([[y[0], y[1]], row[layout.O_P:layout.O_P + 4],
+                             row[layout.O_PDOT:layout.O_PDOT + 4],
+                             row[layout.O_G:layout.O_G + 4],
+                             [y[5], y[6], row[layout.O_MIN_DISTANCE]]])
     np.testing.assert_array_equal(obs, expect.astype(np.float32))
-    assert K.NT == 15 and info["clearance"] == row[E.O_MIN_DISTANCE]
+    assert K.NT == 15 and info["clearance"] == row[layout.O_MIN_DISTANCE]

@@ -15,7 +15,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv  # noqa: E402
 import contractile_gym  # noqa: E402, F401
 from contractile_gym.envs.sb3 import ContractileSB3VecEnv  # noqa: E402
 from contractile_gym.envs.vector import CrawlVectorEnv, JumpVectorEnv  # noqa: E402
-from contractile_gym.physics import layout as L  # noqa: E402
+from contractile_gym.physics import layout  # noqa: E402
 
 IDS = ["ContractileCrawl-v0", "ContractileJump-v0"]
 
@@ -193,7 +193,7 @@ def test_a_failing_body_truncates_only_that_body():
     venv.reset(seed=0)
     ref.reset(seed=0)
     batch = venv.batch
-    batch.state[1, L.Q_CH] = -1.0  # an impossible stretch (chi <= 0): the core refuses it
+    batch.state[1, layout.Q_CH] = -1.0  # an impossible stretch (chi <= 0): the core refuses it
     before = batch.state[1].copy()
     a = np.full((3, 3), 0.3)
     obs, r, term, trunc, info = venv.step(a)

@@ -8,12 +8,12 @@ import math
 import numpy as np
 import pytest
 
-from contractile_gym.physics import layout as L
+from contractile_gym.physics import layout
+from contractile_gym.physics.batch import BodyBatch
 from contractile_gym.physics.contact import boundary_moments
 from contractile_gym.physics.params import BodyModel, Contact, Material, Support
 from contractile_gym.physics.shapes import disk, square
 from contractile_gym.physics.state import initial_state, nearest_distance
-from contractile_gym.physics.system import BodyBatch
 from tests.models import D0, resting_square, soft_couple_disk
 
 
@@ -42,19 +42,19 @@ def test_square_released_flat_settles_at_d0():
     pm = np.eye(2)
     gap = nearest_distance(model, batch.state[0, :2], pm)
     assert gap == pytest.approx(D0, rel=1e-6)
-    assert abs(batch.state[0, L.V_Y]) < 1e-9
+    assert abs(batch.state[0, layout.V_Y]) < 1e-9
 
 
 def test_square_vertical_oscillation_frequency():
     model = resting_square(beta_d=0.0)
     y = initial_state(model, clearance=D0 * (1 + 1e-4))
     batch = BodyBatch([model], y[None], tol=1e-10)
-    ts, yc = sample(batch, 0.3, 2e-4, L.Q_Y)
+    ts, yc = sample(batch, 0.3, 2e-4, layout.Q_Y)
     omega = zero_crossing_frequency(ts, yc - (0.5 + D0))
     # exact linear stiffness: nu_r alpha_r int d^-(nu_r+1) dA over every face
     prm, iprm, verts, _ = model.pack()
     m9 = boundary_moments(prm, iprm, verts, 0.5 + D0, 0.0, 1.0, 9)[0]
-    omega_exact = math.sqrt(8 * prm[L.P_ALPHA_R] * m9 / prm[L.P_MASS])
+    omega_exact = math.sqrt(8 * prm[layout.P_ALPHA_R] * m9 / prm[layout.P_MASS])
     assert omega == pytest.approx(omega_exact, rel=2e-3)
     assert omega == pytest.approx(math.sqrt(8 * 9.81 / D0), rel=1e-2)  # leading order
 
@@ -77,7 +77,7 @@ def test_free_shear_mode_frequency_and_decay(shape, mode):
     kw = {"kappa": amp} if mode == "kappa" else {"chi": 1.0 + amp}
     y = initial_state(model, position=(0.0, 50.0), **kw)
     batch = BodyBatch([model], y[None], tol=1e-10)
-    col = L.Q_KA if mode == "kappa" else L.Q_CH
+    col = layout.Q_KA if mode == "kappa" else layout.Q_CH
     ts, x = sample(batch, 1.0, 2e-4, col)
     x = x - (0.0 if mode == "kappa" else 1.0)
     vol = shape.area
@@ -106,12 +106,12 @@ def test_frictionless_contact_conserves_tangential_momentum():
     y = initial_state(model, clearance=0.05, velocity=tuple(3.0 * tau), angular_velocity=2.0,
                       kappa=0.05)
     batch = BodyBatch([model], y[None], tol=1e-6)
-    p_start = batch.state[0, [L.V_X, L.V_Y]] @ tau
+    p_start = batch.state[0, [layout.V_X, layout.V_Y]] @ tau
     bounced = False
     for _ in range(100):
         batch.advance(0.01)
         bounced |= batch.observe()[0, 7] < 2 * D0
-        p = batch.state[0, [L.V_X, L.V_Y]] @ tau
+        p = batch.state[0, [layout.V_X, layout.V_Y]] @ tau
         assert abs(p - p_start) <= 1e-12 * abs(p_start)
     assert bounced
 
@@ -125,7 +125,7 @@ def test_constraints_hold_to_round_off_over_1e5_steps():
         o = batch.observe()[0]
         worst_p = max(worst_p, abs(np.linalg.det(o[8:12].reshape(2, 2)) - 1))
         worst_g = max(worst_g, abs(np.linalg.det(o[16:20].reshape(2, 2)) - 1))
-        g_travel = max(g_travel, abs(batch.state[0, L.G_CH] - 1))
+        g_travel = max(g_travel, abs(batch.state[0, layout.G_CH] - 1))
     assert worst_p < 1e-10 and worst_g < 1e-10
     assert g_travel > 1e-2  # G really evolved
 
@@ -138,4 +138,4 @@ def test_rigid_body_stays_rigid():
         batch.advance(0.02)
         pm = batch.observe()[0, 8:12].reshape(2, 2)
         assert np.abs(pm.T @ pm - np.eye(2)).max() < 1e-14
-    assert batch.state[0, L.Q_KA] == 0.0 and batch.state[0, L.Q_CH] == 1.0
+    assert batch.state[0, layout.Q_KA] == 0.0 and batch.state[0, layout.Q_CH] == 1.0

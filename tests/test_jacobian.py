@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from contractile_gym.physics import layout as L
+from contractile_gym.physics import layout
 from contractile_gym.physics.boundary_integrals import circle_moments, circle_moments3
 from contractile_gym.physics.contact import contact_moments
 from contractile_gym.physics.dynamics import body_matrices, rhs
@@ -26,7 +26,8 @@ from contractile_gym.physics.shapes import disk, square
 from contractile_gym.physics.state import initial_state
 
 D0 = 0.002
-CONTACT_FIELDS = (L.P_ALPHA_R, L.P_BETA_R, L.P_BETA_A, L.P_BETA_D, L.P_BETA_F)
+CONTACT_FIELDS = (layout.P_ALPHA_R, layout.P_BETA_R, layout.P_BETA_A, layout.P_BETA_D,
+                  layout.P_BETA_F)
 
 
 @pytest.mark.parametrize("dmin,rho", [(1e-5, 2.0), (1e-3, 1.0), (0.3, 1.0), (1.0, 1.0)])
@@ -102,14 +103,14 @@ def _without_contact(prm: np.ndarray) -> np.ndarray:
 def _central_jacobian(y, prm, iprm, verts, drv, ndof) -> np.ndarray:
     """d(accelerations)/d(q, qdot) by central differences, (ndof, 2 ndof)."""
     def accel(z):
-        f = np.zeros(L.NY)
+        f = np.zeros(layout.NY)
         assert rhs(0.3, z, prm, iprm, verts, drv, f) > 0.0
-        return f[L.V_X:L.V_X + ndof].copy()
+        return f[layout.V_X:layout.V_X + ndof].copy()
 
     jac = np.zeros((ndof, 2 * ndof))
-    cols = [L.Q_X + i for i in range(ndof)] + [L.V_X + i for i in range(ndof)]
+    cols = [layout.Q_X + i for i in range(ndof)] + [layout.V_X + i for i in range(ndof)]
     for j, c in enumerate(cols):
-        h = 1e-6 * max(abs(y[c]), 1.0) if c >= L.V_X else 1e-9 * max(abs(y[c]), 1.0)
+        h = 1e-6 * max(abs(y[c]), 1.0) if c >= layout.V_X else 1e-9 * max(abs(y[c]), 1.0)
         yp, ym = y.copy(), y.copy()
         yp[c] += h
         ym[c] -= h
@@ -125,7 +126,7 @@ def test_contact_jacobian_matches_finite_differences(name):
     reference = (_central_jacobian(y, prm, iprm, verts, drv, ndof)
                  - _central_jacobian(y, _without_contact(prm), iprm, verts, drv, ndof))
     pm = body_matrices(y, ndof == 3)[2]
-    moments = contact_moments(prm, iprm, verts, (y[L.Q_X], y[L.Q_Y]), pm)
+    moments = contact_moments(prm, iprm, verts, (y[layout.Q_X], y[layout.Q_Y]), pm)
     assert moments[0] > 0.0
     jac = np.zeros((ndof, 2 * ndof))
     assert contact_jacobian(y, prm, iprm, verts, moments, ndof, jac)
@@ -144,11 +145,12 @@ def test_disk_jacobian_is_continuous_where_it_switches_to_finite_differences():
     prm, iprm, verts, drv = _packed(model)
     jacs = []
     for side in (-1.0, 1.0):
-        radius = prm[L.P_RADIUS]  # disk(0.2) has diameter 0.2
+        radius = prm[layout.P_RADIUS]  # disk(0.2) has diameter 0.2
         y = initial_state(model, clearance=radius * (1.0 + side * 5e-7), velocity=(0.3, -0.1))
         pm = body_matrices(y, False)[2]
-        moments = contact_moments(prm, iprm, verts, (y[L.Q_X], y[L.Q_Y]), pm)
-        rho = prm[L.P_RADIUS] * np.hypot(*(np.array(pm).reshape(2, 2).T @ prm[[L.P_NX, L.P_NY]]))
+        moments = contact_moments(prm, iprm, verts, (y[layout.Q_X], y[layout.Q_Y]), pm)
+        normal = prm[[layout.P_NX, layout.P_NY]]
+        rho = prm[layout.P_RADIUS] * np.hypot(*(np.array(pm).reshape(2, 2).T @ normal))
         assert (moments[0] <= rho) == (side < 0)
         jac = np.zeros((5, 10))
         assert contact_jacobian(y, prm, iprm, verts, moments, 5, jac)
@@ -169,10 +171,11 @@ def test_smooth_jacobian_matches_finite_differences(name):
     contact_free(prm, made)
     np.testing.assert_array_equal(made, free)
     reference = _central_jacobian(y, free, iprm, verts, drv, ndof)
-    f0 = np.zeros(L.NY)
+    f0 = np.zeros(layout.NY)
     assert rhs(0.3, y, free, iprm, verts, drv, f0) > 0.0
     jac = np.full((ndof, 2 * ndof), np.nan)
-    smooth_jacobian(0.3, y, f0, free, iprm, verts, drv, ndof, np.empty(L.NY), np.zeros(L.NY),
+    smooth_jacobian(0.3, y, f0, free, iprm, verts, drv, ndof, np.empty(layout.NY),
+                    np.zeros(layout.NY),
                     jac)
     scale = np.abs(reference).max()
     assert scale > 0.0

@@ -13,11 +13,11 @@ import math  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from contractile_gym.physics.energy import O_P  # noqa: E402
+from contractile_gym.physics import layout  # noqa: E402
+from contractile_gym.physics.batch import BodyBatch  # noqa: E402
 from contractile_gym.physics.params import BodyModel, Material, Support  # noqa: E402
 from contractile_gym.physics.shapes import square  # noqa: E402
 from contractile_gym.physics.state import initial_state  # noqa: E402
-from contractile_gym.physics.system import BodyBatch  # noqa: E402
 from contractile_gym.rendering import Renderer, Scene, scene_from_state, write_video  # noqa: E402
 from contractile_gym.rendering import renderer as R  # noqa: E402
 
@@ -74,7 +74,7 @@ def test_scene_of_deformed_disk_and_packed_reuse():
     b = scene_from_state(model, state, obs, trace=trace, packed=model.pack()[:3])
     for field in ("outline", "relaxed_outline", "contact_point", "contact_force", "trace"):
         np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
-    pm = obs[O_P:O_P + 4].reshape(2, 2)
+    pm = obs[layout.O_P:layout.O_P + 4].reshape(2, 2)
     ref = model.shape.boundary_points(96)
     np.testing.assert_allclose(a.outline, state[:2] + ref @ pm.T)
     np.testing.assert_allclose(a.relaxed_outline, state[:2] + ref @ np.diag([1.25, 0.8]).T)

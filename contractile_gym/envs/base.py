@@ -4,7 +4,7 @@
   value raises ``ValueError`` naming the keyword), with the task-dependent defaults
   resolved.  It builds the :class:`~contractile_gym.physics.params.BodyModel`.
 * :class:`BodyGroup` - N bodies of one configuration in one
-  :class:`~contractile_gym.physics.system.BodyBatch`: reset with noise, apply actions,
+  :class:`~contractile_gym.physics.batch.BodyBatch`: reset with noise, apply actions,
   advance, observe, reward.  The single environment is a group of one, the native
   vector environment a group of N, so both run the same arithmetic.
 * :class:`ContractileEnv` - the ``gymnasium.Env`` both tasks derive from.
@@ -25,12 +25,11 @@ import numpy as np
 from gymnasium import spaces
 
 from contractile_gym.envs import kernels as K
-from contractile_gym.physics import energy as E
-from contractile_gym.physics import layout as L
+from contractile_gym.physics import layout
+from contractile_gym.physics.batch import DEFAULT_TOL, STATUS_MESSAGES, BodyBatch
 from contractile_gym.physics.params import BodyModel, Contact, Drive, Material, Support
 from contractile_gym.physics.shapes import disk, square
 from contractile_gym.physics.state import initial_state
-from contractile_gym.physics.system import DEFAULT_TOL, STATUS_MESSAGES, BodyBatch
 
 SETTLE_SECONDS = 1.5  # damped settling of the resting state (see rest_state)
 SETTLE_BETA_D_AT_D0 = 2.5e5  # Pa s/m, impact damping used only while settling (nu_d = 2)
@@ -247,11 +246,11 @@ def rest_state(model: BodyModel) -> np.ndarray:
     batch = BodyBatch([settle], y0[None], tol=SETTLE_TOL)
     batch.advance(SETTLE_SECONDS)
     y = batch.state[0].copy()
-    for i in (L.V_X, L.V_Y, L.V_TH, L.V_KA, L.V_CH):
+    for i in (layout.V_X, layout.V_Y, layout.V_TH, layout.V_KA, layout.V_CH):
         y[i] = 0.0
-    y[L.Q_X] = 0.0
-    y[L.Z_DISSIPATED] = 0.0
-    y[L.Z_WORK] = 0.0
+    y[layout.Q_X] = 0.0
+    y[layout.Z_DISSIPATED] = 0.0
+    y[layout.Z_WORK] = 0.0
     _REST_CACHE[key] = y
     return y.copy()
 
@@ -270,7 +269,7 @@ class BodyGroup:
         self.batch = BodyBatch([model] * self.n, states, tol=config.tol,
                                max_steps=config.max_substeps)
         self.drive0 = self.batch.drive[0].copy()
-        self.rest_clearance = float(self.batch.observe()[0, E.O_MIN_DISTANCE])
+        self.rest_clearance = float(self.batch.observe()[0, layout.O_MIN_DISTANCE])
         self.mode = K.ACTION_CONTRACTION if config.action_mode == "contraction" else \
             K.ACTION_COUPLE
         self.task = K.TASK_CRAWL if config.task == "crawl" else K.TASK_JUMP
@@ -314,9 +313,9 @@ class BodyGroup:
         r = self.rest
         v, w = self._vref, self._vref / self._radius
         y = initial_state(
-            self.model, position=(0.0, float(r[L.Q_Y])), clearance=self.rest_clearance,
-            angle=float(r[L.Q_TH] + u[0]), kappa=float(r[L.Q_KA] + u[1]),
-            chi=float(r[L.Q_CH]), velocity=(float(u[2] * v), float(u[3] * v)),
+            self.model, position=(0.0, float(r[layout.Q_Y])), clearance=self.rest_clearance,
+            angle=float(r[layout.Q_TH] + u[0]), kappa=float(r[layout.Q_KA] + u[1]),
+            chi=float(r[layout.Q_CH]), velocity=(float(u[2] * v), float(u[3] * v)),
             angular_velocity=float(u[4] * w), kappa_rate=float(u[5] * w),
             chi_rate=float(u[6] * w))
         return y
@@ -328,7 +327,7 @@ class BodyGroup:
             y = self.initial_state(rng)
             b.reset_body(i, y)
             b.drive[i] = self.drive0
-            self.prev[i] = (y[L.Q_X], y[L.Q_Y], y[L.Z_WORK])
+            self.prev[i] = (y[layout.Q_X], y[layout.Q_Y], y[layout.Z_WORK])
             self.scale[i] = 1.0
         self.rows = b.observe()
         active = np.zeros(self.n, dtype=np.bool_)
@@ -434,7 +433,7 @@ class ContractileEnv(gym.Env):
                                  f"{np.shape(action)}")
         self._action[0] = a
         status = int(self._group.step(self._action)[0])
-        failed = status != L.STATUS_OK
+        failed = status != layout.STATUS_OK
         t = self._group.terms[0]
         if self._trace_length:
             self._trace.append((float(t[K.T_X]), float(t[K.T_Y])))

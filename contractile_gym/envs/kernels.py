@@ -3,7 +3,7 @@
 Both work on whole batches (a leading body axis), so the single environment (one body)
 and the native vector environment (N bodies) run exactly the same arithmetic.  They use
 only the public array layouts (:mod:`contractile_gym.physics.layout`,
-:mod:`contractile_gym.physics.energy` columns), never the integrator's internals.
+:mod:`contractile_gym.physics.observation` columns), never the integrator's internals.
 """
 
 from __future__ import annotations
@@ -13,8 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from contractile_gym.physics import energy as E
-from contractile_gym.physics import layout as L
+from contractile_gym.physics import layout
 from contractile_gym.physics.kinematics import matrix_of
 from contractile_gym.physics.linalg2 import expm_traceless, mm
 
@@ -123,30 +122,30 @@ def apply_actions(actions, active, mode, t, state, prm, drive, max_drive, frob2_
             a1 = _clip1(actions[b, 1]) * max_drive
             a2 = _clip1(actions[b, 2]) * max_drive
             # current G = exp((t - t0) X_old) G0, renormalised to det 1
-            x = (drv[L.DR_X11], drv[L.DR_X12], drv[L.DR_X21], -drv[L.DR_X11])
-            g = mm(expm_traceless(x, t[b] - drv[L.DR_T0]),
-                   (drv[L.DR_G11], drv[L.DR_G12], drv[L.DR_G21], drv[L.DR_G22]))
+            x = (drv[layout.DR_X11], drv[layout.DR_X12], drv[layout.DR_X21], -drv[layout.DR_X11])
+            g = mm(expm_traceless(x, t[b] - drv[layout.DR_T0]),
+                   (drv[layout.DR_G11], drv[layout.DR_G12], drv[layout.DR_G21], drv[layout.DR_G22]))
             det = g[0] * g[3] - g[1] * g[2]
             k = 1.0 / math.sqrt(det)
             g = (g[0] * k, g[1] * k, g[2] * k, g[3] * k)
             s = bound_scale(g, 0.0, 0.0, 0.0, a0, a1, a2, dt, frob2_max)
-            drv[L.DR_X11] = s * a0
-            drv[L.DR_X12] = s * a1
-            drv[L.DR_X21] = s * a2
-            drv[L.DR_G11] = g[0]
-            drv[L.DR_G12] = g[1]
-            drv[L.DR_G21] = g[2]
-            drv[L.DR_G22] = g[3]
-            drv[L.DR_T0] = t[b]
+            drv[layout.DR_X11] = s * a0
+            drv[layout.DR_X12] = s * a1
+            drv[layout.DR_X21] = s * a2
+            drv[layout.DR_G11] = g[0]
+            drv[layout.DR_G12] = g[1]
+            drv[layout.DR_G21] = g[2]
+            drv[layout.DR_G22] = g[3]
+            drv[layout.DR_T0] = t[b]
         else:
             qa = _clip1(actions[b, 0]) * max_drive
             qb = _clip1(actions[b, 1]) * max_drive
             y = state[b]
-            muv = prm[b, L.P_MUV]
-            c1 = prm[b, L.P_C1]
+            muv = prm[b, layout.P_MUV]
+            c1 = prm[b, layout.P_C1]
             # G = R(th) U(ka, ch), P likewise (the chart of layout.py)
-            g = matrix_of(y[L.G_TH], y[L.G_KA], y[L.G_CH])
-            p = matrix_of(y[L.Q_TH], y[L.Q_KA], y[L.Q_CH])
+            g = matrix_of(y[layout.G_TH], y[layout.G_KA], y[layout.G_CH])
+            p = matrix_of(y[layout.Q_TH], y[layout.Q_KA], y[layout.Q_CH])
             # F = P G^-1 (det G = 1), C = F^T F, elastic drift 2 c1 dev C / mu_v
             f = mm(p, (g[3], -g[1], -g[2], g[0]))
             c11 = f[0] * f[0] + f[2] * f[2]
@@ -155,10 +154,10 @@ def apply_actions(actions, active, mode, t, state, prm, drive, max_drive, frob2_
             k = 2.0 * c1 / muv
             s = bound_scale(g, k * 0.5 * (c11 - c22), k * c12, k * c12,
                             qa / muv, qb / muv, qb / muv, dt, frob2_max)
-            drv[L.DR_QC_A] = s * qa
-            drv[L.DR_QC_B] = s * qb
-            drv[L.DR_QA_A] = 0.0
-            drv[L.DR_QA_B] = 0.0
+            drv[layout.DR_QC_A] = s * qa
+            drv[layout.DR_QC_B] = s * qb
+            drv[layout.DR_QA_A] = 0.0
+            drv[layout.DR_QA_B] = 0.0
         scale_out[b] = s
 
 
@@ -183,15 +182,15 @@ def features(rows, state, prev, active, task, include_x, w, scale, obs_out, term
         o = rows[b]
         y = state[b]
         dt = w[W_DT]
-        x = y[L.Q_X]
-        h = y[L.Q_Y]
+        x = y[layout.Q_X]
+        h = y[layout.Q_Y]
         vx_step = (x - prev[b, 0]) / dt
         vy_step = (h - prev[b, 1]) / dt
-        power = (o[E.O_WORK] - prev[b, 2]) / dt
+        power = (o[layout.O_WORK] - prev[b, 2]) / dt
         prev[b, 0] = x
         prev[b, 1] = h
-        prev[b, 2] = o[E.O_WORK]
-        clearance = o[E.O_MIN_DISTANCE]
+        prev[b, 2] = o[layout.O_WORK]
+        clearance = o[layout.O_MIN_DISTANCE]
         cost_power = abs(power) if w[W_ABS_POWER] != 0.0 else max(power, 0.0)
         r_ctrl = w[W_CTRL] * cost_power / w[W_WEIGHT]
         r_fwd = 0.0
@@ -205,13 +204,14 @@ def features(rows, state, prev, active, task, include_x, w, scale, obs_out, term
         t = terms_out[b]
         t[T_X] = x
         t[T_Y] = h
-        t[T_VX] = y[L.V_X]
-        t[T_VY] = y[L.V_Y]
+        t[T_VX] = y[layout.V_X]
+        t[T_VY] = y[layout.V_Y]
         t[T_X_VELOCITY] = vx_step
         t[T_Y_VELOCITY] = vy_step
         t[T_CLEARANCE] = clearance
         t[T_POWER] = power
-        t[T_ENERGY] = o[E.O_KINETIC] + o[E.O_GRAVITY] + o[E.O_ELASTIC] + o[E.O_CONTACT]
+        t[T_ENERGY] = (o[layout.O_KINETIC] + o[layout.O_GRAVITY] + o[layout.O_ELASTIC]
+                       + o[layout.O_CONTACT])
         t[T_R_FORWARD] = r_fwd
         t[T_R_HEIGHT] = r_height
         t[T_R_SHAPING] = r_shape
@@ -228,11 +228,11 @@ def features(rows, state, prev, active, task, include_x, w, scale, obs_out, term
             k = 1
         v[k] = _clip(h, -BOUND_HEIGHT, BOUND_HEIGHT)
         for i in range(4):
-            v[k + 1 + i] = _clip(o[E.O_P + i], -BOUND_MATRIX, BOUND_MATRIX)
-            v[k + 5 + i] = _clip(o[E.O_PDOT + i], -BOUND_RATE, BOUND_RATE)
-            v[k + 9 + i] = _clip(o[E.O_G + i], -BOUND_MATRIX, BOUND_MATRIX)
-        v[k + 13] = _clip(y[L.V_X], -BOUND_VELOCITY, BOUND_VELOCITY)
-        v[k + 14] = _clip(y[L.V_Y], -BOUND_VELOCITY, BOUND_VELOCITY)
+            v[k + 1 + i] = _clip(o[layout.O_P + i], -BOUND_MATRIX, BOUND_MATRIX)
+            v[k + 5 + i] = _clip(o[layout.O_PDOT + i], -BOUND_RATE, BOUND_RATE)
+            v[k + 9 + i] = _clip(o[layout.O_G + i], -BOUND_MATRIX, BOUND_MATRIX)
+        v[k + 13] = _clip(y[layout.V_X], -BOUND_VELOCITY, BOUND_VELOCITY)
+        v[k + 14] = _clip(y[layout.V_Y], -BOUND_VELOCITY, BOUND_VELOCITY)
         v[k + 15] = _clip(clearance, 0.0, BOUND_HEIGHT)
 
 

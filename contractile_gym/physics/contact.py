@@ -18,7 +18,7 @@ import math
 
 from numba import njit
 
-from contractile_gym.physics import layout as L
+from contractile_gym.physics import layout
 from contractile_gym.physics.boundary_integrals import circle_moments, edge_moments
 from contractile_gym.physics.linalg2 import mtv
 
@@ -26,7 +26,7 @@ from contractile_gym.physics.linalg2 import mtv
 @njit(cache=True, error_model="numpy")
 def _disk_geometry(prm, dc, ax, ay):
     """(dmin, rho, ex, ey) of a disk: nearest distance, rho = R |a|, nearest direction."""
-    rad = prm[L.P_RADIUS]
+    rad = prm[layout.P_RADIUS]
     na = math.sqrt(ax * ax + ay * ay)
     rho = rad * na
     return dc - rho, rho, -ax / na, -ay / na  # e: direction (reference frame) nearest the support
@@ -54,10 +54,10 @@ def _disk_moments(rad, dmin, rho, ex, ey, k):
 @njit(cache=True, error_model="numpy")
 def boundary_moments(prm, iprm, verts, dc, ax, ay, k):
     """(I0, I1x, I1y, I2xx, I2xy, I2yy) of d^-k over the reference boundary."""
-    if iprm[L.I_SHAPE] == L.SHAPE_DISK:
+    if iprm[layout.I_SHAPE] == layout.SHAPE_DISK:
         dmin, rho, ex, ey = _disk_geometry(prm, dc, ax, ay)
-        return _disk_moments(prm[L.P_RADIUS], dmin, rho, ex, ey, k)
-    nv = iprm[L.I_NVERT]
+        return _disk_moments(prm[layout.P_RADIUS], dmin, rho, ex, ey, k)
+    nv = iprm[layout.I_NVERT]
     i0 = i1x = i1y = i2xx = i2xy = i2yy = 0.0
     for i in range(nv):
         rax = verts[i, 0]
@@ -84,10 +84,10 @@ def boundary_moments(prm, iprm, verts, dc, ax, ay, k):
 @njit(cache=True, error_model="numpy")
 def min_distance(prm, iprm, verts, dc, ax, ay):
     """Distance of the boundary point nearest the support."""
-    if iprm[L.I_SHAPE] == L.SHAPE_DISK:
-        return dc - prm[L.P_RADIUS] * math.sqrt(ax * ax + ay * ay)
+    if iprm[layout.I_SHAPE] == layout.SHAPE_DISK:
+        return dc - prm[layout.P_RADIUS] * math.sqrt(ax * ax + ay * ay)
     d = math.inf
-    for i in range(iprm[L.I_NVERT]):
+    for i in range(iprm[layout.I_NVERT]):
         d = min(d, dc + ax * verts[i, 0] + ay * verts[i, 1])
     return d
 
@@ -95,9 +95,9 @@ def min_distance(prm, iprm, verts, dc, ax, ay):
 @njit(cache=True, error_model="numpy", inline="always")
 def support_frame(prm, p0, pm):
     """Normal n, tangent tau, dc and a = P^T n of the support for a body at (p0, P)."""
-    n = (prm[L.P_NX], prm[L.P_NY])
+    n = (prm[layout.P_NX], prm[layout.P_NY])
     tau = (-n[1], n[0])
-    dc = (p0[0] - prm[L.P_OX]) * n[0] + (p0[1] - prm[L.P_OY]) * n[1]
+    dc = (p0[0] - prm[layout.P_OX]) * n[0] + (p0[1] - prm[layout.P_OY]) * n[1]
     a = mtv(pm, n)
     return n, tau, dc, a
 
@@ -132,34 +132,34 @@ def field_moments(prm, iprm, verts, dc, ax, ay):
 
     Zeros for absent fields; requires the body clear of the support (d > 0).
     """
-    if iprm[L.I_SHAPE] == L.SHAPE_DISK:  # the geometry once for all fields
-        rad = prm[L.P_RADIUS]
+    if iprm[layout.I_SHAPE] == layout.SHAPE_DISK:  # the geometry once for all fields
+        rad = prm[layout.P_RADIUS]
         dmin, rho, ex, ey = _disk_geometry(prm, dc, ax, ay)
-        m_rep = _disk_moments(rad, dmin, rho, ex, ey, iprm[L.I_NU_R])
+        m_rep = _disk_moments(rad, dmin, rho, ex, ey, iprm[layout.I_NU_R])
         m_adh = m_damp = m_fric = ZERO_MOMENTS
-        if prm[L.P_BETA_A] != 0.0:
-            m_adh = _disk_moments(rad, dmin, rho, ex, ey, iprm[L.I_NU_A])
-        if prm[L.P_BETA_D] != 0.0:
-            m_damp = _disk_moments(rad, dmin, rho, ex, ey, iprm[L.I_NU_D])
-        if prm[L.P_BETA_F] != 0.0:
-            if prm[L.P_BETA_D] != 0.0 and iprm[L.I_NU_F] == iprm[L.I_NU_D]:
+        if prm[layout.P_BETA_A] != 0.0:
+            m_adh = _disk_moments(rad, dmin, rho, ex, ey, iprm[layout.I_NU_A])
+        if prm[layout.P_BETA_D] != 0.0:
+            m_damp = _disk_moments(rad, dmin, rho, ex, ey, iprm[layout.I_NU_D])
+        if prm[layout.P_BETA_F] != 0.0:
+            if prm[layout.P_BETA_D] != 0.0 and iprm[layout.I_NU_F] == iprm[layout.I_NU_D]:
                 m_fric = m_damp
             else:
-                m_fric = _disk_moments(rad, dmin, rho, ex, ey, iprm[L.I_NU_F])
+                m_fric = _disk_moments(rad, dmin, rho, ex, ey, iprm[layout.I_NU_F])
         return m_rep, m_adh, m_damp, m_fric
-    m_rep = boundary_moments(prm, iprm, verts, dc, ax, ay, iprm[L.I_NU_R])
+    m_rep = boundary_moments(prm, iprm, verts, dc, ax, ay, iprm[layout.I_NU_R])
     m_adh = ZERO_MOMENTS
-    if prm[L.P_BETA_A] != 0.0:
-        m_adh = boundary_moments(prm, iprm, verts, dc, ax, ay, iprm[L.I_NU_A])
+    if prm[layout.P_BETA_A] != 0.0:
+        m_adh = boundary_moments(prm, iprm, verts, dc, ax, ay, iprm[layout.I_NU_A])
     m_damp = ZERO_MOMENTS
-    if prm[L.P_BETA_D] != 0.0:
-        m_damp = boundary_moments(prm, iprm, verts, dc, ax, ay, iprm[L.I_NU_D])
+    if prm[layout.P_BETA_D] != 0.0:
+        m_damp = boundary_moments(prm, iprm, verts, dc, ax, ay, iprm[layout.I_NU_D])
     m_fric = ZERO_MOMENTS
-    if prm[L.P_BETA_F] != 0.0:
-        if prm[L.P_BETA_D] != 0.0 and iprm[L.I_NU_F] == iprm[L.I_NU_D]:
+    if prm[layout.P_BETA_F] != 0.0:
+        if prm[layout.P_BETA_D] != 0.0 and iprm[layout.I_NU_F] == iprm[layout.I_NU_D]:
             m_fric = m_damp
         else:
-            m_fric = boundary_moments(prm, iprm, verts, dc, ax, ay, iprm[L.I_NU_F])
+            m_fric = boundary_moments(prm, iprm, verts, dc, ax, ay, iprm[layout.I_NU_F])
     return m_rep, m_adh, m_damp, m_fric
 
 
@@ -186,16 +186,16 @@ def wrench_from_moments(prm, moments, v0, pd):
     (they depend on position only) this is a few multiply-adds.
     """
     dmin, m_rep, m_adh, m_damp, m_fric = moments
-    n = (prm[L.P_NX], prm[L.P_NY])
+    n = (prm[layout.P_NX], prm[layout.P_NY])
     tau = (-n[1], n[0])
     # normal traction: repulsion and adhesion (conservative), then damping
-    coef = prm[L.P_ALPHA_R] + prm[L.P_BETA_R]
-    beta_a = prm[L.P_BETA_A]
+    coef = prm[layout.P_ALPHA_R] + prm[layout.P_BETA_R]
+    beta_a = prm[layout.P_BETA_A]
     qn0 = coef * m_rep[0] - beta_a * m_adh[0]
     qn1x = coef * m_rep[1] - beta_a * m_adh[1]
     qn1y = coef * m_rep[2] - beta_a * m_adh[2]
     dissipation = 0.0
-    beta_d = prm[L.P_BETA_D]
+    beta_d = prm[layout.P_BETA_D]
     if beta_d != 0.0:  # impact damping, normal velocity w0 + w.r
         w0 = n[0] * v0[0] + n[1] * v0[1]
         w = mtv(pd, n)
@@ -205,7 +205,7 @@ def wrench_from_moments(prm, moments, v0, pd):
         qn1y -= beta_d * s1y
         dissipation += beta_d * _quadratic(m_damp, w0, w, w0, w)
     qt0 = qt1x = qt1y = 0.0
-    beta_f = prm[L.P_BETA_F]
+    beta_f = prm[layout.P_BETA_F]
     if beta_f != 0.0:  # viscous friction, tangential velocity t0 + t.r
         t0 = tau[0] * v0[0] + tau[1] * v0[1]
         tv = mtv(pd, tau)
@@ -244,12 +244,12 @@ def contact_potential(prm, iprm, verts, p0, pm):
     n, tau, dc, a = support_frame(prm, p0, pm)
     if not min_distance(prm, iprm, verts, dc, a[0], a[1]) > 0.0:
         return math.inf
-    kr = iprm[L.I_NU_R]
-    w = (prm[L.P_ALPHA_R] + prm[L.P_BETA_R]) / (kr - 1.0) * boundary_moments(
+    kr = iprm[layout.I_NU_R]
+    w = (prm[layout.P_ALPHA_R] + prm[layout.P_BETA_R]) / (kr - 1.0) * boundary_moments(
         prm, iprm, verts, dc, a[0], a[1], kr - 1
     )[0]
-    beta_a = prm[L.P_BETA_A]
+    beta_a = prm[layout.P_BETA_A]
     if beta_a != 0.0:
-        ka = iprm[L.I_NU_A]
+        ka = iprm[layout.I_NU_A]
         w -= beta_a / (ka - 1.0) * boundary_moments(prm, iprm, verts, dc, a[0], a[1], ka - 1)[0]
     return w

@@ -13,7 +13,7 @@ import math
 
 from numba import njit
 
-from contractile_gym.physics import layout as L
+from contractile_gym.physics import layout
 from contractile_gym.physics.linalg2 import ROT90, expm_traceless, inv, mm, rot, transpose
 
 MODE_FROZEN = 0
@@ -23,9 +23,9 @@ MODE_PRESCRIBED = 2
 
 @njit(cache=True, error_model="numpy")
 def drive_mode(kind):
-    if kind == L.DRIVE_COUPLE:
+    if kind == layout.DRIVE_COUPLE:
         return MODE_COUPLE
-    if kind == L.DRIVE_ROTATING_CONTRACTION or kind == L.DRIVE_CONTRACTION_RATE:
+    if kind == layout.DRIVE_ROTATING_CONTRACTION or kind == layout.DRIVE_CONTRACTION_RATE:
         return MODE_PRESCRIBED
     return MODE_FROZEN
 
@@ -33,23 +33,23 @@ def drive_mode(kind):
 @njit(cache=True, error_model="numpy")
 def external_couple(t, drv):
     """Q(t) = Qc + sin(omega t + phase) Qa (couple mode), symmetric deviatoric."""
-    s = math.sin(drv[L.DR_OMEGA] * t + drv[L.DR_PHASE])
-    a = drv[L.DR_QC_A] + s * drv[L.DR_QA_A]
-    b = drv[L.DR_QC_B] + s * drv[L.DR_QA_B]
+    s = math.sin(drv[layout.DR_OMEGA] * t + drv[layout.DR_PHASE])
+    a = drv[layout.DR_QC_A] + s * drv[layout.DR_QA_A]
+    b = drv[layout.DR_QC_B] + s * drv[layout.DR_QA_B]
     return (a, b, b, -a)
 
 
 @njit(cache=True, error_model="numpy")
 def prescribed_contraction(t, kind, drv):
     """(G, X = dG/dt G^-1) of a contraction-mode drive at time t."""
-    if kind == L.DRIVE_ROTATING_CONTRACTION:
-        w = drv[L.DR_G_OMEGA]
-        ph = w * t + drv[L.DR_G_PHASE]
-        amp = drv[L.DR_GAMMA0] - 1.0
+    if kind == layout.DRIVE_ROTATING_CONTRACTION:
+        w = drv[layout.DR_G_OMEGA]
+        ph = w * t + drv[layout.DR_G_PHASE]
+        amp = drv[layout.DR_GAMMA0] - 1.0
         gam = 1.0 + amp * math.sin(ph)
         gamd = amp * w * math.cos(ph)
-        spin = drv[L.DR_SPIN]
-        r = rot(drv[L.DR_AXIS0] + spin * t)
+        spin = drv[layout.DR_SPIN]
+        r = rot(drv[layout.DR_AXIS0] + spin * t)
         d = (gam, 0.0, 0.0, 1.0 / gam)
         dd = (gamd, 0.0, 0.0, -gamd / (gam * gam))
         rt = transpose(r)
@@ -66,6 +66,6 @@ def prescribed_contraction(t, kind, drv):
         gd = mm(mm(r, inner), rt)
         return g, mm(gd, inv(g))
     # DRIVE_CONTRACTION_RATE: G(t) = exp((t - t0) X) G0
-    x = (drv[L.DR_X11], drv[L.DR_X12], drv[L.DR_X21], -drv[L.DR_X11])
-    g0 = (drv[L.DR_G11], drv[L.DR_G12], drv[L.DR_G21], drv[L.DR_G22])
-    return mm(expm_traceless(x, t - drv[L.DR_T0]), g0), x
+    x = (drv[layout.DR_X11], drv[layout.DR_X12], drv[layout.DR_X21], -drv[layout.DR_X11])
+    g0 = (drv[layout.DR_G11], drv[layout.DR_G12], drv[layout.DR_G21], drv[layout.DR_G22])
+    return mm(expm_traceless(x, t - drv[layout.DR_T0]), g0), x

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from contractile_gym.physics import layout as L
+from contractile_gym.physics import layout
 from contractile_gym.physics.contact import ZERO_MOMENTS, contact_moments, wrench_from_moments
 from contractile_gym.physics.drives import (
     MODE_COUPLE,
@@ -48,15 +48,15 @@ INADMISSIBLE = (-1.0, ZERO_MOMENTS, ZERO_MOMENTS, ZERO_MOMENTS, ZERO_MOMENTS)
 @njit(cache=True, error_model="numpy", inline="always")
 def body_matrices(y, rigid):
     """(R, U, P, dP/dt) of a state row."""
-    th = y[L.Q_TH]
-    thd = y[L.V_TH]
+    th = y[layout.Q_TH]
+    thd = y[layout.V_TH]
     r = rot(th)
     if rigid:
         u = IDENTITY
         ud = ZERO2
     else:
-        u = stretch(y[L.Q_KA], y[L.Q_CH])
-        ud = stretch_rate(y[L.Q_KA], y[L.Q_CH], y[L.V_KA], y[L.V_CH])
+        u = stretch(y[layout.Q_KA], y[layout.Q_CH])
+        ud = stretch_rate(y[layout.Q_KA], y[layout.Q_CH], y[layout.V_KA], y[layout.V_CH])
     ju = mm(ROT90, u)
     pd = mm(r, (thd * ju[0] + ud[0], thd * ju[1] + ud[1], thd * ju[2] + ud[2], thd * ju[3] + ud[3]))
     return r, u, mm(r, u), pd
@@ -68,33 +68,33 @@ def tangents(y, r, u, rigid):
     d_th = mm(r, mm(ROT90, u))
     if rigid:
         return d_th, ZERO2, ZERO2
-    ka = y[L.Q_KA]
-    ch = y[L.Q_CH]
+    ka = y[layout.Q_KA]
+    ch = y[layout.Q_CH]
     return d_th, mm(r, stretch_dka(ka, ch)), mm(r, stretch_dch(ka, ch))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def euler_tensor(prm):
-    return (prm[L.P_E11], prm[L.P_E12], prm[L.P_E12], prm[L.P_E22])
+    return (prm[layout.P_E11], prm[layout.P_E12], prm[layout.P_E12], prm[layout.P_E22])
 
 
 @njit(cache=True, error_model="numpy")
 def relaxed_shape(t, y, prm, iprm, drv, pm, pd):
     """(G, X = dG/dt G^-1, Q, L_e = dF/dt F^-1) of a soft body at time t."""
-    kind = iprm[L.I_DRIVE]
+    kind = iprm[layout.I_DRIVE]
     mode = drive_mode(kind)
     if mode == MODE_PRESCRIBED:
         g, x = prescribed_contraction(t, kind, drv)
     else:
-        g = matrix_of(y[L.G_TH], y[L.G_KA], y[L.G_CH])
+        g = matrix_of(y[layout.G_TH], y[layout.G_KA], y[layout.G_CH])
         x = ZERO2
     pinv = inv(pm)
     ginv = inv(g)
     f = mm(pm, ginv)
     lp = mm(pd, pinv)
-    c1 = prm[L.P_C1]
-    mu = prm[L.P_MU]
-    muv = prm[L.P_MUV]
+    c1 = prm[layout.P_C1]
+    mu = prm[layout.P_MU]
+    muv = prm[layout.P_MUV]
     if mode == MODE_COUPLE:
         q = external_couple(t, drv)
         x = contraction_rate(f, lp, q, c1, mu, muv)
@@ -114,11 +114,11 @@ def evaluate(t, y, prm, iprm, verts, drv, ydot):
     the state is inadmissible (the body reached the support, or chi <= 0), ydot is then
     meaningless and the step must be retried.
     """
-    rigid = iprm[L.I_RIGID] == 1
-    if not rigid and not y[L.Q_CH] > 0.0:
+    rigid = iprm[layout.I_RIGID] == 1
+    if not rigid and not y[layout.Q_CH] > 0.0:
         return INADMISSIBLE
     r, u, pm, pd = body_matrices(y, rigid)
-    moments = contact_moments(prm, iprm, verts, (y[L.Q_X], y[L.Q_Y]), pm)
+    moments = contact_moments(prm, iprm, verts, (y[layout.Q_X], y[layout.Q_Y]), pm)
     if moments[0] > 0.0:
         _rhs(t, y, prm, iprm, drv, ydot, moments, r, u, pm, pd)
     return moments
@@ -132,37 +132,38 @@ def rhs(t, y, prm, iprm, verts, drv, ydot):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _rhs(t, y, prm, iprm, drv, ydot, moments, r, u, pm, pd):
-    rigid = iprm[L.I_RIGID] == 1
-    v0 = (y[L.V_X], y[L.V_Y])
+    rigid = iprm[layout.I_RIGID] == 1
+    v0 = (y[layout.V_X], y[layout.V_Y])
     fc, mc, dissipation = wrench_from_moments(prm, moments, v0, pd)
     dmin = moments[0]
-    mass = prm[L.P_MASS]
-    ydot[L.Q_X] = y[L.V_X]
-    ydot[L.Q_Y] = y[L.V_Y]
-    ydot[L.Q_TH] = y[L.V_TH]
-    ydot[L.V_X] = prm[L.P_GX] + fc[0] / mass
-    ydot[L.V_Y] = prm[L.P_GY] + fc[1] / mass
+    mass = prm[layout.P_MASS]
+    ydot[layout.Q_X] = y[layout.V_X]
+    ydot[layout.Q_Y] = y[layout.V_Y]
+    ydot[layout.Q_TH] = y[layout.V_TH]
+    ydot[layout.V_X] = prm[layout.P_GX] + fc[0] / mass
+    ydot[layout.V_Y] = prm[layout.P_GY] + fc[1] / mass
 
     eul = euler_tensor(prm)
     d_th, d_ka, d_ch = tangents(y, r, u, rigid)
     if rigid:
-        w = quadratic_acceleration(0.0, 1.0, y[L.V_TH], 0.0, 0.0)
+        w = quadratic_acceleration(0.0, 1.0, y[layout.V_TH], 0.0, 0.0)
         inertial = mm(mm(r, w), eul)
-        ydot[L.V_TH] = (ddot(d_th, mc) - ddot(d_th, inertial)) / ddot(d_th, mm(d_th, eul))
-        ydot[L.Q_KA] = ydot[L.Q_CH] = ydot[L.V_KA] = ydot[L.V_CH] = 0.0
-        ydot[L.G_TH] = ydot[L.G_KA] = ydot[L.G_CH] = 0.0
-        ydot[L.Z_DISSIPATED] = dissipation
-        ydot[L.Z_WORK] = 0.0
+        ydot[layout.V_TH] = (ddot(d_th, mc) - ddot(d_th, inertial)) / ddot(d_th, mm(d_th, eul))
+        ydot[layout.Q_KA] = ydot[layout.Q_CH] = ydot[layout.V_KA] = ydot[layout.V_CH] = 0.0
+        ydot[layout.G_TH] = ydot[layout.G_KA] = ydot[layout.G_CH] = 0.0
+        ydot[layout.Z_DISSIPATED] = dissipation
+        ydot[layout.Z_WORK] = 0.0
         return dmin
 
-    ydot[L.Q_KA] = y[L.V_KA]
-    ydot[L.Q_CH] = y[L.V_CH]
-    w = quadratic_acceleration(y[L.Q_KA], y[L.Q_CH], y[L.V_TH], y[L.V_KA], y[L.V_CH])
+    ydot[layout.Q_KA] = y[layout.V_KA]
+    ydot[layout.Q_CH] = y[layout.V_CH]
+    w = quadratic_acceleration(y[layout.Q_KA], y[layout.Q_CH], y[layout.V_TH], y[layout.V_KA],
+                               y[layout.V_CH])
     inertial = mm(mm(r, w), eul)
     g, x, q, le = relaxed_shape(t, y, prm, iprm, drv, pm, pd)
-    vol = prm[L.P_VOL]
-    mu = prm[L.P_MU]
-    c1 = prm[L.P_C1]
+    vol = prm[layout.P_VOL]
+    mu = prm[layout.P_MU]
+    c1 = prm[layout.P_C1]
     pinv = inv(pm)
     ginv = inv(g)
     f = mm(pm, ginv)
@@ -183,18 +184,20 @@ def _rhs(t, y, prm, iprm, drv, ydot, moments, r, u, pm, pd):
         (ddot(d_ch, m_th), ddot(d_ch, m_ka), ddot(d_ch, m_ch)),
         b,
     )
-    ydot[L.V_TH] = acc[0]
-    ydot[L.V_KA] = acc[1]
-    ydot[L.V_CH] = acc[2]
-    if drive_mode(iprm[L.I_DRIVE]) == MODE_COUPLE:
-        gth, gka, gch = coordinate_rates_of(y[L.G_TH], y[L.G_KA], y[L.G_CH], mm(x, g))
-        ydot[L.G_TH] = gth
-        ydot[L.G_KA] = gka
-        ydot[L.G_CH] = gch
+    ydot[layout.V_TH] = acc[0]
+    ydot[layout.V_KA] = acc[1]
+    ydot[layout.V_CH] = acc[2]
+    if drive_mode(iprm[layout.I_DRIVE]) == MODE_COUPLE:
+        gth, gka, gch = coordinate_rates_of(y[layout.G_TH], y[layout.G_KA], y[layout.G_CH],
+                                            mm(x, g))
+        ydot[layout.G_TH] = gth
+        ydot[layout.G_KA] = gka
+        ydot[layout.G_CH] = gch
     else:
-        ydot[L.G_TH] = ydot[L.G_KA] = ydot[L.G_CH] = 0.0
-    ydot[L.Z_DISSIPATED] = dissipation + vol * (mu * ddot(dsym, dsym) + prm[L.P_MUV] * ddot(x, x))
-    ydot[L.Z_WORK] = vol * ddot(q, x)
+        ydot[layout.G_TH] = ydot[layout.G_KA] = ydot[layout.G_CH] = 0.0
+    ydot[layout.Z_DISSIPATED] = dissipation + vol * (mu * ddot(dsym, dsym)
+                                                     + prm[layout.P_MUV] * ddot(x, x))
+    ydot[layout.Z_WORK] = vol * ddot(q, x)
     return dmin
 
 

@@ -23,7 +23,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from contractile_gym.physics import layout as L
+from contractile_gym.physics import layout
 from contractile_gym.physics.drives import MODE_COUPLE, drive_mode
 from contractile_gym.physics.dynamics import evaluate
 from contractile_gym.physics.jacobian import contact_free, contact_jacobian, smooth_jacobian
@@ -100,20 +100,20 @@ def absolute_tolerances(prm, iprm, tol, atol):
     about R e, so both move it by about tol d0), velocities relative to sqrt(|g| d0),
     energies to m |g| d0.
     """
-    d0 = prm[L.P_D0]
-    size = 0.5 * prm[L.P_LENGTH]
-    g = math.sqrt(prm[L.P_GX] ** 2 + prm[L.P_GY] ** 2)
+    d0 = prm[layout.P_D0]
+    size = 0.5 * prm[layout.P_LENGTH]
+    g = math.sqrt(prm[layout.P_GX] ** 2 + prm[layout.P_GY] ** 2)
     vs = math.sqrt(g * d0) if g > 0.0 else d0
-    es = prm[L.P_MASS] * (g * d0 + vs * vs)
+    es = prm[layout.P_MASS] * (g * d0 + vs * vs)
     for i in range(2):
-        atol[L.Q_X + i] = tol * d0
-        atol[L.V_X + i] = tol * vs
+        atol[layout.Q_X + i] = tol * d0
+        atol[layout.V_X + i] = tol * vs
     for i in range(3):
-        atol[L.Q_TH + i] = tol * d0 / size
-        atol[L.V_TH + i] = tol * vs / size
-        atol[L.G_TH + i] = tol * d0 / size
-    atol[L.Z_DISSIPATED] = tol * es
-    atol[L.Z_WORK] = tol * es
+        atol[layout.Q_TH + i] = tol * d0 / size
+        atol[layout.V_TH + i] = tol * vs / size
+        atol[layout.G_TH + i] = tol * d0 / size
+    atol[layout.Z_DISSIPATED] = tol * es
+    atol[layout.Z_WORK] = tol * es
 
 
 def global_error_estimate(prm, state, tol: float, duration: float) -> np.ndarray:
@@ -126,8 +126,8 @@ def global_error_estimate(prm, state, tol: float, duration: float) -> np.ndarray
     difference grows to ~1e3-1e4 x this scale within 1 s, from the physics, not the
     stepper.
     """
-    atol = np.empty(L.NY)
-    absolute_tolerances(prm, np.zeros(L.NI, np.int64), tol, atol)
+    atol = np.empty(layout.NY)
+    absolute_tolerances(prm, np.zeros(layout.NI, np.int64), tol, atol)
     return 10.0 * (atol + tol * np.abs(state)) * max(duration, 1.0)
 
 
@@ -154,11 +154,11 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
     (I - h gamma J) k = r reduces to the ndof x ndof Schur complement
     S = I - h gamma Jv - (h gamma)^2 Jq:  S k_v = r_v + h gamma Jq r_q,  k_q = r_q + h gamma k_v.
     """
-    ny = L.NY
-    ndof = 3 if iprm[L.I_RIGID] == 1 else 5
+    ny = layout.NY
+    ndof = 3 if iprm[layout.I_RIGID] == 1 else 5
     # scratch arrays as views of one buffer (a call is one control step: allocations count)
     nj = ndof * 2 * ndof
-    buf = np.zeros(11 * ny + 2 * nj + ndof * ndof + 4 * ndof + L.NP)
+    buf = np.zeros(11 * ny + 2 * nj + ndof * ndof + 4 * ndof + layout.NP)
     k = buf[:4 * ny].reshape((4, ny))  # stage increments
     yst = buf[4 * ny:5 * ny]  # stage value
     f = buf[5 * ny:6 * ny]
@@ -178,25 +178,25 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
     rq = buf[o + 2 * ndof:o + 3 * ndof]
     rv = buf[o + 3 * ndof:o + 4 * ndof]
     o += 4 * ndof
-    prm_free = buf[o:o + L.NP]  # for the smooth Jacobian (filled when it is refreshed)
+    prm_free = buf[o:o + layout.NP]  # for the smooth Jacobian (filled when it is refreshed)
     piv = np.zeros(ndof, np.int64)
     absolute_tolerances(prm, iprm, tol, atol)
-    couple = drive_mode(iprm[L.I_DRIVE]) == MODE_COUPLE
+    couple = drive_mode(iprm[layout.I_DRIVE]) == MODE_COUPLE
 
     if not _finite(y, ny) or not (h > 0.0) or not math.isfinite(t_end):
-        return t, h, L.STATUS_BAD_INPUT
+        return t, h, layout.STATUS_BAD_INPUT
     moments = evaluate(t, y, prm, iprm, verts, drv, f0)
     if not moments[0] > 0.0 or not _finite(f0, ny):
-        return t, h, L.STATUS_BAD_INPUT
+        return t, h, layout.STATUS_BAD_INPUT
 
     steps = 0
     just_rejected = False  # no growth right after a rejection (avoids accept/reject cycles)
     fresh = False  # jac is up to date for y
     while t < t_end:
         if steps >= max_steps:
-            return t, h, L.STATUS_TOO_MANY_STEPS
+            return t, h, layout.STATUS_TOO_MANY_STEPS
         if h < H_MIN * max(1.0, abs(t)):
-            return t, h, L.STATUS_STEP_TOO_SMALL
+            return t, h, layout.STATUS_STEP_TOO_SMALL
         hh = h
         last = t + hh >= t_end
         if last:
@@ -245,15 +245,15 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
                     aq = 0.0
                     av = 0.0
                     for j in range(s):
-                        aq += GAMMAS[s, j] * k[j, L.Q_X + i]
-                        av += GAMMAS[s, j] * k[j, L.V_X + i]
+                        aq += GAMMAS[s, j] * k[j, layout.Q_X + i]
+                        av += GAMMAS[s, j] * k[j, layout.V_X + i]
                     uq[i] = aq
                     uv[i] = av
                 for i in range(ndof):
-                    acc = f[L.V_X + i]
+                    acc = f[layout.V_X + i]
                     for j in range(ndof):
                         acc += jac[i, j] * uq[j] + jac[i, ndof + j] * uv[j]
-                    rq[i] = hh * (f[L.Q_X + i] + uv[i])
+                    rq[i] = hh * (f[layout.Q_X + i] + uv[i])
                     rv[i] = hh * acc
                 for i in range(ndof):
                     acc = rv[i]
@@ -264,8 +264,8 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
                 for i in range(ny):
                     k[s, i] = hh * f[i]
                 for i in range(ndof):
-                    k[s, L.V_X + i] = uv[i]
-                    k[s, L.Q_X + i] = rq[i] + hg * uv[i]
+                    k[s, layout.V_X + i] = uv[i]
+                    k[s, layout.Q_X + i] = rq[i] + hg * uv[i]
         err = math.inf
         if ok:
             err = 0.0
@@ -276,7 +276,7 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
                     acc += B[s] * k[s, i]
                     e += (B[s] - B_HAT[s]) * k[s, i]
                 ynew[i] = acc
-                if i >= L.G_TH and i <= L.G_CH and not couple:
+                if i >= layout.G_TH and i <= layout.G_CH and not couple:
                     continue
                 err = max(err, abs(e) / (atol[i] + tol * max(abs(y[i]), abs(acc))))
             ok = math.isfinite(err)
@@ -307,7 +307,7 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
             h = hh * max(SHRINK_MIN, min(1.0, SAFETY * err ** (-1.0 / 3.0)))
         else:
             h = hh * INADMISSIBLE_SHRINK
-    return t, h, L.STATUS_OK
+    return t, h, layout.STATUS_OK
 
 
 @njit(cache=True, error_model="numpy")
@@ -327,7 +327,7 @@ def advance_serial(t, t_end, state, prm, iprm, verts, drive, tol, h, status, cou
                    jac_smooth, smooth_age):
     """Advance every body b from t[b] to t_end[b] (one thread); returns the failed count."""
     for b in range(state.shape[0]):
-        if status[b] == L.STATUS_OK:
+        if status[b] == layout.STATUS_OK:
             _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters,
                          max_steps, jac_smooth, smooth_age)
     return _failures(status)
@@ -338,7 +338,7 @@ def advance_parallel(t, t_end, state, prm, iprm, verts, drive, tol, h, status, c
                      max_steps, jac_smooth, smooth_age):
     """Advance every body b from t[b] to t_end[b], bodies spread over threads."""
     for b in prange(state.shape[0]):
-        if status[b] == L.STATUS_OK:
+        if status[b] == layout.STATUS_OK:
             _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters,
                          max_steps, jac_smooth, smooth_age)
     return _failures(status)
@@ -348,6 +348,6 @@ def advance_parallel(t, t_end, state, prm, iprm, verts, drive, tol, h, status, c
 def _failures(status):
     n = 0
     for b in range(status.shape[0]):
-        if status[b] != L.STATUS_OK:
+        if status[b] != layout.STATUS_OK:
             n += 1
     return n

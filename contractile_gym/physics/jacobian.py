@@ -29,7 +29,7 @@ import math
 
 from numba import njit
 
-from contractile_gym.physics import layout as L
+from contractile_gym.physics import layout
 from contractile_gym.physics.boundary_integrals import circle_moments3
 from contractile_gym.physics.contact import (
     ZERO_MOMENTS,
@@ -49,7 +49,8 @@ from contractile_gym.physics.material import inverse3
 
 MOMENT_FD_STEP = 1e-6  # relative to the nearest distance (moments vary on that scale)
 SMOOTH_FD_STEP = 1e-7  # relative to the coordinate (or 1)
-CONTACT_COEFFICIENTS = (L.P_ALPHA_R, L.P_BETA_R, L.P_BETA_A, L.P_BETA_D, L.P_BETA_F)
+CONTACT_COEFFICIENTS = (layout.P_ALPHA_R, layout.P_BETA_R, layout.P_BETA_A, layout.P_BETA_D,
+                        layout.P_BETA_F)
 ZERO2 = (0.0, 0.0, 0.0, 0.0)
 
 
@@ -114,20 +115,20 @@ def _disk_field_slopes(rad, dmin, rho, e, k):
 @njit(cache=True, error_model="numpy")
 def _disk_slopes(prm, iprm, dmin, rho, a):
     """Analytic d(moments)/d(dc), d/d(ax), d/d(ay) of a disk (as three moments tuples)."""
-    rad = prm[L.P_RADIUS]
+    rad = prm[layout.P_RADIUS]
     na = math.sqrt(a[0] * a[0] + a[1] * a[1])
     e = (-a[0] / na, -a[1] / na)
-    rep = _disk_field_slopes(rad, dmin, rho, e, iprm[L.I_NU_R])
+    rep = _disk_field_slopes(rad, dmin, rho, e, iprm[layout.I_NU_R])
     adh = damp = fric = (ZERO_MOMENTS, ZERO_MOMENTS, ZERO_MOMENTS)
-    if prm[L.P_BETA_A] != 0.0:
-        adh = _disk_field_slopes(rad, dmin, rho, e, iprm[L.I_NU_A])
-    if prm[L.P_BETA_D] != 0.0:
-        damp = _disk_field_slopes(rad, dmin, rho, e, iprm[L.I_NU_D])
-    if prm[L.P_BETA_F] != 0.0:
-        if prm[L.P_BETA_D] != 0.0 and iprm[L.I_NU_F] == iprm[L.I_NU_D]:
+    if prm[layout.P_BETA_A] != 0.0:
+        adh = _disk_field_slopes(rad, dmin, rho, e, iprm[layout.I_NU_A])
+    if prm[layout.P_BETA_D] != 0.0:
+        damp = _disk_field_slopes(rad, dmin, rho, e, iprm[layout.I_NU_D])
+    if prm[layout.P_BETA_F] != 0.0:
+        if prm[layout.P_BETA_D] != 0.0 and iprm[layout.I_NU_F] == iprm[layout.I_NU_D]:
             fric = damp
         else:
-            fric = _disk_field_slopes(rad, dmin, rho, e, iprm[L.I_NU_F])
+            fric = _disk_field_slopes(rad, dmin, rho, e, iprm[layout.I_NU_F])
     return (
         (0.0, rep[0], adh[0], damp[0], fric[0]),
         (0.0, rep[1], adh[1], damp[1], fric[1]),
@@ -189,8 +190,8 @@ def contact_jacobian(y, prm, iprm, verts, moments, ndof, jac):
     rigid = ndof == 3
     r, u, pm, pd = body_matrices(y, rigid)
     d_th, d_ka, d_ch = tangents(y, r, u, rigid)
-    n, tau, dc, a = support_frame(prm, (y[L.Q_X], y[L.Q_Y]), pm)
-    v0 = (y[L.V_X], y[L.V_Y])
+    n, tau, dc, a = support_frame(prm, (y[layout.Q_X], y[layout.Q_Y]), pm)
+    v0 = (y[layout.V_X], y[layout.V_Y])
     eul = euler_tensor(prm)
     m_th = mm(d_th, eul)
     m_ka = mm(d_ka, eul)
@@ -204,15 +205,15 @@ def contact_jacobian(y, prm, iprm, verts, moments, ndof, jac):
             (ddot(d_ka, m_th), ddot(d_ka, m_ka), ddot(d_ka, m_ch)),
             (ddot(d_ch, m_th), ddot(d_ch, m_ka), ddot(d_ch, m_ch)),
         )
-    inv_mass = 1.0 / prm[L.P_MASS]
+    inv_mass = 1.0 / prm[layout.P_MASS]
 
     # moments along dc, ax, ay
-    rho = prm[L.P_RADIUS] * math.sqrt(a[0] * a[0] + a[1] * a[1])
-    if iprm[L.I_SHAPE] == L.SHAPE_DISK and moments[0] <= rho:
+    rho = prm[layout.P_RADIUS] * math.sqrt(a[0] * a[0] + a[1] * a[1])
+    if iprm[layout.I_SHAPE] == layout.SHAPE_DISK and moments[0] <= rho:
         s_dc, s_ax, s_ay = _disk_slopes(prm, iprm, moments[0], rho, a)
     else:  # forward differences, one boundary integral per field and direction
         hd = MOMENT_FD_STEP * moments[0]
-        ha = hd / prm[L.P_LENGTH]
+        ha = hd / prm[layout.P_LENGTH]
         s_dc = _slopes(field_moments(prm, iprm, verts, dc + hd, a[0], a[1]), moments, 1.0 / hd)
         s_ax = _slopes(field_moments(prm, iprm, verts, dc, a[0] + ha, a[1]), moments, 1.0 / ha)
         s_ay = _slopes(field_moments(prm, iprm, verts, dc, a[0], a[1] + ha), moments, 1.0 / ha)
@@ -239,10 +240,10 @@ def contact_jacobian(y, prm, iprm, verts, moments, ndof, jac):
             dp = d_th
             dpd = mm(ROT90, pd)  # P = R(theta) U: d/dtheta = J (.)
         else:  # dP/dt = R (thd J U + dU/dt); only U11 = (1 + ka^2) / ch is nonlinear
-            ka = y[L.Q_KA]
-            ch = y[L.Q_CH]
-            kad = y[L.V_KA]
-            chd = y[L.V_CH]
+            ka = y[layout.Q_KA]
+            ch = y[layout.Q_CH]
+            kad = y[layout.V_KA]
+            chd = y[layout.V_CH]
             if k == 1:
                 dp = d_ka
                 du = stretch_dka(ka, ch)
@@ -251,7 +252,7 @@ def contact_jacobian(y, prm, iprm, verts, moments, ndof, jac):
                 dp = d_ch
                 du = stretch_dch(ka, ch)
                 dud11 = -2.0 * ka * kad / (ch * ch) + 2.0 * (1.0 + ka * ka) * chd / (ch * ch * ch)
-            thd = y[L.V_TH]
+            thd = y[layout.V_TH]
             jdu = mm(ROT90, du)
             dpd = mm(r, (thd * jdu[0] + dud11, thd * jdu[1], thd * jdu[2], thd * jdu[3]))
         da = mtv(dp, n)
@@ -289,13 +290,13 @@ def smooth_jacobian(t, y, f0, prm_free, iprm, verts, drv, ndof, yst, f, jac):
             jac[i, j] = 0.0
     if ndof == 3:
         return
-    for col in (L.Q_TH, L.Q_KA, L.Q_CH, L.V_TH, L.V_KA, L.V_CH):
-        for i in range(L.NY):
+    for col in (layout.Q_TH, layout.Q_KA, layout.Q_CH, layout.V_TH, layout.V_KA, layout.V_CH):
+        for i in range(layout.NY):
             yst[i] = y[i]
         dlt = SMOOTH_FD_STEP * max(abs(y[col]), 1.0)
         yst[col] += dlt
         if not evaluate(t, yst, prm_free, iprm, verts, drv, f)[0] > 0.0:
             continue
-        j = col - L.Q_X if col < L.V_X else ndof + col - L.V_X
+        j = col - layout.Q_X if col < layout.V_X else ndof + col - layout.V_X
         for i in range(ndof):
-            jac[i, j] = (f[L.V_X + i] - f0[L.V_X + i]) / dlt
+            jac[i, j] = (f[layout.V_X + i] - f0[layout.V_X + i]) / dlt

@@ -7,6 +7,7 @@ Every body of a batch is a row of these arrays (leading batch axis):
 * ``iprm``   (N, NI)   int64   - shape kind, exponents, drive kind
 * ``verts``  (N, MAXV, 2)      - polygon vertices about the barycenter (reference shape)
 * ``drive``  (N, ND)   float64 - parameters of the drive law (meaning set by DRIVE_KIND)
+* observation rows (N, NO) float64 - energies, P, dP/dt, G, Q (``BodyBatch.observe``)
 
 Module-level integers are compile-time constants for numba.
 """
@@ -69,6 +70,17 @@ DR_GAMMA0, DR_G_OMEGA, DR_G_PHASE, DR_AXIS0, DR_SPIN = 0, 1, 2, 3, 4
 # Contraction mode with a constant rate: G(t) = exp((t - t0) X) G0, X traceless.
 DRIVE_CONTRACTION_RATE = 3
 DR_X11, DR_X12, DR_X21, DR_G11, DR_G12, DR_G21, DR_G22, DR_T0 = 0, 1, 2, 3, 4, 5, 6, 7
+
+# --- observation rows (BodyBatch.observe(), one row per body) ---------------------
+# energies (J per m depth), power (W per m), nearest distance to the support (m),
+# P, dP/dt, G, Q (row-major 2x2)
+O_KINETIC, O_GRAVITY, O_ELASTIC, O_CONTACT = 0, 1, 2, 3
+O_DISSIPATED, O_WORK, O_POWER, O_MIN_DISTANCE = 4, 5, 6, 7
+O_P = 8  # 4 entries, row-major
+O_PDOT = 12
+O_G = 16
+O_Q = 20
+NO = 24
 
 # --- status codes returned per body by the integrator ----------------------------
 STATUS_OK = 0

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from contractile_gym.physics import layout as L
+from contractile_gym.physics import layout
 from contractile_gym.physics.shapes import Shape, calibrated_alpha_r, disk
 
 
@@ -107,10 +107,10 @@ class Support:
 
 
 DRIVE_KINDS = {
-    "passive": L.DRIVE_PASSIVE,
-    "couple": L.DRIVE_COUPLE,
-    "rotating_contraction": L.DRIVE_ROTATING_CONTRACTION,
-    "contraction_rate": L.DRIVE_CONTRACTION_RATE,
+    "passive": layout.DRIVE_PASSIVE,
+    "couple": layout.DRIVE_COUPLE,
+    "rotating_contraction": layout.DRIVE_ROTATING_CONTRACTION,
+    "contraction_rate": layout.DRIVE_CONTRACTION_RATE,
 }
 
 
@@ -160,22 +160,22 @@ class Drive:
                              f"{self.g0!r}")
 
     def pack(self) -> np.ndarray:
-        row = np.zeros(L.ND)
+        row = np.zeros(layout.ND)
         if self.kind == "couple":
-            row[[L.DR_QC_A, L.DR_QC_B, L.DR_QA_A, L.DR_QA_B]] = (
+            row[[layout.DR_QC_A, layout.DR_QC_B, layout.DR_QA_A, layout.DR_QA_B]] = (
                 self.qc_a, self.qc_b, self.qa_a, self.qa_b)
-            row[L.DR_OMEGA] = self.omega
-            row[L.DR_PHASE] = self.phase
+            row[layout.DR_OMEGA] = self.omega
+            row[layout.DR_PHASE] = self.phase
         elif self.kind == "rotating_contraction":
-            row[L.DR_GAMMA0] = self.gamma0
-            row[L.DR_G_OMEGA] = self.omega
-            row[L.DR_G_PHASE] = self.phase
-            row[L.DR_AXIS0] = self.axis0
-            row[L.DR_SPIN] = self.spin
+            row[layout.DR_GAMMA0] = self.gamma0
+            row[layout.DR_G_OMEGA] = self.omega
+            row[layout.DR_G_PHASE] = self.phase
+            row[layout.DR_AXIS0] = self.axis0
+            row[layout.DR_SPIN] = self.spin
         elif self.kind == "contraction_rate":
-            row[[L.DR_X11, L.DR_X12, L.DR_X21]] = (self.x11, self.x12, self.x21)
-            row[[L.DR_G11, L.DR_G12, L.DR_G21, L.DR_G22]] = self.g0
-            row[L.DR_T0] = self.t0
+            row[[layout.DR_X11, layout.DR_X12, layout.DR_X21]] = (self.x11, self.x12, self.x21)
+            row[[layout.DR_G11, layout.DR_G12, layout.DR_G21, layout.DR_G22]] = self.g0
+            row[layout.DR_T0] = self.t0
         return row
 
 
@@ -217,32 +217,33 @@ class BodyModel:
                                                           np.ndarray]:
         """(prm, iprm, verts, drive) rows for the kernels."""
         m, c, s = self.material, self.contact, self.shape
-        prm = np.zeros(L.NP)
-        prm[L.P_RHO] = m.density
-        prm[L.P_MASS] = self.mass
-        prm[L.P_VOL] = s.area
+        prm = np.zeros(layout.NP)
+        prm[layout.P_RHO] = m.density
+        prm[layout.P_MASS] = self.mass
+        prm[layout.P_VOL] = s.area
         e = m.density * s.second_moment()
-        prm[[L.P_E11, L.P_E12, L.P_E22]] = e[0, 0], e[0, 1], e[1, 1]
-        prm[L.P_C1] = m.c1
-        prm[L.P_MU] = m.mu
-        prm[L.P_MUV] = m.mu_v
-        prm[[L.P_GX, L.P_GY]] = self.gravity
-        prm[[L.P_OX, L.P_OY]] = self.support.point
-        prm[[L.P_NX, L.P_NY]] = self.support.normal
-        prm[L.P_ALPHA_R] = self.alpha_r if alpha_r is None else alpha_r
-        prm[L.P_BETA_R] = c.beta_r
-        prm[L.P_BETA_A] = c.beta_a
-        prm[L.P_BETA_D] = c.beta_d
-        prm[L.P_BETA_F] = c.beta_f
-        prm[L.P_RADIUS] = s.radius
-        prm[L.P_LENGTH] = s.size
-        prm[L.P_D0] = c.d0
-        iprm = np.zeros(L.NI, dtype=np.int64)
-        iprm[L.I_SHAPE] = L.SHAPE_DISK if s.kind == "disk" else L.SHAPE_POLYGON
-        iprm[L.I_NVERT] = len(s.vertices)
-        iprm[L.I_RIGID] = int(m.rigid)
-        iprm[[L.I_NU_R, L.I_NU_A, L.I_NU_D, L.I_NU_F]] = c.nu_r, c.nu_a, c.nu_d, c.nu_f
-        iprm[L.I_DRIVE] = DRIVE_KINDS[self.drive.kind]
-        verts = np.zeros((L.MAXV, 2))
+        prm[[layout.P_E11, layout.P_E12, layout.P_E22]] = e[0, 0], e[0, 1], e[1, 1]
+        prm[layout.P_C1] = m.c1
+        prm[layout.P_MU] = m.mu
+        prm[layout.P_MUV] = m.mu_v
+        prm[[layout.P_GX, layout.P_GY]] = self.gravity
+        prm[[layout.P_OX, layout.P_OY]] = self.support.point
+        prm[[layout.P_NX, layout.P_NY]] = self.support.normal
+        prm[layout.P_ALPHA_R] = self.alpha_r if alpha_r is None else alpha_r
+        prm[layout.P_BETA_R] = c.beta_r
+        prm[layout.P_BETA_A] = c.beta_a
+        prm[layout.P_BETA_D] = c.beta_d
+        prm[layout.P_BETA_F] = c.beta_f
+        prm[layout.P_RADIUS] = s.radius
+        prm[layout.P_LENGTH] = s.size
+        prm[layout.P_D0] = c.d0
+        iprm = np.zeros(layout.NI, dtype=np.int64)
+        iprm[layout.I_SHAPE] = layout.SHAPE_DISK if s.kind == "disk" else layout.SHAPE_POLYGON
+        iprm[layout.I_NVERT] = len(s.vertices)
+        iprm[layout.I_RIGID] = int(m.rigid)
+        iprm[[layout.I_NU_R, layout.I_NU_A, layout.I_NU_D, layout.I_NU_F]] = (
+            c.nu_r, c.nu_a, c.nu_d, c.nu_f)
+        iprm[layout.I_DRIVE] = DRIVE_KINDS[self.drive.kind]
+        verts = np.zeros((layout.MAXV, 2))
         verts[: len(s.vertices)] = s.vertices
         return prm, iprm, verts, self.drive.pack()

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from contractile_gym.physics import layout as L
+from contractile_gym.physics import layout
 
 
 @dataclass(frozen=True)
@@ -63,8 +63,8 @@ def disk(diameter: float) -> Shape:
 def polygon(vertices) -> Shape:
     """Convex polygon from vertices (counter-clockwise), recentred on its barycenter."""
     v = np.asarray(vertices, dtype=float)
-    if v.ndim != 2 or v.shape[1] != 2 or not 3 <= len(v) <= L.MAXV:
-        raise ValueError(f"polygon needs 3..{L.MAXV} vertices of 2 coordinates, got {v.shape}")
+    if v.ndim != 2 or v.shape[1] != 2 or not 3 <= len(v) <= layout.MAXV:
+        raise ValueError(f"polygon needs 3..{layout.MAXV} vertices of 2 coordinates, got {v.shape}")
     x, y = v[:, 0], v[:, 1]
     cross = x * np.roll(y, -1) - np.roll(x, -1) * y
     area = 0.5 * cross.sum()
@@ -93,11 +93,11 @@ def square_boundary_integral(edge: float, d0: float, nu_r: int) -> float:
     from contractile_gym.physics.contact import boundary_moments
 
     sq = square(edge)
-    prm = np.zeros(L.NP)
-    iprm = np.zeros(L.NI, dtype=np.int64)
-    iprm[L.I_SHAPE] = L.SHAPE_POLYGON
-    iprm[L.I_NVERT] = 4
-    verts = np.zeros((L.MAXV, 2))
+    prm = np.zeros(layout.NP)
+    iprm = np.zeros(layout.NI, dtype=np.int64)
+    iprm[layout.I_SHAPE] = layout.SHAPE_POLYGON
+    iprm[layout.I_NVERT] = 4
+    verts = np.zeros((layout.MAXV, 2))
     verts[:4] = sq.vertices
     return boundary_moments(prm, iprm, verts, d0 + 0.5 * edge, 0.0, 1.0, nu_r)[0]
 

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from contractile_gym.physics import layout as L
+from contractile_gym.physics import layout
 from contractile_gym.physics.drives import MODE_PRESCRIBED, drive_mode, prescribed_contraction
 from contractile_gym.physics.kinematics import coordinates_of
 from contractile_gym.physics.params import DRIVE_KINDS, BodyModel
@@ -70,13 +70,13 @@ def initial_state(
         raise ValueError(f"initial state: the body starts at or below the support "
                          f"(nearest boundary point at distance {dmin:.3g} m)")
 
-    y = np.zeros(L.NY)
-    y[[L.Q_X, L.Q_Y]] = p0
-    y[[L.V_X, L.V_Y]] = v0
-    y[L.Q_TH] = angle
-    y[L.V_TH] = angular_velocity
-    y[L.Q_KA], y[L.Q_CH] = (0.0, 1.0) if model.material.rigid else (kappa, chi)
-    y[L.V_KA], y[L.V_CH] = (0.0, 0.0) if model.material.rigid else (kappa_rate, chi_rate)
+    y = np.zeros(layout.NY)
+    y[[layout.Q_X, layout.Q_Y]] = p0
+    y[[layout.V_X, layout.V_Y]] = v0
+    y[layout.Q_TH] = angle
+    y[layout.V_TH] = angular_velocity
+    y[layout.Q_KA], y[layout.Q_CH] = (0.0, 1.0) if model.material.rigid else (kappa, chi)
+    y[layout.V_KA], y[layout.V_CH] = (0.0, 0.0) if model.material.rigid else (kappa_rate, chi_rate)
     kind = DRIVE_KINDS[model.drive.kind]
     if drive_mode(kind) == MODE_PRESCRIBED:
         g, _ = prescribed_contraction(t0, kind, model.drive.pack())
@@ -86,5 +86,5 @@ def initial_state(
                                                                         - 1) > 1e-9:
             raise ValueError(f"initial.relaxed_shape must be a 2x2 matrix with det 1, got "
                              f"{relaxed_shape!r}")
-    y[[L.G_TH, L.G_KA, L.G_CH]] = coordinates_of(g)
+    y[[layout.G_TH, layout.G_KA, layout.G_CH]] = coordinates_of(g)
     return y

@@ -11,9 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from contractile_gym.physics import layout as L
+from contractile_gym.physics import layout
 from contractile_gym.physics.contact import contact_wrench
-from contractile_gym.physics.energy import O_G, O_P, O_PDOT
 from contractile_gym.physics.params import BodyModel
 
 
@@ -77,29 +76,29 @@ def scene_from_state(
     prm, iprm, verts = packed[0], packed[1], packed[2]
     y = np.asarray(state, dtype=float).reshape(-1)
     obs = np.asarray(observation, dtype=float).reshape(-1)
-    p0 = np.array([y[L.Q_X], y[L.Q_Y]])
-    pm = obs[O_P:O_P + 4].reshape(2, 2)
-    rigid = bool(iprm[L.I_RIGID])
+    p0 = np.array([y[layout.Q_X], y[layout.Q_Y]])
+    pm = obs[layout.O_P:layout.O_P + 4].reshape(2, 2)
+    rigid = bool(iprm[layout.I_RIGID])
     shape = model.shape
     ref = shape.boundary_points(n_points)
     outline = p0 + ref @ pm.T
-    relaxed = None if rigid else p0 + ref @ obs[O_G:O_G + 4].reshape(2, 2).T
+    relaxed = None if rigid else p0 + ref @ obs[layout.O_G:layout.O_G + 4].reshape(2, 2).T
 
-    normal = np.array([prm[L.P_NX], prm[L.P_NY]], dtype=float)
-    support_point = np.array([prm[L.P_OX], prm[L.P_OY]], dtype=float)
-    weight = float(prm[L.P_MASS] * math.hypot(prm[L.P_GX], prm[L.P_GY]))
+    normal = np.array([prm[layout.P_NX], prm[layout.P_NY]], dtype=float)
+    support_point = np.array([prm[layout.P_OX], prm[layout.P_OY]], dtype=float)
+    weight = float(prm[layout.P_MASS] * math.hypot(prm[layout.P_GX], prm[layout.P_GY]))
 
     f, _, _, dmin = contact_wrench(
         prm, iprm, verts,
         (float(p0[0]), float(p0[1])),
-        tuple(float(v) for v in obs[O_P:O_P + 4]),
-        (float(y[L.V_X]), float(y[L.V_Y])),
-        tuple(float(v) for v in obs[O_PDOT:O_PDOT + 4]),
+        tuple(float(v) for v in obs[layout.O_P:layout.O_P + 4]),
+        (float(y[layout.V_X]), float(y[layout.V_Y])),
+        tuple(float(v) for v in obs[layout.O_PDOT:layout.O_PDOT + 4]),
     )
     if dmin > 0:
         force = np.array(f, dtype=float)
         point = _nearest_boundary_point(shape.kind, ref, p0, pm, normal, shape.radius,
-                                        max(8, int(iprm[L.I_NU_R])))
+                                        max(8, int(iprm[layout.I_NU_R])))
     else:  # at or through the support: no valid contact field
         force = None
         point = None

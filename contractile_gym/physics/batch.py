@@ -11,9 +11,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from contractile_gym.physics import layout as L
-from contractile_gym.physics.energy import O_GRAVITY, O_KINETIC, observe_parallel, observe_serial
+from contractile_gym.physics import layout
 from contractile_gym.physics.integrator import SMOOTH_REFRESH, advance_parallel, advance_serial
+from contractile_gym.physics.observation import observe_parallel, observe_serial
 from contractile_gym.physics.params import BodyModel
 
 DEFAULT_TOL = 1e-3  # energy residual ~ 1-2 x tol of the energy scale; use 1e-4..1e-6 for physics
@@ -22,11 +22,11 @@ FIRST_TRIAL_STEP = 1e-4  # s; the controller adapts it within a few steps
 PARALLEL_MIN_BODIES = 8  # below this, thread start-up costs more than it saves
 
 STATUS_MESSAGES = {
-    L.STATUS_STEP_TOO_SMALL: "the step size underflowed (the tolerance cannot be met "
+    layout.STATUS_STEP_TOO_SMALL: "the step size underflowed (the tolerance cannot be met "
     "without reaching the support)",
-    L.STATUS_TOO_MANY_STEPS: "the step budget (max_steps) was exhausted",
-    L.STATUS_NONFINITE: "the state became non-finite",
-    L.STATUS_BAD_INPUT: "the input state or drive is non-finite or inadmissible",
+    layout.STATUS_TOO_MANY_STEPS: "the step budget (max_steps) was exhausted",
+    layout.STATUS_NONFINITE: "the state became non-finite",
+    layout.STATUS_BAD_INPUT: "the input state or drive is non-finite or inadmissible",
 }
 
 
@@ -49,8 +49,8 @@ class BodyBatch:
             raise ValueError(f"tol must lie in (0, 1), got {tol!r}")
         n = len(models)
         states = np.array(states, dtype=float, ndmin=2)
-        if states.shape != (n, L.NY):
-            raise ValueError(f"states must have shape ({n}, {L.NY}), got {states.shape}")
+        if states.shape != (n, layout.NY):
+            raise ValueError(f"states must have shape ({n}, {layout.NY}), got {states.shape}")
         packed = [m.pack() for m in models]
         self.models = list(models)
         self.prm = np.stack([p[0] for p in packed])
@@ -65,7 +65,7 @@ class BodyBatch:
         self.status = np.zeros(n, dtype=np.int64)
         self.counters = np.zeros((n, 2), dtype=np.int64)  # accepted, rejected steps
         # the stepper's cache: the smooth part of each body's Jacobian and its age (steps)
-        self.jac_smooth = np.zeros((n, L.NQ, 2 * L.NQ))
+        self.jac_smooth = np.zeros((n, layout.NQ, 2 * layout.NQ))
         self.jac_age = np.full(n, SMOOTH_REFRESH, dtype=np.int64)
         self._t_end = np.empty(n)
 
@@ -87,7 +87,7 @@ class BodyBatch:
                         self.drive, self.tol, self.h, self.status, self.counters,
                         self.max_steps, self.jac_smooth, self.jac_age)
         if failed and raise_on_failure:
-            bad = np.flatnonzero(self.status != L.STATUS_OK)
+            bad = np.flatnonzero(self.status != layout.STATUS_OK)
             b = int(bad[0])
             raise IntegrationError(
                 f"{len(bad)} of {len(self)} bodies could not be advanced; body {b} stopped at "
@@ -100,12 +100,12 @@ class BodyBatch:
         self.state[body] = state
         self.t[body] = t
         self.h[body] = FIRST_TRIAL_STEP
-        self.status[body] = L.STATUS_OK
+        self.status[body] = layout.STATUS_OK
         self.counters[body] = 0
         self.jac_age[body] = SMOOTH_REFRESH
 
     def observe(self) -> np.ndarray:
-        """Observation rows (N, energy.NO): energies, P, dP/dt, G, Q, power, ..."""
+        """Observation rows (N, layout.NO): energies, P, dP/dt, G, Q, power, ..."""
         kernel = observe_parallel if len(self) >= PARALLEL_MIN_BODIES else observe_serial
         return kernel(self.t, self.state, self.prm, self.iprm, self.verts, self.drive)
 
@@ -118,10 +118,10 @@ class BodyBatch:
         if not density > 0:
             raise ValueError(f"density must be > 0, got {density!r}")
         before = self.observe()[body]
-        ratio = density / self.prm[body, L.P_RHO]
-        for idx in (L.P_RHO, L.P_MASS, L.P_E11, L.P_E12, L.P_E22):
+        ratio = density / self.prm[body, layout.P_RHO]
+        for idx in (layout.P_RHO, layout.P_MASS, layout.P_E11, layout.P_E12, layout.P_E22):
             self.prm[body, idx] *= ratio
         self.jac_age[body] = SMOOTH_REFRESH  # the mass changed
         after = self.observe()[body]
-        self.state[body, L.Z_WORK] += (after[O_KINETIC] + after[O_GRAVITY]
-                                       - before[O_KINETIC] - before[O_GRAVITY])
+        self.state[body, layout.Z_WORK] += (after[layout.O_KINETIC] + after[layout.O_GRAVITY]
+                                       - before[layout.O_KINETIC] - before[layout.O_GRAVITY])
