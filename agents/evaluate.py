@@ -15,10 +15,11 @@ work, J per unit depth); cost of transport = energy / (weight * |distance|).
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import pickle
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -221,3 +222,20 @@ def main(argv: list[str] | None = None) -> int:
 
 if __name__ == "__main__":
     raise SystemExit(main())
+
+
+def tune(name: str, env_id: str, grid: dict[str, list[Any]], score: str, episodes: int = 1,
+         env_kwargs: dict[str, Any] | None = None, max_steps: int | None = None,
+         seed: int = 0) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """Grid search of a gait's parameters; returns (best parameters, every result)."""
+    base = baselines.make_gait(name)
+    results = []
+    for values in itertools.product(*grid.values()):
+        params = dict(zip(grid, values, strict=True))
+        gait = replace(base, **params)
+        res = evaluate_policy(lambda env, g=gait: baselines.OpenLoopPolicy(g, env), env_id,
+                              {**(env_kwargs or {}), "action_mode": gait.action_mode},
+                              episodes=episodes, max_steps=max_steps, seed=seed)
+        results.append({"params": params, **res.summary()})
+    best = max(results, key=lambda r: r[score]["mean"])
+    return best["params"], results

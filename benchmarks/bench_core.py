@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import platform
 import shutil
@@ -49,15 +48,11 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
+from contractile_gym import paper
 from contractile_gym.physics import layout
 from contractile_gym.physics.batch import DEFAULT_TOL, BodyBatch
-from contractile_gym.physics.params import BodyModel, Contact, Drive, Material
-from contractile_gym.physics.shapes import disk
-from contractile_gym.physics.state import initial_state
 
 REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-D0 = 0.002
-FIG9_CLEARANCE = 0.0013
 
 TARGETS = {
     "n1_sim_per_wall": 250.0,  # simulated s per wall s, N = 1
@@ -72,37 +67,21 @@ def log(msg: str) -> None:
 
 
 # --------------------------------------------------------------------------- models
-def fig9_model(phase: float = 0.0) -> BodyModel:
-    """Soft contractile disk of Fig. 9 (rotating contraction, viscous friction)."""
-    return BodyModel(
-        shape=disk(1.0),
-        material=Material(density=400.0, c1=6e4, mu=100.0, mu_v=1e3),
-        contact=Contact(d0=D0, nu_r=8, nu_f=6, beta_f=1.6e10 * D0**6),
-        drive=Drive(kind="rotating_contraction", gamma0=1.2, omega=2 * math.pi / 1.15,
-                    spin=0.87 * math.pi / 1.15, phase=phase),
-    )
-
-
 def fig9_batch(n: int, tol: float) -> BodyBatch:
     """N Fig. 9 disks; for N > 1 clearance and drive phase are spread slightly."""
     models, states = [], []
     for i in range(n):
         u = i / (n - 1) - 0.5 if n > 1 else 0.0  # in [-0.5, 0.5]
-        model = fig9_model(phase=0.05 * u)
+        model, state = paper.fig9_crawler(phase=0.05 * u,
+                                          clearance=paper.FIG9_CLEARANCE * (1.0 + 0.05 * u))
         models.append(model)
-        states.append(initial_state(model, clearance=FIG9_CLEARANCE * (1.0 + 0.05 * u)))
+        states.append(state)
     return BodyBatch(models, np.stack(states), tol=tol)
 
 
 def fig4_rigid_batch(tol: float) -> BodyBatch:
     """Rigid disk of Fig. 4 right: impact damping + viscous friction, thrown at 5 m/s."""
-    model = BodyModel(
-        shape=disk(1.0),
-        material=Material(density=1e3, rigid=True),
-        contact=Contact(d0=D0, nu_r=8, nu_d=4, beta_d=6.25e5 * D0**4,
-                        nu_f=6, beta_f=1.6e10 * D0**6),
-    )
-    state = initial_state(model, clearance=0.15, velocity=(5.0, 0.0))
+    model, state = paper.fig4_friction_disk()
     return BodyBatch([model], state[None], tol=tol)
 
 
@@ -223,19 +202,12 @@ def measure_throughput(name: str, make_batch, n_bodies: int, sim_seconds: float,
 
 COMPILE_SNIPPET = textwrap.dedent("""
     import time; t = time.perf_counter()
-    import json, math
+    import json
     import numpy as np
-    from contractile_gym.physics.params import BodyModel, Contact, Drive, Material
-    from contractile_gym.physics.shapes import disk
-    from contractile_gym.physics.state import initial_state
+    from contractile_gym.paper import fig9_crawler
     from contractile_gym.physics.batch import BodyBatch
     t_import = time.perf_counter() - t
-    d0 = 0.002
-    m = BodyModel(shape=disk(1.0), material=Material(density=400, c1=6e4, mu=100, mu_v=1e3),
-                  contact=Contact(d0=d0, nu_r=8, nu_f=6, beta_f=1.6e10 * d0**6),
-                  drive=Drive(kind="rotating_contraction", gamma0=1.2,
-                              omega=2 * math.pi / 1.15, spin=0.87 * math.pi / 1.15))
-    s = initial_state(m, clearance=0.0013)
+    m, s = fig9_crawler()
     t1 = time.perf_counter()
     batch = BodyBatch([m], s[None]); batch.advance(0.02)
     t_advance = time.perf_counter() - t1

@@ -124,11 +124,11 @@ def time_vector(env_id: str, num_envs: int, env_steps: int, repeats: int, mode: 
 
 def time_gait(steps: int, repeats: int) -> dict:
     """Single crawl env driven by the paper's Fig. 9 gait (smooth), steps per second."""
-    from contractile_gym.envs.scripted import fig9_actions
+    from contractile_gym.paper import Fig9Gait
 
     env = gym.make(IDS[0])
     u = env.unwrapped
-    period = fig9_actions(115, u.dt, u.config.max_rate, mirror=True)  # one period, 2.3 s
+    period = Fig9Gait(mirror=True).actions(115, u.dt, u.config.max_rate)  # one period, 2.3 s
     best = float("inf")
     for rep in range(repeats):
         env.reset(seed=rep)

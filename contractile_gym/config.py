@@ -23,6 +23,7 @@ import numpy as np
 import yaml
 
 from contractile_gym.physics import shapes
+from contractile_gym.physics.actuation import rate_between
 from contractile_gym.physics.batch import DEFAULT_MAX_STEPS, DEFAULT_TOL
 from contractile_gym.physics.params import BodyModel, Contact, Drive, Material, Support
 from contractile_gym.physics.state import initial_state
@@ -104,15 +105,12 @@ class DriveTable:
         """The drive in force from each ``times[k]`` on."""
         if self.mode == "couple":
             return [Drive(kind="couple", qc_a=a, qc_b=b) for a, b in self.values]
-        from scipy.linalg import logm
-
         out = []
         for k, t in enumerate(self.times):
             g = self.shape_at(k)
             x = np.zeros((2, 2))
             if k + 1 < len(self.times):
-                step = logm(self.shape_at(k + 1) @ np.linalg.inv(g))
-                x = np.real(step) / (self.times[k + 1] - t)
+                x = rate_between(g, self.shape_at(k + 1), self.times[k + 1] - t)
             out.append(Drive(kind="contraction_rate", x11=float(x[0, 0]), x12=float(x[0, 1]),
                              x21=float(x[1, 0]), g0=tuple(float(v) for v in g.ravel()),
                              t0=float(t)))

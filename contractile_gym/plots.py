@@ -247,14 +247,6 @@ def plot_stretches(ax, traj: Trajectory) -> None:
     ax.legend(fontsize=7, loc="best", framealpha=0.7)
 
 
-def _gamma_law(traj: Trajectory) -> np.ndarray | None:
-    d = _config(traj).get("drive") or {}
-    if d.get("kind") != "rotating_contraction":
-        return None
-    return 1.0 + (d.get("gamma0", 1.0) - 1.0) * np.sin(d.get("omega", 0.0) * traj.t
-                                                     + d.get("phase", 0.0))
-
-
 def plot_drive(ax_q, ax_g, traj: Trajectory) -> None:
     """The drive: Q in the support's frame (n n and n tau parts), and G's stretches."""
     _, n, tau = support_frame(traj)
@@ -272,9 +264,6 @@ def plot_drive(ax_q, ax_g, traj: Trajectory) -> None:
     p_nn = np.einsum("i,nij,j->n", n, traj.P, n)
     ax_g.plot(traj.t, g_nn, lw=0.7, ls=":", color="0.3", label="G·(n⊗n)")
     ax_g.plot(traj.t, p_nn, lw=0.7, ls="-.", color="tab:purple", label="P·(n⊗n)")
-    gamma = _gamma_law(traj)
-    if gamma is not None:
-        ax_g.plot(traj.t, gamma, lw=0.7, ls="--", color="k", label="γ(t)")
     ax_g.axhline(1.0, color="0.5", lw=0.5)
     ax_g.set_ylabel("stretch")
     ax_g.set_xlabel("t (s)")
@@ -365,9 +354,6 @@ def overview(traj: Trajectory, path: str | Path, dpi: float = 80,
         ax.plot(traj.t, s[:, 0], lw=0.9, color="tab:blue", label="Λ of P")
         ax.plot(traj.t, s[:, 1], lw=0.9, color="tab:orange", label="λ of P")
         ax.plot(traj.t, g[:, 0], lw=0.8, ls="--", color="tab:green", label="largest of G")
-        gamma = _gamma_law(traj)
-        if gamma is not None:
-            ax.plot(traj.t, gamma, lw=0.7, ls=":", color="k", label="γ(t)")
         ax.set_ylabel("stretch")
         ax.set_xlabel("t (s)")
         ax.legend(fontsize=7, loc="best", framealpha=0.7)

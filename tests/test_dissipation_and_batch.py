@@ -9,13 +9,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from contractile_gym.paper import fig4_friction_disk, fig9_crawler, soft_couple_disk
 from contractile_gym.physics import layout
 from contractile_gym.physics.batch import BodyBatch, IntegrationError
 from contractile_gym.physics.contact import contact_wrench
 from contractile_gym.physics.kinematics import matrix_of
 from contractile_gym.physics.params import BodyModel, Contact, Drive, Material
 from contractile_gym.physics.shapes import disk, square
-from tests.models import fig4_friction_disk, fig9_crawler, soft_couple_disk
 
 finite = st.floats(-10, 10, allow_nan=False)
 

@@ -9,9 +9,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from contractile_gym.paper import fig4_friction_disk, fig9_crawler, soft_couple_disk
 from contractile_gym.physics import layout
 from contractile_gym.physics.batch import BodyBatch
-from tests.models import fig4_friction_disk, fig9_crawler, soft_couple_disk
 
 
 def run_balance(model, state, t_end, tol, dt=0.01):

@@ -22,7 +22,7 @@ import contractile_gym  # noqa: E402, F401
 from contractile_gym.envs import kernels as K  # noqa: E402
 from contractile_gym.envs.base import EnvConfig  # noqa: E402
 from contractile_gym.envs.crawl import CrawlEnv  # noqa: E402
-from contractile_gym.envs.scripted import fig8_actions, fig9_actions  # noqa: E402
+from contractile_gym.paper import Fig8Couple, Fig9Gait  # noqa: E402
 from contractile_gym.physics import layout  # noqa: E402
 
 IDS = ["ContractileCrawl-v0", "ContractileJump-v0"]
@@ -309,7 +309,7 @@ def test_scripted_fig9_contraction_crawls():
     u = env.unwrapped
     env.reset(seed=0)
     total, x = 0.0, 0.0
-    for a in fig9_actions(230, u.dt, u.config.max_rate, mirror=True):  # 4 periods
+    for a in Fig9Gait(mirror=True).actions(230, u.dt, u.config.max_rate):  # 4 periods
         _, r, _, trunc, info = env.step(a)
         assert not trunc
         total += r
@@ -318,7 +318,7 @@ def test_scripted_fig9_contraction_crawls():
     # the paper's own orientation goes to -x: rewarded when that is the forward direction
     env = gym.make(IDS[0], forward_direction=-1)
     env.reset(seed=0)
-    total = sum(env.step(a)[1] for a in fig9_actions(230, u.dt, u.config.max_rate))
+    total = sum(env.step(a)[1] for a in Fig9Gait().actions(230, u.dt, u.config.max_rate))
     assert total > 5.0
 
 
@@ -326,7 +326,7 @@ def test_scripted_fig9_without_friction_does_not_advance():
     env = gym.make(IDS[0], beta_f_at_d0=0.0, reset_noise_scale=0.0)
     u = env.unwrapped
     env.reset(seed=0)
-    for a in fig9_actions(230, u.dt, u.config.max_rate, mirror=True):
+    for a in Fig9Gait(mirror=True).actions(230, u.dt, u.config.max_rate):
         _, _, _, _, info = env.step(a)
     assert abs(info["x_position"]) < 0.02  # PHYSICS.md sect. 10: no friction, no crawl
 
@@ -336,7 +336,7 @@ def test_scripted_fig8_couple_jumps():
     u = env.unwrapped
     env.reset(seed=0)
     best, height_reward = 0.0, 0.0
-    for a in fig8_actions(100, u.dt, u.config.max_couple, u.config.mu_v):  # the paper's 0.95
+    for a in Fig8Couple().actions(100, u.dt, u.config.max_couple, u.config.mu_v):  # Q0 = 0.95 mu_v
         _, r, _, trunc, info = env.step(a)
         assert not trunc
         best = max(best, info["clearance"])

@@ -1,7 +1,8 @@
 # The paper's open-loop gaits, as evaluated by `contractile-gym evaluate baseline:NAME`.
 # fig9: Fig. 9's rotating contraction (contraction mode). The paper's values are
 #   period 1.15 s, gamma0 1.2, spin 0.87 pi / period; `mirror: true` crawls towards +x
-#   (the env rewards +x). "Best-tuned" parameters from agents.baselines.tune over
+#   (the env rewards +x). "Best-tuned" parameters from
+#   contractile_gym.agents.evaluate.tune over
 #   three successive grids (2 episodes each, scored by mean distance), 69 gaits in all:
 #   period {0.6, 0.8, 1.15, 1.6} x gamma0 {1.1, 1.2, 1.28} x spin_ratio {0.5, 0.87, 1.3},
 #   then period {1.15, 1.6, 2.2} x gamma0 {1.2, 1.28} x spin_ratio {0.2, 0.35, 0.5},

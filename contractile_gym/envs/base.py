@@ -25,7 +25,7 @@ import numpy as np
 from gymnasium import spaces
 
 from contractile_gym.envs import kernels as K
-from contractile_gym.physics import layout
+from contractile_gym.physics import actuation, layout
 from contractile_gym.physics.batch import DEFAULT_TOL, STATUS_MESSAGES, BodyBatch
 from contractile_gym.physics.params import BodyModel, Contact, Drive, Material, Support
 from contractile_gym.physics.shapes import disk, square
@@ -270,13 +270,12 @@ class BodyGroup:
                                max_steps=config.max_substeps)
         self.drive0 = self.batch.drive[0].copy()
         self.rest_clearance = float(self.batch.observe()[0, layout.O_MIN_DISTANCE])
-        self.mode = K.ACTION_CONTRACTION if config.action_mode == "contraction" else \
-            K.ACTION_COUPLE
+        self.command = (actuation.COMMAND_CONTRACTION if config.action_mode == "contraction"
+                        else actuation.COMMAND_COUPLE)
         self.task = K.TASK_CRAWL if config.task == "crawl" else K.TASK_JUMP
-        self.max_drive = config.max_rate if self.mode == K.ACTION_CONTRACTION else \
-            config.max_couple
-        lim = config.stretch_limit
-        self.frob2_max = lim * lim + 1.0 / (lim * lim)
+        self.max_drive = (config.max_rate if self.command == actuation.COMMAND_CONTRACTION
+                          else config.max_couple)
+        self.frob2_max = actuation.frob2_limit(config.stretch_limit)
         self.dt = config.dt
         w = np.zeros(K.NW)
         w[K.W_FORWARD] = config.forward_reward_weight or 0.0
@@ -339,7 +338,7 @@ class BodyGroup:
     def step(self, actions: np.ndarray, active: np.ndarray | None = None) -> np.ndarray:
         """Apply ``actions`` (N, A) float64 to the active bodies and advance them one
         control interval (inactive ones stay put).  Returns the status per body."""
-        if not K.actions_finite(actions):
+        if not actuation.commands_finite(actions):
             raise ValueError("action contains NaN or inf; actions must be finite "
                              "(values outside [-1, 1] are clipped)")
         b = self.batch
@@ -348,8 +347,8 @@ class BodyGroup:
             duration = self.dt
         else:
             duration = np.where(active, self.dt, 0.0)
-        K.apply_actions(actions, active, self.mode, b.t, b.state, b.prm, b.drive,
-                        self.max_drive, self.frob2_max, self.dt, self.scale)
+        actuation.apply_commands(actions, active, self.command, b.t, b.state, b.prm, b.drive,
+                                 self.max_drive, self.frob2_max, self.dt, self.scale)
         status = b.advance(duration, raise_on_failure=False)
         self.rows = b.observe()
         K.features(self.rows, b.state, self.prev, active, self.task, self.include_x, self.w,

@@ -1,4 +1,4 @@
-"""Compiled helpers of the environments: actions -> drive rows, state -> observations.
+"""Compiled helpers of the environments: state -> observations and reward terms.
 
 Both work on whole batches (a leading body axis), so the single environment (one body)
 and the native vector environment (N bodies) run exactly the same arithmetic.  They use
@@ -14,11 +14,6 @@ import numpy as np
 from numba import njit
 
 from contractile_gym.physics import layout
-from contractile_gym.physics.kinematics import matrix_of
-from contractile_gym.physics.linalg2 import expm_traceless, mm
-
-ACTION_CONTRACTION = 0  # a -> X = dG/dt G^-1 = max_rate [[a0, a1], [a2, -a0]]
-ACTION_COUPLE = 1  # a -> Q = max_couple [[a0, a1], [a1, -a0]]
 
 TASK_CRAWL = 0
 TASK_JUMP = 1
@@ -37,7 +32,7 @@ T_REWARD = 13  # the reward
 T_DRIVE_SCALE = 14  # factor in [0, 1] the action was scaled by to respect the stretch bound
 NT = 15
 
-# --- the float parameters of ``features`` and ``apply_actions`` (one row per env) --------
+# --- the float parameters of ``features`` (one row per env) ---------------------------
 W_FORWARD, W_DIRECTION, W_HEIGHT, W_RISE, W_CTRL = 0, 1, 2, 3, 4
 W_REST_CLEARANCE, W_WEIGHT, W_ABS_POWER, W_DT = 5, 6, 7, 8
 NW = 9
@@ -48,118 +43,6 @@ BOUND_HEIGHT = 1.0e3  # y, clearance (m)
 BOUND_MATRIX = 1.0e2  # P, G entries
 BOUND_RATE = 1.0e4  # dP/dt entries (1/s)
 BOUND_VELOCITY = 1.0e3  # barycenter velocity (m/s)
-
-BISECTIONS = 40
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _frob2_end(g, x0, x1, x2, dt):
-    """|exp(dt X) G|_F^2."""
-    m = mm(expm_traceless((x0, x1, x2, -x0), dt), g)
-    return m[0] * m[0] + m[1] * m[1] + m[2] * m[2] + m[3] * m[3]
-
-
-@njit(cache=True, error_model="numpy")
-def bound_scale(g, b0, b1, b2, d0, d1, d2, dt, frob2_max):
-    """Largest s in [0, 1] with |exp(dt (B + s D)) G|_F^2 <= max(frob2_max, value at s=0).
-
-    For det M = 1 the largest principal stretch lam of M obeys lam^2 + lam^-2 = |M|_F^2,
-    so the bound on |.|_F^2 is the stretch bound.  B is the part of the rate the action
-    does not control (elastic drift in couple mode, zero in contraction mode).
-    """
-    limit = max(frob2_max, _frob2_end(g, b0, b1, b2, dt))
-    if _frob2_end(g, b0 + d0, b1 + d1, b2 + d2, dt) <= limit:
-        return 1.0
-    lo = 0.0
-    hi = 1.0
-    for _ in range(BISECTIONS):
-        mid = 0.5 * (lo + hi)
-        if _frob2_end(g, b0 + mid * d0, b1 + mid * d1, b2 + mid * d2, dt) <= limit:
-            lo = mid
-        else:
-            hi = mid
-    return lo
-
-
-@njit(cache=True, error_model="numpy")
-def actions_finite(actions):
-    for i in range(actions.shape[0]):
-        for j in range(actions.shape[1]):
-            if not math.isfinite(actions[i, j]):
-                return False
-    return True
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _clip1(v):
-    return min(1.0, max(-1.0, v))
-
-
-@njit(cache=True, error_model="numpy")
-def apply_actions(actions, active, mode, t, state, prm, drive, max_drive, frob2_max, dt,
-                  scale_out):
-    """Write the drive rows of the active bodies for the next control interval.
-
-    ``actions`` (N, A) must be finite (checked by the caller); entries are clipped to
-    [-1, 1].  ``max_drive`` is max_rate (1/s, contraction) or max_couple (Pa, couple).
-
-    * contraction: X = max_rate [[a0, a1], [a2, -a0]] is held for the interval; the
-      drive restarts from the current G (so G(t) is continuous):
-      G(t) = exp((t - t_now) X) G_now.
-    * couple: Q = max_couple [[a0, a1], [a1, -a0]], constant over the interval.
-
-    In both modes the controlled part of the rate is scaled by s in [0, 1] (direction
-    kept) so that G at the end of the interval stays within the stretch bound;
-    in couple mode the prediction is X ~ (2 c1 dev C + Q) / mu_v (eq. 24 without the
-    small viscous term).  s is written to ``scale_out``.
-    """
-    for b in range(actions.shape[0]):
-        if not active[b]:
-            continue
-        drv = drive[b]
-        if mode == ACTION_CONTRACTION:
-            a0 = _clip1(actions[b, 0]) * max_drive
-            a1 = _clip1(actions[b, 1]) * max_drive
-            a2 = _clip1(actions[b, 2]) * max_drive
-            # current G = exp((t - t0) X_old) G0, renormalised to det 1
-            x = (drv[layout.DR_X11], drv[layout.DR_X12], drv[layout.DR_X21], -drv[layout.DR_X11])
-            g = mm(expm_traceless(x, t[b] - drv[layout.DR_T0]),
-                   (drv[layout.DR_G11], drv[layout.DR_G12], drv[layout.DR_G21], drv[layout.DR_G22]))
-            det = g[0] * g[3] - g[1] * g[2]
-            k = 1.0 / math.sqrt(det)
-            g = (g[0] * k, g[1] * k, g[2] * k, g[3] * k)
-            s = bound_scale(g, 0.0, 0.0, 0.0, a0, a1, a2, dt, frob2_max)
-            drv[layout.DR_X11] = s * a0
-            drv[layout.DR_X12] = s * a1
-            drv[layout.DR_X21] = s * a2
-            drv[layout.DR_G11] = g[0]
-            drv[layout.DR_G12] = g[1]
-            drv[layout.DR_G21] = g[2]
-            drv[layout.DR_G22] = g[3]
-            drv[layout.DR_T0] = t[b]
-        else:
-            qa = _clip1(actions[b, 0]) * max_drive
-            qb = _clip1(actions[b, 1]) * max_drive
-            y = state[b]
-            muv = prm[b, layout.P_MUV]
-            c1 = prm[b, layout.P_C1]
-            # G = R(th) U(ka, ch), P likewise (the chart of layout.py)
-            g = matrix_of(y[layout.G_TH], y[layout.G_KA], y[layout.G_CH])
-            p = matrix_of(y[layout.Q_TH], y[layout.Q_KA], y[layout.Q_CH])
-            # F = P G^-1 (det G = 1), C = F^T F, elastic drift 2 c1 dev C / mu_v
-            f = mm(p, (g[3], -g[1], -g[2], g[0]))
-            c11 = f[0] * f[0] + f[2] * f[2]
-            c12 = f[0] * f[1] + f[2] * f[3]
-            c22 = f[1] * f[1] + f[3] * f[3]
-            k = 2.0 * c1 / muv
-            s = bound_scale(g, k * 0.5 * (c11 - c22), k * c12, k * c12,
-                            qa / muv, qb / muv, qb / muv, dt, frob2_max)
-            drv[layout.DR_QC_A] = s * qa
-            drv[layout.DR_QC_B] = s * qb
-            drv[layout.DR_QA_A] = 0.0
-            drv[layout.DR_QA_B] = 0.0
-        scale_out[b] = s
-
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _clip(v, lo, hi):

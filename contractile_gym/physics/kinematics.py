@@ -50,15 +50,6 @@ def stretch_rate(ka, ch, kad, chd):
     return (a[0] * kad + b[0] * chd, kad, kad, chd)
 
 
-@njit(cache=True, error_model="numpy")
-def matrix_rate(th, ka, ch, thd, kad, chd):
-    """dP/dt = R (thd J U + dU/dt)."""
-    u = stretch(ka, ch)
-    ju = mm(ROT90, u)
-    ud = stretch_rate(ka, ch, kad, chd)
-    b = (thd * ju[0] + ud[0], thd * ju[1] + ud[1], thd * ju[2] + ud[2], thd * ju[3] + ud[3])
-    return mm(rot(th), b)
-
 
 @njit(cache=True, error_model="numpy")
 def quadratic_acceleration(ka, ch, thd, kad, chd):

@@ -37,14 +37,6 @@ def mtm(a, b):
     )
 
 
-@njit(cache=True, error_model="numpy")
-def tr(a):
-    return a[0] + a[3]
-
-
-@njit(cache=True, error_model="numpy")
-def det(a):
-    return a[0] * a[3] - a[1] * a[2]
 
 
 @njit(cache=True, error_model="numpy")
@@ -58,25 +50,12 @@ def inv(a):
     return (a[3] / d, -a[1] / d, -a[2] / d, a[0] / d)
 
 
-@njit(cache=True, error_model="numpy")
-def add(a, b):
-    return (a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3])
-
 
 @njit(cache=True, error_model="numpy")
 def sub(a, b):
     return (a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3])
 
 
-@njit(cache=True, error_model="numpy")
-def scale(s, a):
-    return (s * a[0], s * a[1], s * a[2], s * a[3])
-
-
-@njit(cache=True, error_model="numpy")
-def axpy(s, a, b):
-    """s a + b."""
-    return (s * a[0] + b[0], s * a[1] + b[1], s * a[2] + b[2], s * a[3] + b[3])
 
 
 @njit(cache=True, error_model="numpy")
@@ -97,20 +76,12 @@ def dev(a):
     return (a[0] - h, a[1], a[2], a[3] - h)
 
 
-@njit(cache=True, error_model="numpy")
-def mv(a, v):
-    return (a[0] * v[0] + a[1] * v[1], a[2] * v[0] + a[3] * v[1])
-
 
 @njit(cache=True, error_model="numpy")
 def mtv(a, v):
     """a^T v."""
     return (a[0] * v[0] + a[2] * v[1], a[1] * v[0] + a[3] * v[1])
 
-
-@njit(cache=True, error_model="numpy")
-def outer(u, v):
-    return (u[0] * v[0], u[0] * v[1], u[1] * v[0], u[1] * v[1])
 
 
 @njit(cache=True, error_model="numpy")
@@ -142,3 +113,32 @@ def expm_traceless(x, s):
         f = 1.0 + delta / 6.0 + delta * delta / 120.0
     f *= s
     return (c + f * x[0], f * x[1], f * x[2], c + f * x[3])
+
+
+@njit(cache=True, error_model="numpy")
+def log_unimodular(m):
+    """The principal logarithm of a real 2x2 matrix with det 1 (traceless), in closed form.
+
+    With t = tr(M)/2, Cayley-Hamilton gives M = t I + N with N^2 = (t^2 - 1) I, so
+    log M = f N with f = acosh(t)/sinh(acosh t) (t > 1), acos(t)/sin(acos t) (|t| < 1),
+    1 at t = 1.  Defined for t > -1 (no eigenvalue on the negative real axis); returns
+    NaN entries otherwise.  det M is renormalised to 1 first (round-off).
+    """
+    d = m[0] * m[3] - m[1] * m[2]
+    if not d > 0.0:
+        return (math.nan, math.nan, math.nan, math.nan)
+    k = 1.0 / math.sqrt(d)
+    a, b, c, e = m[0] * k, m[1] * k, m[2] * k, m[3] * k
+    t = 0.5 * (a + e)
+    if t <= -1.0:
+        return (math.nan, math.nan, math.nan, math.nan)
+    u = t * t - 1.0
+    if u > 1e-8:
+        r = math.acosh(t)
+        f = r / math.sinh(r)
+    elif u < -1e-8:
+        r = math.acos(t)
+        f = r / math.sin(r)
+    else:  # Taylor series of r / sinh(r) in u = sinh(r)^2, exact to round-off here
+        f = 1.0 - u / 6.0 + 3.0 * u * u / 40.0
+    return (f * (a - t), f * b, f * c, f * (e - t))

@@ -1,0 +1,159 @@
+"""Actuation: from a controller's command to the drive row the integrator follows.
+
+A controller acts once per control interval ``dt``.  Two kinds of command exist:
+
+* **contraction rate** ``X = dG/dt G^-1`` (traceless, 1/s), held over the interval: the
+  drive restarts from the current relaxed shape, ``G(t) = exp((t - t_k) X) G(t_k)``, so G
+  is continuous (drive kind ``contraction_rate``);
+* **couple** ``Q`` (deviatoric, Pa), held over the interval; G then follows eq. (24)
+  (drive kind ``couple``).
+
+In both, the commanded rate is scaled by a factor ``s`` in [0, 1] (direction kept) so that
+G ends the interval within a stretch bound: its principal stretches stay in
+``[1/limit, limit]``.  For det M = 1 the largest principal stretch ``lam`` of M obeys
+``lam^2 + lam^-2 = |M|_F^2``, so the bound is one on ``|G|_F^2``.
+
+Everything here works on whole batches (leading body axis) so that one body and N bodies
+run the same arithmetic.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from contractile_gym.physics import layout
+from contractile_gym.physics.drives import prescribed_contraction
+from contractile_gym.physics.kinematics import matrix_of
+from contractile_gym.physics.linalg2 import expm_traceless, inv, log_unimodular, mm
+
+COMMAND_CONTRACTION = 0  # a -> X = max_rate [[a0, a1], [a2, -a0]]
+COMMAND_COUPLE = 1  # a -> Q = max_couple [[a0, a1], [a1, -a0]]
+
+BISECTIONS = 40  # the stretch-bound factor is found to 2^-40
+
+
+def frob2_limit(stretch_limit: float) -> float:
+    """The bound on |G|_F^2 equivalent to principal stretches in [1/limit, limit]."""
+    return stretch_limit * stretch_limit + 1.0 / (stretch_limit * stretch_limit)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _frob2_end(g, x0, x1, x2, dt):
+    """|exp(dt X) G|_F^2."""
+    m = mm(expm_traceless((x0, x1, x2, -x0), dt), g)
+    return m[0] * m[0] + m[1] * m[1] + m[2] * m[2] + m[3] * m[3]
+
+
+@njit(cache=True, error_model="numpy")
+def stretch_bound_scale(g, b0, b1, b2, d0, d1, d2, dt, frob2_max):
+    """Largest s in [0, 1] with |exp(dt (B + s D)) G|_F^2 <= max(frob2_max, value at s=0).
+
+    B is the part of the rate the command does not control (the elastic drift in couple
+    mode, zero in contraction mode), D the commanded part.
+    """
+    limit = max(frob2_max, _frob2_end(g, b0, b1, b2, dt))
+    if _frob2_end(g, b0 + d0, b1 + d1, b2 + d2, dt) <= limit:
+        return 1.0
+    lo = 0.0
+    hi = 1.0
+    for _ in range(BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        if _frob2_end(g, b0 + mid * d0, b1 + mid * d1, b2 + mid * d2, dt) <= limit:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+@njit(cache=True, error_model="numpy")
+def commands_finite(commands):
+    for i in range(commands.shape[0]):
+        for j in range(commands.shape[1]):
+            if not math.isfinite(commands[i, j]):
+                return False
+    return True
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _clip1(v):
+    return min(1.0, max(-1.0, v))
+
+
+@njit(cache=True, error_model="numpy")
+def apply_commands(commands, active, kind, t, state, prm, drive, max_drive, frob2_max, dt,
+                   scale_out):
+    """Write the drive rows of the ``active`` bodies for the next control interval.
+
+    ``commands`` (N, A) must be finite (see :func:`commands_finite`); entries are clipped
+    to [-1, 1] and multiplied by ``max_drive``: max_rate (1/s, ``COMMAND_CONTRACTION``,
+    A = 3) or max_couple (Pa, ``COMMAND_COUPLE``, A = 2).  In couple mode the end-of-
+    interval G is predicted with X ~ (2 c1 dev C + Q) / mu_v (eq. (24) without the small
+    viscous term).  The stretch-bound factor s of each body is written to ``scale_out``.
+    """
+    for b in range(commands.shape[0]):
+        if not active[b]:
+            continue
+        drv = drive[b]
+        if kind == COMMAND_CONTRACTION:
+            a0 = _clip1(commands[b, 0]) * max_drive
+            a1 = _clip1(commands[b, 1]) * max_drive
+            a2 = _clip1(commands[b, 2]) * max_drive
+            # the current G of the drive law, renormalised to det 1 (round-off)
+            g, _ = prescribed_contraction(t[b], layout.DRIVE_CONTRACTION_RATE, drv)
+            det = g[0] * g[3] - g[1] * g[2]
+            k = 1.0 / math.sqrt(det)
+            g = (g[0] * k, g[1] * k, g[2] * k, g[3] * k)
+            s = stretch_bound_scale(g, 0.0, 0.0, 0.0, a0, a1, a2, dt, frob2_max)
+            drv[layout.DR_X11] = s * a0
+            drv[layout.DR_X12] = s * a1
+            drv[layout.DR_X21] = s * a2
+            drv[layout.DR_G11] = g[0]
+            drv[layout.DR_G12] = g[1]
+            drv[layout.DR_G21] = g[2]
+            drv[layout.DR_G22] = g[3]
+            drv[layout.DR_T0] = t[b]
+        else:
+            qa = _clip1(commands[b, 0]) * max_drive
+            qb = _clip1(commands[b, 1]) * max_drive
+            y = state[b]
+            muv = prm[b, layout.P_MUV]
+            c1 = prm[b, layout.P_C1]
+            g = matrix_of(y[layout.G_TH], y[layout.G_KA], y[layout.G_CH])
+            p = matrix_of(y[layout.Q_TH], y[layout.Q_KA], y[layout.Q_CH])
+            # F = P G^-1 (det G = 1), C = F^T F, elastic drift 2 c1 dev C / mu_v
+            f = mm(p, (g[3], -g[1], -g[2], g[0]))
+            c11 = f[0] * f[0] + f[2] * f[2]
+            c12 = f[0] * f[1] + f[2] * f[3]
+            c22 = f[1] * f[1] + f[3] * f[3]
+            k = 2.0 * c1 / muv
+            s = stretch_bound_scale(g, k * 0.5 * (c11 - c22), k * c12, k * c12,
+                                    qa / muv, qb / muv, qb / muv, dt, frob2_max)
+            drv[layout.DR_QC_A] = s * qa
+            drv[layout.DR_QC_B] = s * qb
+            drv[layout.DR_QA_A] = 0.0
+            drv[layout.DR_QA_B] = 0.0
+        scale_out[b] = s
+
+
+@njit(cache=True, error_model="numpy")
+def _log_step(g0, g1):
+    return log_unimodular(mm(g1, inv(g0)))
+
+
+def rate_between(g0: np.ndarray, g1: np.ndarray, dt: float) -> np.ndarray:
+    """The constant rate X (2x2, traceless, 1/s) with exp(dt X) G0 = G1 (both det 1).
+
+    This is how a prescribed relaxed-shape law becomes contraction commands: holding X
+    over [t, t + dt] carries G exactly from one sample to the next.
+    """
+    a = tuple(float(v) for v in np.asarray(g0, dtype=float).ravel())
+    b = tuple(float(v) for v in np.asarray(g1, dtype=float).ravel())
+    x = _log_step(a, b)
+    out = np.array(x).reshape(2, 2) / dt
+    if not np.all(np.isfinite(out)):
+        raise ValueError("no real rate carries G0 to G1 in one step (G1 G0^-1 has a negative "
+                         "eigenvalue); use a smaller step")
+    return out
