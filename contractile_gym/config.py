@@ -15,16 +15,17 @@ import math
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from numbers import Integral, Real
+from numbers import Real
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import yaml
 
-from contractile_gym.physics import shapes
+from contractile_gym.physics import checks, shapes
 from contractile_gym.physics.actuation import rate_between
 from contractile_gym.physics.batch import DEFAULT_MAX_STEPS, DEFAULT_TOL
+from contractile_gym.physics.checks import ParameterError
 from contractile_gym.physics.params import BodyModel, Contact, Drive, Material, Support
 from contractile_gym.physics.state import initial_state
 
@@ -40,8 +41,9 @@ __all__ = [
 ]
 
 
-class ConfigError(ValueError):
-    """A configuration that cannot be used; the message names the offending key path."""
+# A configuration that cannot be used; the message names the offending key path.  One
+# class for run configs, env keywords and the physics dataclasses (physics.checks).
+ConfigError = ParameterError
 
 
 # --------------------------------------------------------------------------- objects
@@ -227,42 +229,16 @@ def _section(value: Any, path: str, allowed: tuple[str, ...]) -> dict:
     return dict(value)
 
 
-def _number(value: Any, path: str, *, gt: float | None = None, ge: float | None = None,
-            lt: float | None = None) -> float:
-    if isinstance(value, bool) or not isinstance(value, Real):
-        raise ConfigError(f"{path} must be a number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ConfigError(f"{path} must be finite, got {value!r}")
-    if gt is not None and not value > gt:
-        raise ConfigError(f"{path} must be > {gt:g}, got {value:g}")
-    if ge is not None and not value >= ge:
-        raise ConfigError(f"{path} must be >= {ge:g}, got {value:g}")
-    if lt is not None and not value < lt:
-        raise ConfigError(f"{path} must be < {lt:g}, got {value:g}")
-    return value
+def _number(value: Any, path: str, **bounds: float) -> float:
+    return checks.number(value, path, **bounds)
 
 
 def _integer(value: Any, path: str, *, gt: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, Integral) or not value > gt:
-        raise ConfigError(f"{path} must be an integer > {gt}, got {value!r}")
-    return int(value)
+    return checks.integer(value, path, ge=gt + 1)
 
 
-def _vector(value: Any, path: str, n: int) -> tuple[float, ...]:
-    """A list of n numbers; for n = 4 a 2x2 nested list (row-major) is accepted too."""
-    if n == 4 and isinstance(value, (list, tuple)) and len(value) == 2 and all(
-            isinstance(row, (list, tuple)) for row in value):
-        value = [c for row in value for c in row]
-    if not isinstance(value, (list, tuple)) or len(value) != n:
-        raise ConfigError(f"{path} must be a list of {n} numbers, got {value!r}")
-    return tuple(_number(c, f"{path}[{i}]") for i, c in enumerate(value))
-
-
-def _boolean(value: Any, path: str) -> bool:
-    if not isinstance(value, bool):
-        raise ConfigError(f"{path} must be true or false, got {value!r}")
-    return value
+_vector = checks.vector
+_boolean = checks.boolean
 
 
 def _optional(value: Any, check, *args, **kwargs):
@@ -330,34 +306,29 @@ def _body(raw: Any) -> tuple[dict, shapes.Shape, Material]:
         raise
     except ValueError as err:
         raise ConfigError(f"body.{'vertices' if kind == 'polygon' else 'size'}: {err}") from None
-    out["rigid"] = _boolean(b.get("rigid", False), "body.rigid")
-    out["density"] = _number(b.get("density", 1.0e3), "body.density", gt=0)
-    out["c1"] = _number(b.get("c1", 6.0e4), "body.c1", gt=0)
-    out["mu"] = _number(b.get("mu", 1.0e2), "body.mu", ge=0)
-    out["mu_v"] = _number(b.get("mu_v", 1.0e6), "body.mu_v", gt=0)
-    try:
-        material = Material(**{k: out[k] for k in ("density", "rigid", "c1", "mu", "mu_v")})
-    except ValueError as err:
-        raise _reraise(err, {"material.": "body."}) from None
+    defaults = Material()  # the material's defaults live there, and so do its checks
+    for key in ("rigid", "density", "c1", "mu", "mu_v"):
+        value = b.get(key, getattr(defaults, key))
+        is_number = isinstance(value, Real) and not isinstance(value, bool)
+        out[key] = float(value) if is_number and key != "rigid" else value
+    material = Material(**{k: out[k] for k in ("density", "rigid", "c1", "mu", "mu_v")})
     return out, shape, material
 
 
 def _contact(raw: Any, shape: shapes.Shape, density: float, gravity: tuple[float, float]
              ) -> tuple[dict, Contact, float]:
     c = _section(raw, "contact", _CONTACT)
+    defaults = Contact()
     out: dict[str, Any] = {
-        "d0": _number(c.get("d0", 0.002), "contact.d0", gt=0),
-        "nu_r": _integer(c.get("nu_r", 8), "contact.nu_r", gt=1),
+        "d0": _number(c.get("d0", defaults.d0), "contact.d0", gt=0),
+        "nu_r": checks.exponent(c.get("nu_r", defaults.nu_r), "contact.nu_r", 2),
         "alpha_r": _optional(c.get("alpha_r"), _number, "contact.alpha_r", gt=0),
         "calibration_edge": _optional(c.get("calibration_edge"), _number,
                                       "contact.calibration_edge", gt=0),
-        "nu_a": _integer(c.get("nu_a", 6), "contact.nu_a", gt=1),
-        "nu_d": _integer(c.get("nu_d", 2), "contact.nu_d", gt=0),
-        "nu_f": _integer(c.get("nu_f", 2), "contact.nu_f", gt=0),
+        "nu_a": checks.exponent(c.get("nu_a", defaults.nu_a), "contact.nu_a", 2),
+        "nu_d": checks.exponent(c.get("nu_d", defaults.nu_d), "contact.nu_d", 1),
+        "nu_f": checks.exponent(c.get("nu_f", defaults.nu_f), "contact.nu_f", 1),
     }
-    for name in ("nu_r", "nu_a", "nu_d", "nu_f"):
-        if out[name] > 24:
-            raise ConfigError(f"contact.{name} must be <= 24, got {out[name]}")
     # alpha_r first: the adhesion coefficients may be given as multiples of it
     try:
         alpha_r = out["alpha_r"]
@@ -381,12 +352,8 @@ def _contact(raw: Any, shape: shapes.Shape, density: float, gravity: tuple[float
         if alt in c:
             out[name] = _number(c[alt], f"contact.{alt}", ge=0) * factor[name]
         else:
-            out[name] = _number(c.get(name, 0.0), f"contact.{name}", ge=0)
-    try:
-        contact = Contact(**out)
-    except ValueError as err:
-        raise _reraise(err) from None
-    return out, contact, float(alpha_r)
+            out[name] = _number(c.get(name, getattr(defaults, name)), f"contact.{name}", ge=0)
+    return out, Contact(**out), float(alpha_r)
 
 
 def _support(raw: Any) -> tuple[dict, Support]:

@@ -34,8 +34,9 @@ def test_each_dissipative_traction_does_negative_work(d, beta_d, beta_f, nu_d, n
     v = np.array([vx, vy])
     q_damp = -beta_d * d**-nu_d * np.outer(n, n) @ v
     q_fric = -beta_f * d**-nu_f * (np.eye(2) - np.outer(n, n)) @ v
-    assert -q_damp @ v >= 0.0
-    assert -q_fric @ v >= -1e-12 * abs(q_fric @ v)
+    # >= 0 up to the round-off of the products (relative to coefficient * |v|^2)
+    for q, coefficient in ((q_damp, beta_d * d**-nu_d), (q_fric, beta_f * d**-nu_f)):
+        assert -q @ v >= -1e-12 * coefficient * (v @ v) - 1e-300
 
 
 @settings(max_examples=100, deadline=None, derandomize=True)
@@ -111,8 +112,8 @@ def test_non_finite_state_is_refused_not_propagated():
 
 
 @pytest.mark.parametrize("build,match", [
-    (lambda: Material(density=0.0), "material.density"),
-    (lambda: Material(c1=float("nan")), "material.c1"),
+    (lambda: Material(density=0.0), "body.density"),
+    (lambda: Material(c1=float("nan")), "body.c1"),
     (lambda: Contact(nu_r=1), "contact.nu_r"),
     (lambda: Contact(d0=0.0), "contact.d0"),
     (lambda: Contact(beta_f=-1.0), "contact.beta_f"),

@@ -1,36 +1,20 @@
 """Validated parameters of a body, its support and its drive, packed for the kernels.
 
 Everything here is plain Python + numpy: the dataclasses check their values when built
-(a wrong value raises ``ValueError`` naming the field), and :meth:`BodyModel.pack`
-turns them into one row of the arrays described in :mod:`layout`.
+with :mod:`checks` (a wrong value raises :class:`~checks.ParameterError`, a
+``ValueError``, naming the key in the configuration vocabulary: ``body.c1`` for a
+material field, ``contact.nu_f``, ``support.normal``, ``drive.gamma0``), and
+:meth:`BodyModel.pack` turns them into one row of the arrays described in :mod:`layout`.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from contractile_gym.physics import layout
+from contractile_gym.physics import checks, layout
 from contractile_gym.physics.shapes import Shape, calibrated_alpha_r, disk
-
-
-def _positive(name: str, value: float) -> None:
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-
-
-def _nonnegative(name: str, value: float) -> None:
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
-
-
-def _exponent(name: str, value: int, minimum: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    if value > 24:
-        raise ValueError(f"{name} must be <= 24, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -44,12 +28,11 @@ class Material:
     mu_v: float = 1.0e6  # Pa s, resistance to contraction
 
     def __post_init__(self) -> None:
-        _positive("material.density", self.density)
-        if not isinstance(self.rigid, bool):
-            raise ValueError(f"material.rigid must be true or false, got {self.rigid!r}")
-        _positive("material.c1", self.c1)
-        _nonnegative("material.mu", self.mu)
-        _positive("material.mu_v", self.mu_v)
+        checks.number(self.density, "body.density", gt=0)
+        checks.boolean(self.rigid, "body.rigid")
+        checks.number(self.c1, "body.c1", gt=0)
+        checks.number(self.mu, "body.mu", ge=0)
+        checks.number(self.mu_v, "body.mu_v", gt=0)
 
 
 @dataclass(frozen=True)
@@ -73,19 +56,20 @@ class Contact:
     nu_f: int = 2
 
     def __post_init__(self) -> None:
-        _positive("contact.d0", self.d0)
-        _exponent("contact.nu_r", self.nu_r, 2)
-        _exponent("contact.nu_a", self.nu_a, 2)
-        _exponent("contact.nu_d", self.nu_d, 1)
-        _exponent("contact.nu_f", self.nu_f, 1)
+        checks.number(self.d0, "contact.d0", gt=0)
+        checks.exponent(self.nu_r, "contact.nu_r", 2)
+        checks.exponent(self.nu_a, "contact.nu_a", 2)
+        checks.exponent(self.nu_d, "contact.nu_d", 1)
+        checks.exponent(self.nu_f, "contact.nu_f", 1)
         if self.alpha_r is not None:
-            _positive("contact.alpha_r", self.alpha_r)
+            checks.number(self.alpha_r, "contact.alpha_r", gt=0)
         if self.calibration_edge is not None:
-            _positive("contact.calibration_edge", self.calibration_edge)
+            checks.number(self.calibration_edge, "contact.calibration_edge", gt=0)
         for name in ("beta_r", "beta_a", "beta_d", "beta_f"):
-            _nonnegative(f"contact.{name}", getattr(self, name))
+            checks.number(getattr(self, name), f"contact.{name}", ge=0)
         if self.beta_a > 0 and self.nu_a >= self.nu_r:
-            raise ValueError("contact.nu_a must be < contact.nu_r (repulsion must win as d -> 0)")
+            raise checks.ParameterError("contact.nu_a must be < contact.nu_r (repulsion must win "
+                                        "as d -> 0)")
 
 
 @dataclass(frozen=True)
@@ -96,12 +80,11 @@ class Support:
     normal: tuple[float, float] = (0.0, 1.0)
 
     def __post_init__(self) -> None:
-        n = np.asarray(self.normal, dtype=float)
-        if n.shape != (2,) or not np.all(np.isfinite(n)) or not np.hypot(*n) > 0:
-            raise ValueError(f"support.normal must be a non-zero 2-vector, got {self.normal!r}")
-        p = np.asarray(self.point, dtype=float)
-        if p.shape != (2,) or not np.all(np.isfinite(p)):
-            raise ValueError(f"support.point must be a finite 2-vector, got {self.point!r}")
+        n = np.array(checks.vector(self.normal, "support.normal", 2))
+        if not np.hypot(*n) > 0:
+            raise checks.ParameterError(f"support.normal must be a non-zero 2-vector, got "
+                                        f"{self.normal!r}")
+        p = np.array(checks.vector(self.point, "support.point", 2))
         object.__setattr__(self, "normal", tuple(float(c) for c in n / np.hypot(*n)))
         object.__setattr__(self, "point", tuple(float(c) for c in p))
 
@@ -144,20 +127,16 @@ class Drive:
 
     def __post_init__(self) -> None:
         if self.kind not in DRIVE_KINDS:
-            raise ValueError(f"drive.kind must be one of {sorted(DRIVE_KINDS)}, got {self.kind!r}")
+            raise checks.ParameterError(f"drive.kind must be one of {sorted(DRIVE_KINDS)}, got "
+                                        f"{self.kind!r}")
         for name in ("qc_a", "qc_b", "qa_a", "qa_b", "omega", "phase", "axis0", "spin",
                      "x11", "x12", "x21", "t0"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v)):
-                raise ValueError(f"drive.{name} must be a finite number, got {v!r}")
-        if not (isinstance(self.gamma0, (int, float)) and 0.0 < self.gamma0 < 2.0):
-            raise ValueError(f"drive.gamma0 must lie in (0, 2) so that G stays positive, "
-                             f"got {self.gamma0!r}")
-        g0 = np.asarray(self.g0, dtype=float)
-        if g0.shape != (4,) or not np.all(np.isfinite(g0)) or abs(g0[0] * g0[3] - g0[1] * g0[2]
-                                                                    - 1.0) > 1e-9:
-            raise ValueError(f"drive.g0 must be a 2x2 matrix (row-major) with det 1, got "
-                             f"{self.g0!r}")
+            checks.number(getattr(self, name), f"drive.{name}")
+        checks.number(self.gamma0, "drive.gamma0", gt=0.0, lt=2.0)  # G stays positive
+        g0 = checks.vector(self.g0, "drive.g0", 4)
+        if abs(g0[0] * g0[3] - g0[1] * g0[2] - 1.0) > 1e-9:
+            raise checks.ParameterError(f"drive.g0 must be a 2x2 matrix (row-major) with det 1, "
+                                        f"got {self.g0!r}")
 
     def pack(self) -> np.ndarray:
         row = np.zeros(layout.ND)
@@ -191,11 +170,10 @@ class BodyModel:
     drive: Drive = field(default_factory=Drive)
 
     def __post_init__(self) -> None:
-        g = np.asarray(self.gravity, dtype=float)
-        if g.shape != (2,) or not np.all(np.isfinite(g)):
-            raise ValueError(f"gravity must be a finite 2-vector, got {self.gravity!r}")
+        checks.vector(self.gravity, "gravity", 2)
         if self.material.rigid and self.drive.kind != "passive":
-            raise ValueError("a rigid body cannot contract: drive.kind must be 'passive'")
+            raise checks.ParameterError("a rigid body cannot contract: drive.kind must be "
+                                        "'passive'")
 
     @property
     def mass(self) -> float:
@@ -208,7 +186,7 @@ class BodyModel:
             return float(c.alpha_r)
         gnorm = float(np.hypot(*self.gravity))
         if gnorm == 0.0:
-            raise ValueError("contact.alpha_r must be given when gravity is zero "
+            raise checks.ParameterError("contact.alpha_r must be given when gravity is zero "
                              "(the d0 calibration uses the weight)")
         edge = c.calibration_edge if c.calibration_edge is not None else self.shape.size
         return calibrated_alpha_r(self.material.density, edge, gnorm, c.d0, c.nu_r)
