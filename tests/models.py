@@ -1,4 +1,4 @@
-"""Bodies of the paper used by several physics tests (PHYSICS.md sect. 10)."""
+"""Bodies of the paper used by several physics tests (docs/physics.md, The paper's runs)."""
 
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """Total contact force and moment tensor against adaptive quadrature (issue: 1e-8 relative).
 
-The reference integrates the tractions of PHYSICS.md sect. 6 point by point along the
-boundary with scipy.integrate.quad, split at the point nearest the support.
+The reference integrates the tractions (docs/physics.md, Contact fields) point by point
+along the boundary with scipy.integrate.quad, split at the point nearest the support.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ CONTACT = Contact(d0=D0, nu_r=8, alpha_r=2.5e-18, beta_r=1e-18, beta_a=3e-15, nu
 
 
 def _traction(model, prm, p0, pm, v0, pd, r):
-    """q(x) at reference point r (PHYSICS.md table of sect. 6)."""
+    """q(x) at reference point r (docs/physics.md, Contact fields, table)."""
     c = model.contact
     n = np.asarray(model.support.normal)
     d = (p0 + pm @ r - np.asarray(model.support.point)) @ n

@@ -1,4 +1,4 @@
-"""Energy balance (PHYSICS.md sect. 7): the first measure of a correct integrator.
+"""Energy balance (docs/physics.md, Energy balance): the first measure of a correct integrator.
 
 Residual = Delta(K + U + Phi + W) - int (P_ext - D) dt, relative to the run's energy
 scale (the largest term of the balance).  Bar of the issue: 1e-5 over 2 s.

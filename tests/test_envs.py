@@ -27,7 +27,7 @@ from contractile_gym.physics import layout  # noqa: E402
 
 IDS = ["ContractileCrawl-v0", "ContractileJump-v0"]
 MODES = ["contraction", "couple"]
-DISK_REST = 1.29e-3  # PHYSICS.md sect. 6: a soft disk rests with its lowest point ~1.29 mm up
+DISK_REST = 1.29e-3  # a soft disk rests with its lowest point ~1.29 mm up (docs/physics.md)
 
 
 def _stretch(g: np.ndarray) -> float:
@@ -328,7 +328,7 @@ def test_scripted_fig9_without_friction_does_not_advance():
     env.reset(seed=0)
     for a in fig9_actions(230, u.dt, u.config.max_rate, mirror=True):
         _, _, _, _, info = env.step(a)
-    assert abs(info["x_position"]) < 0.02  # PHYSICS.md sect. 10: no friction, no crawl
+    assert abs(info["x_position"]) < 0.02  # no friction, no crawl (docs/physics.md)
 
 
 def test_scripted_fig8_couple_jumps():

@@ -1,5 +1,5 @@
-"""Exact checks of PHYSICS.md sect. 7: equilibrium, contact and shear frequencies,
-tangential momentum, constraints."""
+"""Exact checks (docs/physics.md, What the tests check): equilibrium, contact and shear
+frequencies, tangential momentum, constraints."""
 
 from __future__ import annotations
 
@@ -66,8 +66,8 @@ def test_free_shear_mode_frequency_and_decay(shape, mode):
 
     Linearising phi = c1 (|F|^2 - 2) about F = I gives Phi = 4 c1 vol kappa^2 and
     K = K_e kappa'^2 / 2, hence omega^2 = 8 c1 vol / K_e (16 c1/(rho R^2) for the disk,
-    48 c1/(rho L^2) for the square).  PHYSICS.md sect. 7 prints 4 c1 vol / K_e: that is a
-    factor 2 off (it takes the shear modulus as c1 instead of 2 c1); the decay rate
+    48 c1/(rho L^2) for the square).  The estimate 4 c1 vol / K_e would be a factor 2
+    off (it takes the shear modulus as c1 instead of 2 c1); the decay rate
     mu vol / K_e agrees.
     """
     rho, c1, mu = 400.0, 6e4, 5.0

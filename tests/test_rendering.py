@@ -21,8 +21,8 @@ from contractile_gym.physics.state import initial_state  # noqa: E402
 from contractile_gym.rendering import Renderer, Scene, scene_from_state, write_video  # noqa: E402
 from contractile_gym.rendering import renderer as R  # noqa: E402
 
-# A soft disk (diameter 1 m) rests with its lowest point at ~1.29 mm (PHYSICS.md sect. 6);
-# at 1.3 mm the repulsion is still ~5 % short of the weight.
+# A soft disk (diameter 1 m) rests with its lowest point at ~1.29 mm (docs/physics.md,
+# Contact fields); at 1.3 mm the repulsion is still ~5 % short of the weight.
 DISK_REST = 1.29e-3
 SQUARE_REST = 2.0e-3  # the calibration distance d0: exact equilibrium for the square
 

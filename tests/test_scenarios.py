@@ -1,9 +1,10 @@
 """The paper's runs (Figs. 3-9) as bundled scenarios: each must show what the paper describes.
 
-Every scenario is run (shortened where the behaviour appears early) and the behaviour of
-PHYSICS.md's table is asserted in numbers; every run's energy-balance residual must stay
-below 1e-5 of its energy scale.  Then the plots, the video and the CLI.  The measured
-values quoted in the comments are those of the committed configs (tol as in each file).
+Every scenario is run (shortened where the behaviour appears early) and the behaviour the
+paper describes (docs/physics.md, The paper's runs) is asserted in numbers; every run's
+energy-balance residual must stay below 1e-5 of its energy scale.  Then the plots, the
+video and the CLI.  The measured values quoted in the comments are those of the committed
+configs (tol as in each file).
 """
 
 from __future__ import annotations

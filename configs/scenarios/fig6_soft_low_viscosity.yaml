@@ -2,7 +2,7 @@
 # from 100 d0 onto the support, vertical motion only.  The centre C bounces, and the
 # bottom point B shows, on top of these bounces, faster and smaller ones from the
 # stretching: the free shear mode, omega^2 = 16 c1 / (rho R^2), i.e. 15.6 Hz (the corrected
-# value, see README: PHYSICS.md's 4 c1 vol / K_e is a factor 2 low).  The low viscosity
+# value, see docs/physics.md: 4 c1 vol / K_e would be a factor 2 low).  The low viscosity
 # damps this only slightly.
 #
 # Legible: L = 1 m, d0 = 0.002 m, y0 = 100 d0, c1 = 6e4 Pa, rho = 4e2, nu_r = 8, nu_d = 2,

@@ -1,4 +1,6 @@
-"""Contact force fields of the rigid support (PHYSICS.md sect. 6) and their boundary integrals.
+"""Contact force fields of the rigid support and their boundary integrals.
+
+See docs/physics.md, Contact fields.
 
 A boundary point with reference position r = x - x0 lies at distance
 

@@ -1,4 +1,6 @@
-"""Equations of motion of the affine body in reduced coordinates (PHYSICS.md 3, 8).
+"""Equations of motion of the affine body in reduced coordinates.
+
+See docs/physics.md, Equations of motion.
 
 Translation:   m d2p0/dt2 = m g + f                                     (10)
 Deformation:   sum_j (dP_i . dP_j E) q''_j = dP_i . (M - vol S - Pddot0 E)   (11)

@@ -1,4 +1,4 @@
-"""Plane reduced coordinates of an isochoric deformation gradient (PHYSICS.md sect. 8).
+"""Plane reduced coordinates of an isochoric deformation gradient (docs/physics.md, Kinematics).
 
 ``P = R(theta) U(kappa, chi)`` with the symmetric, unimodular stretch
 

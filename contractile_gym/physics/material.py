@@ -1,4 +1,4 @@
-"""Incompressible viscoelastic neo-Hookean material with contraction (PHYSICS.md 4-5).
+"""Incompressible viscoelastic neo-Hookean material with contraction (docs/physics.md, Material).
 
 Plane strain: phi(F) = c1 (|F|^2 + 1 - 3), elastic Piola stress 2 c1 F, det F = 1.
 The viscous stress uses the elastic rate  L_e = dF/dt F^-1 = dP/dt P^-1 - F X F^-1,

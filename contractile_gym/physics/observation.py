@@ -1,4 +1,4 @@
-"""Energy accounting and derived quantities of a state (PHYSICS.md sect. 7).
+"""Energy accounting and derived quantities of a state (docs/physics.md, Energy balance).
 
     d/dt (K + U + Phi + W) = vol Q . dG G^-1 - D,
 

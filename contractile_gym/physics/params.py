@@ -54,7 +54,7 @@ class Material:
 
 @dataclass(frozen=True)
 class Contact:
-    """Contact force fields (PHYSICS.md sect. 6), coefficients in SI units.
+    """Contact force fields (docs/physics.md, Contact fields), coefficients in SI units.
 
     ``alpha_r=None`` calibrates repulsion so that a square of edge
     ``calibration_edge`` (default: the body size) and the body's density rests flat at d0.

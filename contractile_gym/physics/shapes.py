@@ -103,5 +103,8 @@ def square_boundary_integral(edge: float, d0: float, nu_r: int) -> float:
 
 
 def calibrated_alpha_r(density: float, edge: float, gravity: float, d0: float, nu_r: int) -> float:
-    """alpha_r such that a square of this edge and density rests flat at d0 (PHYSICS.md 6)."""
+    """alpha_r such that a square of this edge and density rests flat at d0.
+
+    See docs/physics.md, Contact fields (calibration of alpha_r).
+    """
     return density * edge**2 * gravity / square_boundary_integral(edge, d0, nu_r)
