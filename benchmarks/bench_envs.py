@@ -150,7 +150,7 @@ def tolerance_sweep(tols: list[float], steps: int) -> list[dict]:
         env = gym.make(IDS[0], tol=tol)
         acts = _actions(env.action_space, steps, seed=1)
         env.reset(seed=0)
-        g = env.unwrapped._group
+        g = env.unwrapped.core
         obs_rows = [g.rows[0].copy()]
         t0 = time.perf_counter()
         for a in acts:

@@ -4,31 +4,18 @@ Layers (each imports only those before it):
 ``contractile_gym.physics`` (numba core, no gym) -> ``simulate`` / ``cli``;
 ``contractile_gym.envs`` (Gymnasium environments) -> ``rendering`` (pygame, on demand).
 
-Importing the package registers ``ContractileCrawl-v0`` and ``ContractileJump-v0`` with
-Gymnasium by string entry points only (nothing heavy is imported here).
+Importing the package registers its tasks with Gymnasium (``ContractileCrawl-v0``,
+``ContractileJump-v0``, ...): each task module (``contractile_gym/envs/<task>.py``)
+registers itself.
 """
 
 __version__ = "0.1.0"
 
 
 def _register_envs() -> None:
-    try:
-        import gymnasium
-    except ImportError:  # pragma: no cover - gymnasium is a dependency
-        return
-    specs = (
-        ("ContractileCrawl-v0", "crawl:CrawlEnv", "vector:CrawlVectorEnv", 1000),
-        ("ContractileJump-v0", "jump:JumpEnv", "vector:JumpVectorEnv", 500),
-    )
-    for env_id, entry, vector_entry, steps in specs:
-        if env_id in gymnasium.registry:
-            continue
-        gymnasium.register(
-            id=env_id,
-            entry_point=f"contractile_gym.envs.{entry}",
-            vector_entry_point=f"contractile_gym.envs.{vector_entry}",
-            max_episode_steps=steps,
-        )
+    from contractile_gym.envs.registry import register_builtin_tasks
+
+    register_builtin_tasks()
 
 
 _register_envs()

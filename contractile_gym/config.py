@@ -31,6 +31,8 @@ from contractile_gym.physics.state import initial_state
 
 __all__ = [
     "ConfigError",
+    "parse_body",
+    "parse_contact",
     "DensityRamp",
     "InitialConditions",
     "PlotSettings",
@@ -276,7 +278,8 @@ _PLOTS = tuple(PlotSettings.__dataclass_fields__)
 _POINT_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,15}$")
 
 
-def _body(raw: Any) -> tuple[dict, shapes.Shape, Material]:
+def parse_body(raw: Any) -> tuple[dict, shapes.Shape, Material]:
+    """The ``body`` section: (normalised data, reference shape, material)."""
     if raw is None:
         raise ConfigError("body is required (a mapping such as {shape: disk, size: 1.0})")
     b = _section(raw, "body", _BODY)
@@ -315,8 +318,9 @@ def _body(raw: Any) -> tuple[dict, shapes.Shape, Material]:
     return out, shape, material
 
 
-def _contact(raw: Any, shape: shapes.Shape, density: float, gravity: tuple[float, float]
-             ) -> tuple[dict, Contact, float]:
+def parse_contact(raw: Any, shape: shapes.Shape, density: float, gravity: tuple[float, float]
+                  ) -> tuple[dict, Contact, float]:
+    """The ``contact`` section: (normalised data in SI form, Contact, alpha_r used)."""
     c = _section(raw, "contact", _CONTACT)
     defaults = Contact()
     out: dict[str, Any] = {
@@ -520,8 +524,8 @@ def load_config(source: Mapping | str | Path | RunConfig) -> RunConfig:
         raise ConfigError(f"a config must be a mapping with at least 'body', got {raw!r}")
     top = _section(raw, "", _TOP)
     gravity = _vector(top.get("gravity", [0.0, -9.81]), "gravity", 2)
-    body, shape, material = _body(top.get("body"))
-    contact_data, contact, alpha_r = _contact(top.get("contact"), shape, material.density,
+    body, shape, material = parse_body(top.get("body"))
+    contact_data, contact, alpha_r = parse_contact(top.get("contact"), shape, material.density,
                                               gravity)
     support_data, support = _support(top.get("support"))
     drive_data, drive = _drive(top.get("drive"))

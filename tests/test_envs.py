@@ -19,9 +19,9 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 import contractile_gym  # noqa: E402, F401
-from contractile_gym.envs import kernels as K  # noqa: E402
-from contractile_gym.envs.base import EnvConfig  # noqa: E402
-from contractile_gym.envs.crawl import CrawlEnv  # noqa: E402
+from contractile_gym.envs.crawl import CRAWL, CrawlEnv  # noqa: E402
+from contractile_gym.envs.env_config import EnvConfig  # noqa: E402
+from contractile_gym.envs.jump import JUMP  # noqa: E402
 from contractile_gym.paper import Fig8Couple, Fig9Gait  # noqa: E402
 from contractile_gym.physics import layout  # noqa: E402
 
@@ -218,9 +218,9 @@ def test_kwargs_of_the_other_task_and_unknown_ones_are_refused():
 
 
 def test_defaults_are_resolved_per_mode():
-    c = EnvConfig(task="crawl")
+    c = EnvConfig.for_task(CRAWL)
     assert (c.action_mode, c.mu_v, c.ctrl_cost_weight) == ("contraction", 1e2, 0.02)
-    j = EnvConfig(task="jump")
+    j = EnvConfig.for_task(JUMP)
     assert (j.action_mode, j.mu_v, j.ctrl_cost_weight) == ("couple", 1e6, 1e-4)
     assert j.max_couple == pytest.approx(j.max_rate * j.mu_v)
     assert c.model.contact.beta_f == pytest.approx(1.6e9 * 0.002**6)
@@ -244,7 +244,7 @@ def test_contraction_mode_g_is_continuous_isochoric_and_bounded():
         x = s * xmax * np.array([[a[0], a[1]], [a[2], -a[0]]])
         w, v = np.linalg.eig(dt * x)
         expected = np.real(v @ np.diag(np.exp(w)) @ np.linalg.inv(v)) @ g
-        g = u._group.rows[0, layout.O_G:layout.O_G + 4].reshape(2, 2)
+        g = u.core.rows[0, layout.O_G:layout.O_G + 4].reshape(2, 2)
         np.testing.assert_allclose(g, expected, atol=1e-12)  # G(t_k+1) = exp(dt X) G(t_k)
         assert np.linalg.det(g) == pytest.approx(1.0, abs=1e-12)
         assert _stretch(g) <= u.config.stretch_limit * (1 + 1e-9)
@@ -260,7 +260,7 @@ def test_couple_mode_respects_the_stretch_bound():
     for _ in range(60):
         _, _, _, trunc, info = env.step(np.array([1.0, 0.0], np.float32))
         assert not trunc
-        worst = max(worst, _stretch(u._group.rows[0, layout.O_G:layout.O_G + 4]))
+        worst = max(worst, _stretch(u.core.rows[0, layout.O_G:layout.O_G + 4]))
     assert worst > 1.25  # it got there ...
     assert worst <= u.config.stretch_limit * 1.005  # ... and no further (elastic drift only)
     assert info["drive_scale"] < 0.2
@@ -271,11 +271,11 @@ def test_power_and_control_cost(mode):
     env = gym.make(IDS[0], action_mode=mode)
     env.reset(seed=0)
     u = env.unwrapped
-    work0 = u._group.rows[0, layout.O_WORK]
+    work0 = u.core.rows[0, layout.O_WORK]
     weight = u.model.mass * 9.81
     for a in np.random.default_rng(2).uniform(-1, 1, (10, env.action_space.shape[0])):
         _, r, _, _, info = env.step(a.astype(np.float32))
-        work1 = u._group.rows[0, layout.O_WORK]
+        work1 = u.core.rows[0, layout.O_WORK]
         assert info["power"] == pytest.approx((work1 - work0) / u.dt, rel=1e-9)
         work0 = work1
         cost = u.config.ctrl_cost_weight * max(info["power"], 0.0) / weight
@@ -400,7 +400,7 @@ def test_camera_follows_a_crawler_that_moves_away():
     u = env.unwrapped
     first = env.render()
     u.batch.state[0, 0] += 20.0  # 20 m to the right: far outside the first view
-    u._group.rows = u.batch.observe()
+    u.core.rows = u.batch.observe()
     frame = env.render()
     body = np.array([208, 84, 76])  # the soft body's fill colour
     near = np.all(np.abs(frame.astype(int) - body) < 30, axis=-1)
@@ -429,10 +429,10 @@ def test_observation_layout_matches_the_physics():
     obs, _ = env.reset(seed=2)
     obs, _, _, _, info = env.step(env.action_space.sample())
     u = env.unwrapped
-    row, y = u._group.rows[0], u.batch.state[0]
+    row, y = u.core.rows[0], u.batch.state[0]
     expect = np.concatenate([[y[0], y[1]], row[layout.O_P:layout.O_P + 4],
                              row[layout.O_PDOT:layout.O_PDOT + 4],
                              row[layout.O_G:layout.O_G + 4],
                              [y[5], y[6], row[layout.O_MIN_DISTANCE]]])
     np.testing.assert_array_equal(obs, expect.astype(np.float32))
-    assert K.NT == 15 and info["clearance"] == row[layout.O_MIN_DISTANCE]
+    assert layout.NT == 13 and info["clearance"] == row[layout.O_MIN_DISTANCE]

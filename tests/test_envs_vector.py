@@ -13,8 +13,9 @@ import pytest  # noqa: E402
 from gymnasium.vector import AutoresetMode, VectorEnv  # noqa: E402
 
 import contractile_gym  # noqa: E402, F401
+from contractile_gym.envs.crawl import CrawlVectorEnv  # noqa: E402
+from contractile_gym.envs.jump import JumpVectorEnv  # noqa: E402
 from contractile_gym.envs.sb3 import ContractileSB3VecEnv  # noqa: E402
-from contractile_gym.envs.vector import CrawlVectorEnv, JumpVectorEnv  # noqa: E402
 from contractile_gym.physics import layout  # noqa: E402
 
 IDS = ["ContractileCrawl-v0", "ContractileJump-v0"]

@@ -2,12 +2,55 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
-import numpy as np
+from numba import njit
 
-from contractile_gym.envs import kernels as K
-from contractile_gym.envs.base import ContractileEnv
+from contractile_gym.envs.registry import register_task
+from contractile_gym.envs.single import ContractileEnv
+from contractile_gym.envs.task import Task, TaskKeyword
+from contractile_gym.envs.vector import ContractileVectorEnv
+from contractile_gym.physics import checks, layout
+
+FORWARD_WEIGHT, DIRECTION = 0, 1  # the reward's params row
+R_FORWARD = 0  # the task's terms
+
+
+@njit(cache=True, error_model="numpy")
+def crawl_reward(terms, active, params, task_terms):
+    """forward_reward_weight * direction * x_velocity - control cost."""
+    for b in range(terms.shape[0]):
+        if not active[b]:
+            continue
+        r_fwd = params[FORWARD_WEIGHT] * params[DIRECTION] * terms[b, layout.T_X_VELOCITY]
+        if not math.isfinite(r_fwd):
+            r_fwd = 0.0
+        task_terms[b, R_FORWARD] = r_fwd
+        terms[b, layout.T_REWARD] = r_fwd - terms[b, layout.T_R_CTRL]
+
+
+def _direction(value: Any, name: str) -> float:
+    v = checks.number(value, name)
+    if v not in (1.0, -1.0):
+        raise checks.ParameterError(f"{name} must be +1 or -1, got {value!r}")
+    return v
+
+
+CRAWL = Task(
+    name="crawl",
+    env_id="ContractileCrawl-v0",
+    max_episode_steps=1000,  # 20 s: several periods of the slowest gaits
+    default_action_mode="contraction",  # the paper's crawling drive (Fig. 9)
+    reward=crawl_reward,
+    term_names=("reward_forward",),
+    keywords={
+        "forward_reward_weight": TaskKeyword(1.0, "the reward is the forward speed (m/s)"),
+        "forward_direction": TaskKeyword(1.0, "+1 rewards crawling to +x, -1 to -x",
+                                         _direction),
+    },
+    caption=lambda info: f"x = {info['x_position']:+.3f} m",
+)
 
 
 class CrawlEnv(ContractileEnv):
@@ -72,16 +115,23 @@ class CrawlEnv(ContractileEnv):
     ``clearance``, ``power``, ``energy``, ``reward_forward``, ``reward_ctrl``,
     ``drive_scale``, ``time``, ``integration_failed``, ``integrator_status``.
 
-    All physical keywords (size, density, c1, mu, mu_v, d0, nu_r, nu_f, beta_f_at_d0,
-    nu_d, beta_d_at_d0, frame_dt, frame_skip, max_rate, max_couple, stretch_limit,
-    tol, ...) and their defaults are in ``docs/envs.md`` and :class:`EnvConfig`.
+    ## Keywords
+
+    The task's own: ``forward_reward_weight`` (1.0), ``forward_direction`` (+1 or -1).
+    The body, contact and control keywords shared by every task (size, density, c1, mu,
+    mu_v, d0, nu_r, nu_f, beta_f_at_d0, nu_d, beta_d_at_d0, ``body=`` a run config,
+    frame_dt, frame_skip, max_rate, max_couple, stretch_limit, tol, ...) and their
+    defaults are in ``docs/envs.md`` and :class:`~contractile_gym.envs.env_config.EnvConfig`.
     """
 
-    task = "crawl"
+    task = CRAWL
 
-    def _task_info(self, t: np.ndarray) -> dict[str, Any]:
-        return {"reward_forward": float(t[K.T_R_FORWARD])}
 
-    def _caption(self) -> str:
-        t = self._group.terms[0]
-        return f"crawl ({self.config.action_mode})  x = {t[K.T_X]:+.3f} m"
+class CrawlVectorEnv(ContractileVectorEnv):
+    """Native vector version of ContractileCrawl-v0."""
+
+    task = CRAWL
+
+
+register_task(CRAWL, "contractile_gym.envs.crawl:CrawlEnv",
+              "contractile_gym.envs.crawl:CrawlVectorEnv")

@@ -2,12 +2,53 @@
 
 from __future__ import annotations
 
-from typing import Any
+import math
 
-import numpy as np
+from numba import njit
 
-from contractile_gym.envs import kernels as K
-from contractile_gym.envs.base import ContractileEnv
+from contractile_gym.envs.registry import register_task
+from contractile_gym.envs.single import ContractileEnv
+from contractile_gym.envs.task import Task, TaskKeyword
+from contractile_gym.envs.vector import ContractileVectorEnv
+from contractile_gym.physics import layout
+
+HEIGHT_WEIGHT, RISE_WEIGHT = 0, 1  # the reward's params row
+HEIGHT, R_HEIGHT, R_RISE = 0, 1, 2  # the task's terms
+
+
+@njit(cache=True, error_model="numpy")
+def jump_reward(terms, active, params, task_terms):
+    """height_reward_weight * max(d - d_rest, 0) + rise_reward_weight * y_velocity - cost."""
+    for b in range(terms.shape[0]):
+        if not active[b]:
+            continue
+        height = terms[b, layout.T_CLEARANCE] - terms[b, layout.T_REST_CLEARANCE]
+        r_height = params[HEIGHT_WEIGHT] * max(height, 0.0)
+        r_rise = params[RISE_WEIGHT] * terms[b, layout.T_Y_VELOCITY]
+        if not (math.isfinite(r_height) and math.isfinite(r_rise)):
+            r_height = 0.0
+            r_rise = 0.0
+        task_terms[b, HEIGHT] = height
+        task_terms[b, R_HEIGHT] = r_height
+        task_terms[b, R_RISE] = r_rise
+        terms[b, layout.T_REWARD] = r_height + r_rise - terms[b, layout.T_R_CTRL]
+
+
+JUMP = Task(
+    name="jump",
+    env_id="ContractileJump-v0",
+    max_episode_steps=500,  # 10 s: room for several jumps
+    default_action_mode="couple",  # the paper's jumping drive (Fig. 8)
+    reward=jump_reward,
+    term_names=("height", "reward_height", "reward_rise"),
+    keywords={
+        "height_reward_weight": TaskKeyword(10.0, "per m of the lowest point's height: a 4 cm "
+                                            "jump earns 0.4 per step at its top"),
+        "rise_reward_weight": TaskKeyword(1.0, "s/m: potential-based shaping on the centre's "
+                                          "height (credits the push-off at once)"),
+    },
+    caption=lambda info: f"lowest point {1e3 * info['clearance']:.1f} mm",
+)
 
 
 class JumpEnv(ContractileEnv):
@@ -36,6 +77,13 @@ class JumpEnv(ContractileEnv):
     * The control cost is that of the crawl task (default weight 1e-4 in couple mode,
       0.02 in contraction mode).
 
+    ## Keywords
+
+    The task's own: ``height_reward_weight`` (10 per m), ``rise_reward_weight`` (1 s/m);
+    the shared ones as for :class:`~contractile_gym.envs.crawl.CrawlEnv`.
+
+    ## Episode
+
     No termination; truncation at 500 steps (10 s) through ``gym.make`` or on an
     integrator failure (``info["integration_failed"]``).
 
@@ -45,16 +93,14 @@ class JumpEnv(ContractileEnv):
     ``integration_failed``, ``integrator_status``.
     """
 
-    task = "jump"
+    task = JUMP
 
-    def _task_info(self, t: np.ndarray) -> dict[str, Any]:
-        return {
-            "height": float(t[K.T_CLEARANCE]) - self._group.rest_clearance,
-            "reward_height": float(t[K.T_R_HEIGHT]),
-            "reward_rise": float(t[K.T_R_SHAPING]),
-        }
 
-    def _caption(self) -> str:
-        t = self._group.terms[0]
-        return (f"jump ({self.config.action_mode})  lowest point "
-                f"{1e3 * t[K.T_CLEARANCE]:.1f} mm")
+class JumpVectorEnv(ContractileVectorEnv):
+    """Native vector version of ContractileJump-v0."""
+
+    task = JUMP
+
+
+register_task(JUMP, "contractile_gym.envs.jump:JumpEnv",
+              "contractile_gym.envs.jump:JumpVectorEnv")

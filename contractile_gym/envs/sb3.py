@@ -22,10 +22,17 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
-from contractile_gym.envs.vector import ContractileVectorEnv, CrawlVectorEnv, JumpVectorEnv
+from contractile_gym.envs.registry import get_task
+from contractile_gym.envs.vector import ContractileVectorEnv
 
-_BY_ID = {"ContractileCrawl-v0": CrawlVectorEnv, "ContractileJump-v0": JumpVectorEnv}
-_MAX_STEPS = {"ContractileCrawl-v0": 1000, "ContractileJump-v0": 500}
+
+def vector_env_class(env_id: str) -> type[ContractileVectorEnv]:
+    """The native vector env class registered for ``env_id``."""
+    from gymnasium.envs.registration import load_env_creator
+
+    get_task(env_id)  # a clear error for an unknown id
+    entry = gym.spec(env_id).vector_entry_point
+    return load_env_creator(entry) if isinstance(entry, str) else entry
 
 
 class ContractileSB3VecEnv(VecEnv):
@@ -37,11 +44,10 @@ class ContractileSB3VecEnv(VecEnv):
 
     def __init__(self, env_id: str = "ContractileCrawl-v0", num_envs: int = 8, *,
                  max_episode_steps: int | None = -1, **kwargs: Any) -> None:
-        if env_id not in _BY_ID:
-            raise ValueError(f"env_id must be one of {sorted(_BY_ID)}, got {env_id!r}")
+        task = get_task(env_id)
         if max_episode_steps == -1:
-            max_episode_steps = _MAX_STEPS[env_id]
-        self.venv: ContractileVectorEnv = _BY_ID[env_id](
+            max_episode_steps = task.max_episode_steps
+        self.venv: ContractileVectorEnv = vector_env_class(env_id)(
             num_envs, max_episode_steps=max_episode_steps,
             autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
         self.env_id = env_id

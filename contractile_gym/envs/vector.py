@@ -30,43 +30,31 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from contractile_gym.envs import kernels as K
-from contractile_gym.envs.base import BodyGroup, EnvConfig, _integer
+from contractile_gym.envs.core import EnvCore
+from contractile_gym.envs.env_config import EnvConfig
+from contractile_gym.envs.features import observation_bounds
+from contractile_gym.envs.task import Task
+from contractile_gym.physics import checks, layout
 
 TRACE_LENGTH = 500  # centre positions kept per sub-environment for rendering
 
-# info keys: name -> (terms column, sign); the tasks' own keys follow
-_COMMON_INFO = {
-    "x_position": (K.T_X, 1.0),
-    "y_position": (K.T_Y, 1.0),
-    "x_velocity": (K.T_X_VELOCITY, 1.0),
-    "y_velocity": (K.T_Y_VELOCITY, 1.0),
-    "clearance": (K.T_CLEARANCE, 1.0),
-    "power": (K.T_POWER, 1.0),
-    "energy": (K.T_ENERGY, 1.0),
-    "reward_ctrl": (K.T_R_CTRL, -1.0),
-    "drive_scale": (K.T_DRIVE_SCALE, 1.0),
-}
-_TASK_INFO = {
-    "crawl": {"reward_forward": (K.T_R_FORWARD, 1.0)},
-    "jump": {"reward_height": (K.T_R_HEIGHT, 1.0), "reward_rise": (K.T_R_SHAPING, 1.0)},
-}
-
 
 class ContractileVectorEnv(VectorEnv):
-    """``num_envs`` bodies of one task stepped together (see the module docstring)."""
+    """``num_envs`` bodies of one task stepped together (see the module docstring);
+    subclasses set ``task``."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50,
                 "autoreset_mode": AutoresetMode.NEXT_STEP}
-    task = "crawl"
+    task: Task
 
     def __init__(self, num_envs: int = 1, *, max_episode_steps: int | None = None,
                  autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
                  render_mode: str | None = None, width: int = 480, height: int = 320,
                  pixels_per_meter: float = 120.0, **kwargs: Any) -> None:
-        self.num_envs = _integer("num_envs", num_envs, 1, 1_000_000)
+        self.num_envs = checks.integer(num_envs, "num_envs", ge=1, le=1_000_000)
         if max_episode_steps is not None:
-            max_episode_steps = _integer("max_episode_steps", max_episode_steps, 1, 10**12)
+            max_episode_steps = checks.integer(max_episode_steps, "max_episode_steps", ge=1,
+                                               le=10**12)
         self.max_episode_steps = max_episode_steps
         try:
             self.autoreset_mode = AutoresetMode(autoreset_mode)
@@ -77,17 +65,18 @@ class ContractileVectorEnv(VectorEnv):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
-        self._render_args = (_integer("width", width, 1, 10_000),
-                             _integer("height", height, 1, 10_000), float(pixels_per_meter))
-        self.config = EnvConfig(task=self.task, **kwargs)
-        self._group = BodyGroup(self.config, self.num_envs)
+        self._render_args = (checks.integer(width, "width", ge=1, le=10_000),
+                             checks.integer(height, "height", ge=1, le=10_000),
+                             checks.number(pixels_per_meter, "pixels_per_meter", gt=0))
+        self.config = EnvConfig.for_task(self.task, **kwargs)
+        self._core = EnvCore(self.config, self.num_envs)
         fps = 1.0 / self.config.dt
         self.metadata = {**type(self).metadata, "autoreset_mode": self.autoreset_mode,
                          "render_fps": int(round(fps)) if abs(fps - round(fps)) < 1e-9
                          else fps}
         self.single_action_space = spaces.Box(-1.0, 1.0, shape=(self.config.action_dim,),
                                               dtype=np.float32)
-        lo, hi = K.observation_bounds(self.config.include_x)
+        lo, hi = observation_bounds(self.config.include_x)
         self.single_observation_space = spaces.Box(lo, hi, dtype=np.float32)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
@@ -95,7 +84,6 @@ class ContractileVectorEnv(VectorEnv):
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
         self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
         self._actions = np.zeros((self.num_envs, self.config.action_dim))
-        self._info_keys = {**_COMMON_INFO, **_TASK_INFO[self.task]}
         self._renderers: list | None = None
         self._traces = [[] for _ in range(self.num_envs)]
 
@@ -107,7 +95,12 @@ class ContractileVectorEnv(VectorEnv):
     @property
     def batch(self):
         """The BodyBatch of all sub-environments' bodies (for inspection)."""
-        return self._group.batch
+        return self._core.batch
+
+    @property
+    def core(self) -> EnvCore:
+        """The arithmetic of the step (observation rows, step terms) for inspection."""
+        return self._core
 
     @property
     def rngs(self) -> list[np.random.Generator | None]:
@@ -116,7 +109,7 @@ class ContractileVectorEnv(VectorEnv):
 
     @property
     def rest_clearance(self) -> float:
-        return self._group.rest_clearance
+        return self._core.rest_clearance
 
     # --- reset -----------------------------------------------------------------
     def reset(self, *, seed: int | list[int | None] | None = None,
@@ -141,26 +134,23 @@ class ContractileVectorEnv(VectorEnv):
                 self._rngs[i], _ = seeding.np_random(seeds[i])
         self._reset_bodies(idx)
         self._autoreset[idx] = False
-        return self._group.obs.copy(), self._reset_info()
+        return self._core.obs.copy(), self._reset_info()
 
     def _reset_bodies(self, idx: np.ndarray) -> None:
-        self._group.reset(idx, [self._rngs[i] for i in idx])
+        self._core.reset(idx, [self._rngs[i] for i in idx])
         self._elapsed[idx] = 0
         for i in idx:
             self._traces[i] = []
 
     def _reset_info(self) -> dict[str, Any]:
-        t = self._group.terms
-        info = {"x_position": t[:, K.T_X].copy(), "y_position": t[:, K.T_Y].copy(),
-                "clearance": t[:, K.T_CLEARANCE].copy(), "energy": t[:, K.T_ENERGY].copy()}
-        return _with_masks(info, self.num_envs)
+        return _with_masks(self._core.info_arrays(reset=True), self.num_envs)
 
     # --- step ------------------------------------------------------------------
     def step(self, actions):
         a = np.asarray(actions, dtype=np.float64)
         if a.shape != self._actions.shape:
             raise ValueError(f"actions must have shape {self._actions.shape}, got {a.shape}")
-        g = self._group
+        g = self._core
         n = self.num_envs
         resetting = self._autoreset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP \
             else np.zeros(n, dtype=np.bool_)
@@ -180,12 +170,12 @@ class ContractileVectorEnv(VectorEnv):
         truncated = failed.copy()
         if self.max_episode_steps is not None:
             truncated |= self._elapsed >= self.max_episode_steps
-        rewards = terms[:, K.T_REWARD].copy()
+        rewards = terms[:, layout.T_REWARD].copy()
         if any_reset:
             rewards[resetting] = 0.0
             truncated[resetting] = False
             self._elapsed[resetting] = 0
-        info = self._step_info(terms, status)
+        info = self._step_info(status)
         obs = g.obs.copy()
         done = terminated | truncated
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
@@ -205,17 +195,14 @@ class ContractileVectorEnv(VectorEnv):
         if self.render_mode is not None:
             for i in range(n):
                 tr = self._traces[i]
-                tr.append((float(terms[i, K.T_X]), float(terms[i, K.T_Y])))
+                tr.append((float(terms[i, layout.T_X]), float(terms[i, layout.T_Y])))
                 if len(tr) > TRACE_LENGTH:
                     del tr[0]
         return obs, rewards, terminated, truncated, info
 
-    def _step_info(self, terms: np.ndarray, status: np.ndarray) -> dict[str, Any]:
-        info = {k: sign * terms[:, col] if sign < 0 else terms[:, col].copy()
-                for k, (col, sign) in self._info_keys.items()}
-        if self.task == "jump":
-            info["height"] = terms[:, K.T_CLEARANCE] - self._group.rest_clearance
-        info["time"] = self._group.batch.t.copy()
+    def _step_info(self, status: np.ndarray) -> dict[str, Any]:
+        info = self._core.info_arrays()
+        info["time"] = self._core.batch.t.copy()
         info["integration_failed"] = status != 0
         info["integrator_status"] = status.copy()
         return _with_masks(info, self.num_envs)
@@ -232,13 +219,13 @@ class ContractileVectorEnv(VectorEnv):
                                         render_mode="rgb_array",
                                         fps=float(self.metadata["render_fps"]), follow=True)
                                for _ in range(self.num_envs)]
-        g = self._group
+        g = self._core
         b = g.batch
         frames = []
         for i, r in enumerate(self._renderers):
             tr = np.array(self._traces[i]) if len(self._traces[i]) > 1 else None
             scene = scene_from_state(g.model, b.state[i], g.rows[i], trace=tr,
-                                     time=float(b.t[i]), caption=f"{self.task} env {i}",
+                                     time=float(b.t[i]), caption=f"{self.task.name} env {i}",
                                      packed=(b.prm[i], b.iprm[i], b.verts[i]))
             frames.append(r.render(scene))
         return tuple(frames)
@@ -256,15 +243,3 @@ def _with_masks(info: dict[str, Any], n: int) -> dict[str, Any]:
         out[k] = v
         out["_" + k] = np.ones(n, dtype=np.bool_)
     return out
-
-
-class CrawlVectorEnv(ContractileVectorEnv):
-    """Native vector version of ContractileCrawl-v0."""
-
-    task = "crawl"
-
-
-class JumpVectorEnv(ContractileVectorEnv):
-    """Native vector version of ContractileJump-v0."""
-
-    task = "jump"

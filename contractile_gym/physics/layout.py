@@ -1,4 +1,4 @@
-"""Array layouts shared by the Python side and the compiled kernels.
+"""Array layouts shared by the Python side and the compiled kernels: all of them.
 
 Every body of a batch is a row of these arrays (leading batch axis):
 
@@ -88,3 +88,19 @@ STATUS_STEP_TOO_SMALL = 1  # step size underflow: cannot keep d > 0 / meet toler
 STATUS_TOO_MANY_STEPS = 2
 STATUS_NONFINITE = 3  # the state became non-finite (never returned as a result)
 STATUS_BAD_INPUT = 4  # non-finite input state or drive
+
+# --- environment step terms (contractile_gym.envs fills one row per body and step) ------
+T_X, T_Y, T_VX, T_VY = 0, 1, 2, 3  # barycenter position and velocity (end of the step)
+T_X_VELOCITY, T_Y_VELOCITY = 4, 5  # (x - x_prev) / dt, (y - y_prev) / dt
+T_CLEARANCE = 6  # nearest distance of the boundary to the support (m)
+T_POWER = 7  # mean actuator power over the step, (work - work_prev) / dt (W per m depth)
+T_ENERGY = 8  # mechanical energy K + U + Phi + W (J per m depth)
+T_REST_CLEARANCE = 9  # the body's nearest distance to the support at rest (m)
+T_R_CTRL = 10  # ctrl_cost_weight * power+ (or |power|) / (m |g|)   (a cost, >= 0)
+T_REWARD = 11  # the reward (written by the task's reward kernel)
+T_DRIVE_SCALE = 12  # factor in [0, 1] the action was scaled by to respect the stretch bound
+NT = 13
+
+# --- the environments' common float parameters (one row per env) -------------------------
+W_CTRL, W_WEIGHT, W_ABS_POWER, W_DT = 0, 1, 2, 3
+NW = 4

@@ -1,0 +1,162 @@
+"""The arithmetic every environment shares: N bodies of one task stepped together.
+
+:class:`EnvCore` holds the :class:`~contractile_gym.physics.batch.BodyBatch` of an env's
+bodies and turns actions into drives (:mod:`contractile_gym.physics.actuation`), advances
+the batch, and computes observations, step terms and the task's reward.  The single
+environment is a core of one body, the native vector environment a core of N, so both
+run the same arithmetic (bit for bit).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from contractile_gym.envs.env_config import EnvConfig
+from contractile_gym.envs.features import features
+from contractile_gym.physics import actuation, layout
+from contractile_gym.physics.batch import STATUS_MESSAGES, BodyBatch
+from contractile_gym.physics.rest import rest_state
+from contractile_gym.physics.state import initial_state
+
+# info keys every task reports: name -> (step-terms column, sign)
+COMMON_INFO = {
+    "x_position": (layout.T_X, 1.0),
+    "y_position": (layout.T_Y, 1.0),
+    "x_velocity": (layout.T_X_VELOCITY, 1.0),
+    "y_velocity": (layout.T_Y_VELOCITY, 1.0),
+    "clearance": (layout.T_CLEARANCE, 1.0),
+    "power": (layout.T_POWER, 1.0),
+    "energy": (layout.T_ENERGY, 1.0),
+    "reward_ctrl": (layout.T_R_CTRL, -1.0),
+    "drive_scale": (layout.T_DRIVE_SCALE, 1.0),
+}
+RESET_INFO = ("x_position", "y_position", "clearance", "energy")
+
+
+def status_message(code: int) -> str:
+    return STATUS_MESSAGES.get(int(code), "ok")
+
+
+class EnvCore:
+    """N bodies of one configuration and task, stepped together."""
+
+    def __init__(self, config: EnvConfig, n: int) -> None:
+        self.config = config
+        self.task = config.task
+        self.n = int(n)
+        model = config.model
+        self.model = model
+        self.rest = rest_state(model)
+        states = np.tile(self.rest, (self.n, 1))
+        self.batch = BodyBatch([model] * self.n, states, tol=config.tol,
+                               max_steps=config.max_substeps)
+        self.drive0 = self.batch.drive[0].copy()
+        self.rest_clearance = float(self.batch.observe()[0, layout.O_MIN_DISTANCE])
+        self.command = (actuation.COMMAND_CONTRACTION if config.action_mode == "contraction"
+                        else actuation.COMMAND_COUPLE)
+        self.max_drive = (config.max_rate if self.command == actuation.COMMAND_CONTRACTION
+                          else config.max_couple)
+        self.frob2_max = actuation.frob2_limit(config.stretch_limit)
+        self.dt = config.dt
+        w = np.zeros(layout.NW)
+        w[layout.W_CTRL] = config.ctrl_cost_weight
+        w[layout.W_WEIGHT] = config.weight
+        w[layout.W_ABS_POWER] = 1.0 if config.power_cost == "absolute" else 0.0
+        w[layout.W_DT] = self.dt
+        self.w = w
+        self.task_params = self.task.params(config.task_values)
+        self.include_x = config.include_x
+        self.obs_dim = 17 if self.include_x else 16
+        self.obs = np.zeros((self.n, self.obs_dim), dtype=np.float32)
+        self.terms = np.zeros((self.n, layout.NT))
+        self.task_terms = np.zeros((self.n, len(self.task.term_names)))
+        self.prev = np.zeros((self.n, 3))
+        self.scale = np.ones(self.n)
+        self.rest_clearances = np.full(self.n, self.rest_clearance)
+        self.all_active = np.ones(self.n, dtype=np.bool_)
+        self.rows = self.batch.observe()
+        self._radius = float(model.shape.radius)
+        self._vref = math.sqrt(config.gravity * config.d0)  # m/s, velocity noise scale
+
+    # --- reset -------------------------------------------------------------------
+    def initial_state(self, rng: np.random.Generator) -> np.ndarray:
+        """The resting state with uniform noise of half-width reset_noise_scale on
+        the angle (rad), the shear kappa, the velocities (in units of sqrt(g d0)) and the
+        rotation / stretch rates (in units of sqrt(g d0) / R); the body is then placed
+        with its nearest point at the resting clearance."""
+        s = self.config.reset_noise_scale
+        u = rng.uniform(-s, s, size=7)
+        if s == 0.0:
+            return self.rest.copy()
+        r = self.rest
+        v, w = self._vref, self._vref / self._radius
+        return initial_state(
+            self.model, position=(0.0, float(r[layout.Q_Y])), clearance=self.rest_clearance,
+            angle=float(r[layout.Q_TH] + u[0]), kappa=float(r[layout.Q_KA] + u[1]),
+            chi=float(r[layout.Q_CH]), velocity=(float(u[2] * v), float(u[3] * v)),
+            angular_velocity=float(u[4] * w), kappa_rate=float(u[5] * w),
+            chi_rate=float(u[6] * w))
+
+    def reset(self, indices, rngs) -> None:
+        """Reset the bodies ``indices`` (rngs[k] draws the noise of indices[k])."""
+        b = self.batch
+        for i, rng in zip(indices, rngs, strict=True):
+            y = self.initial_state(rng)
+            b.reset_body(i, y)
+            b.drive[i] = self.drive0
+            self.prev[i] = (y[layout.Q_X], y[layout.Q_Y], y[layout.Z_WORK])
+            self.scale[i] = 1.0
+        self.rows = b.observe()
+        active = np.zeros(self.n, dtype=np.bool_)
+        active[list(indices)] = True
+        self._measure(active)
+
+    # --- step --------------------------------------------------------------------
+    def step(self, actions: np.ndarray, active: np.ndarray | None = None) -> np.ndarray:
+        """Apply ``actions`` (N, A) float64 to the active bodies and advance them one
+        control interval (inactive ones stay put).  Returns the status per body."""
+        if not actuation.commands_finite(actions):
+            raise ValueError("action contains NaN or inf; actions must be finite "
+                             "(values outside [-1, 1] are clipped)")
+        b = self.batch
+        if active is None:
+            active = self.all_active
+            duration = self.dt
+        else:
+            duration = np.where(active, self.dt, 0.0)
+        actuation.apply_commands(actions, active, self.command, b.t, b.state, b.prm, b.drive,
+                                 self.max_drive, self.frob2_max, self.dt, self.scale)
+        status = b.advance(duration, raise_on_failure=False)
+        self.rows = b.observe()
+        self._measure(active)
+        return status
+
+    def _measure(self, active: np.ndarray) -> None:
+        features(self.rows, self.batch.state, self.prev, active, self.include_x, self.w,
+                 self.scale, self.rest_clearances, self.obs, self.terms)
+        self.task.reward(self.terms, active, self.task_params, self.task_terms)
+
+    # --- info --------------------------------------------------------------------
+    def info_of(self, i: int) -> dict[str, float]:
+        """The info keys of body ``i`` as floats (one env's step info)."""
+        t = self.terms[i]
+        info = {k: float(sign * t[col]) for k, (col, sign) in COMMON_INFO.items()}
+        for j, name in enumerate(self.task.term_names):
+            info[name] = float(self.task_terms[i, j])
+        return info
+
+    def info_arrays(self, reset: bool = False) -> dict[str, np.ndarray]:
+        """The info keys of every body as arrays (copies): the common ones, then the
+        task's terms (or, after a reset, the reset keys)."""
+        t = self.terms
+        if reset:
+            return {k: t[:, COMMON_INFO[k][0]].copy() for k in RESET_INFO}
+        info: dict[str, Any] = {}
+        for k, (col, sign) in COMMON_INFO.items():
+            info[k] = sign * t[:, col] if sign < 0 else t[:, col].copy()
+        for j, name in enumerate(self.task.term_names):
+            info[name] = self.task_terms[:, j].copy()
+        return info

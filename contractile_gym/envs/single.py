@@ -1,0 +1,147 @@
+"""The ``gymnasium.Env`` of every task: one body (an :class:`EnvCore` of one)."""
+
+from __future__ import annotations
+
+from collections import deque
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from contractile_gym.envs.core import EnvCore, status_message
+from contractile_gym.envs.env_config import EnvConfig
+from contractile_gym.envs.features import observation_bounds
+from contractile_gym.envs.task import Task
+from contractile_gym.physics import checks, layout
+from contractile_gym.physics.batch import BodyBatch
+from contractile_gym.physics.params import BodyModel
+
+
+class ContractileEnv(gym.Env):
+    """One body of a task (subclasses set ``task``; see the task module's docstring)."""
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
+    task: Task
+
+    def __init__(self, render_mode: str | None = None, width: int = 480, height: int = 320,
+                 pixels_per_meter: float = 120.0, trace_length: int = 500,
+                 **kwargs: Any) -> None:
+        self.config = EnvConfig.for_task(self.task, **kwargs)
+        self._core = EnvCore(self.config, 1)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} "
+                             f"or None, got {render_mode!r}")
+        self.render_mode = render_mode
+        self._render_size = (checks.integer(width, "width", ge=1, le=10_000),
+                             checks.integer(height, "height", ge=1, le=10_000))
+        self._ppm = checks.number(pixels_per_meter, "pixels_per_meter", gt=0)
+        self._trace_length = checks.integer(trace_length, "trace_length", ge=0, le=10**6)
+        fps = 1.0 / self.config.dt
+        self.metadata = {**type(self).metadata,
+                         "render_fps": int(round(fps)) if abs(fps - round(fps)) < 1e-9 else fps}
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(self.config.action_dim,),
+                                       dtype=np.float32)
+        lo, hi = observation_bounds(self.config.include_x)
+        self.observation_space = spaces.Box(lo, hi, dtype=np.float32)
+        self._action = np.zeros((1, self.config.action_dim))
+        self._trace: deque = deque(maxlen=max(self._trace_length, 1))
+        self._renderer = None
+
+    # --- properties ------------------------------------------------------------
+    @property
+    def dt(self) -> float:
+        """The control interval (s) = frame_dt * frame_skip."""
+        return self.config.dt
+
+    @property
+    def model(self) -> BodyModel:
+        return self.config.model
+
+    @property
+    def batch(self) -> BodyBatch:
+        """The one-body BodyBatch behind this environment (for inspection)."""
+        return self._core.batch
+
+    @property
+    def core(self) -> EnvCore:
+        """The arithmetic of the step (observation rows, step terms) for inspection."""
+        return self._core
+
+    @property
+    def rest_clearance(self) -> float:
+        return self._core.rest_clearance
+
+    # --- gym API -----------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self._core.reset([0], [self.np_random])
+        t = self._core.terms[0]
+        self._trace.clear()
+        self._trace.append((float(t[layout.T_X]), float(t[layout.T_Y])))
+        if self._renderer is not None:
+            self._renderer.reset_camera()
+        if self.render_mode == "human":
+            self.render()
+        info = {k: float(v[0]) for k, v in self._core.info_arrays(reset=True).items()}
+        info["time"] = 0.0
+        return self._core.obs[0].copy(), info
+
+    def step(self, action):
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != (self.config.action_dim,):
+            a = a.reshape(-1)
+            if a.shape != (self.config.action_dim,):
+                raise ValueError(f"action must have shape ({self.config.action_dim},), got "
+                                 f"{np.shape(action)}")
+        self._action[0] = a
+        status = int(self._core.step(self._action)[0])
+        failed = status != layout.STATUS_OK
+        t = self._core.terms[0]
+        if self._trace_length:
+            self._trace.append((float(t[layout.T_X]), float(t[layout.T_Y])))
+        info = self._core.info_of(0)
+        info["time"] = float(self._core.batch.t[0])
+        info["integration_failed"] = failed
+        info["integrator_status"] = status
+        if failed:
+            info["integrator_message"] = status_message(status)
+        if self.render_mode == "human":
+            self.render()
+        return self._core.obs[0].copy(), float(t[layout.T_REWARD]), False, failed, info
+
+    # --- rendering ---------------------------------------------------------------
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("You are calling render method without specifying any render mode. "
+                            "You can specify the render_mode at initialization, e.g. "
+                            f'gym.make("{self.spec.id if self.spec else "..."}", '
+                            'render_mode="rgb_array")')
+            return None
+        from contractile_gym.rendering import Renderer, scene_from_state
+
+        if self._renderer is None:
+            w, h = self._render_size
+            self._renderer = Renderer(width=w, height=h, pixels_per_meter=self._ppm,
+                                      render_mode=self.render_mode,
+                                      fps=float(self.metadata["render_fps"]), follow=True,
+                                      window_title=type(self).__name__)
+        core = self._core
+        b = core.batch
+        trace = np.array(self._trace) if self._trace_length and len(self._trace) > 1 else None
+        caption = self.task.caption(core.info_of(0))
+        scene = scene_from_state(
+            self.model, b.state[0], core.rows[0], trace=trace, time=float(b.t[0]),
+            caption=f"{self.task.name} ({self.config.action_mode})  {caption}",
+            packed=(b.prm[0], b.iprm[0], b.verts[0]))
+        return self._renderer.render(scene)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state["_renderer"] = None  # a pygame window or surface does not pickle
+        return state
