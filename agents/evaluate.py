@@ -15,15 +15,21 @@ work, J per unit depth); cost of transport = energy / (weight * |distance|).
 from __future__ import annotations
 
 import argparse
+import io
 import json
-import pickle
+import zipfile
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from contractile_gym.agents import baselines
+
+if TYPE_CHECKING:
+    from contractile_gym.agents.config import AgentConfig
+    from stable_baselines3.common.policies import ActorCriticPolicy
+    from stable_baselines3.common.vec_env import VecNormalize
 
 BASELINES_CONFIG = Path(__file__).resolve().parent.parent / "configs" / "agents" / "baselines.yaml"
 METRICS = ("episode_return", "distance", "peak_clearance", "mean_speed", "energy",
@@ -129,9 +135,161 @@ def same_tolerance(env_kwargs: dict[str, Any], reference: dict[str, Any]) -> dic
     return {**env_kwargs, "tol": reference["tol"]}
 
 
+# The normalisation statistics of a run, as plain arrays (a VecNormalize pickle could run
+# code when loaded).
+NORMALIZATION_FILE = "vecnormalize.npz"
+_NORM_FLOATS = ("obs_count", "ret_mean", "ret_var", "ret_count", "clip_obs", "clip_reward",
+                "epsilon", "gamma")
+_NORM_KEYS = {"obs_mean", "obs_var", *_NORM_FLOATS, "norm_obs", "norm_reward"}
+# policy_kwargs that are plain data (the others name Python classes, which a config
+# cannot hold safely)
+PLAIN_POLICY_KWARGS = {"net_arch", "log_std_init", "ortho_init", "full_std", "use_expln",
+                       "squash_output", "share_features_extractor", "normalize_images"}
+
+
+def save_normalization(normalizer: VecNormalize, path: str | Path) -> Path:
+    """Write a VecNormalize's statistics and settings to ``path`` (.npz, no pickle)."""
+    path = Path(path)
+    obs, ret = normalizer.obs_rms, normalizer.ret_rms
+    if isinstance(obs, dict):
+        raise ValueError("dict observation spaces are not supported")
+    with open(path, "wb") as f:  # a file object: np.savez would append .npz to a name
+        np.savez(f, obs_mean=obs.mean, obs_var=obs.var, obs_count=obs.count,
+                 ret_mean=ret.mean, ret_var=ret.var, ret_count=ret.count,
+                 clip_obs=normalizer.clip_obs, clip_reward=normalizer.clip_reward,
+                 epsilon=normalizer.epsilon, gamma=normalizer.gamma,
+                 norm_obs=normalizer.norm_obs, norm_reward=normalizer.norm_reward)
+    return path
+
+
+def load_normalization(path: str | Path) -> VecNormalize:
+    """A VecNormalize (without a venv, not training) from ``save_normalization``'s file.
+
+    Read with ``allow_pickle=False``; a file with other entries, shapes or types is refused.
+    """
+    from gymnasium import spaces
+    from stable_baselines3.common.running_mean_std import RunningMeanStd
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as f:
+            arrays = {k: f[k] for k in f.files}
+    except (OSError, ValueError, zipfile.BadZipFile) as err:
+        raise ValueError(f"{path}: not a normalisation file ({err})") from err
+    if set(arrays) != _NORM_KEYS:
+        raise ValueError(f"{path}: unexpected entries {sorted(set(arrays) ^ _NORM_KEYS)}")
+    mean, var = arrays["obs_mean"], arrays["obs_var"]
+    ok = (mean.dtype.kind == "f" and var.dtype == mean.dtype and mean.ndim == 1
+          and var.shape == mean.shape and np.all(np.isfinite(mean)) and np.all(var >= 0)
+          and all(arrays[k].shape == () and arrays[k].dtype.kind == "f"
+                  and np.isfinite(arrays[k]) for k in _NORM_FLOATS)
+          and all(arrays[k].shape == () and arrays[k].dtype.kind == "b"
+                  for k in ("norm_obs", "norm_reward")))
+    if not ok:
+        raise ValueError(f"{path}: malformed normalisation statistics")
+    obs_rms, ret_rms = RunningMeanStd(shape=mean.shape), RunningMeanStd(shape=())
+    obs_rms.mean, obs_rms.var, obs_rms.count = mean, var, float(arrays["obs_count"])
+    ret_rms.mean, ret_rms.var, ret_rms.count = (arrays["ret_mean"], arrays["ret_var"],
+                                                float(arrays["ret_count"]))
+    normalizer = VecNormalize.__new__(VecNormalize)
+    # the state a VecNormalize pickle restores (set_venv() attaches an env if needed)
+    normalizer.__setstate__({
+        "observation_space": spaces.Box(-np.inf, np.inf, mean.shape, np.float32),
+        "norm_obs": bool(arrays["norm_obs"]), "norm_obs_keys": None,
+        "norm_reward": bool(arrays["norm_reward"]), "obs_rms": obs_rms, "ret_rms": ret_rms,
+        "clip_obs": float(arrays["clip_obs"]), "clip_reward": float(arrays["clip_reward"]),
+        "gamma": float(arrays["gamma"]), "epsilon": float(arrays["epsilon"]),
+        "training": False, "old_reward": np.array([])})
+    return normalizer
+
+
+def _model_policy_kwargs(data: dict[str, Any], model_path: Path) -> dict[str, Any] | None:
+    """The plain policy_kwargs recorded in a model's ``data`` (None: not recorded)."""
+    if "policy_kwargs" not in data:
+        return None
+    kwargs = data["policy_kwargs"]
+    if not isinstance(kwargs, dict) or ":serialized:" in kwargs:
+        raise ValueError(f"{model_path}: policy_kwargs is a pickled object, which is not "
+                         "loaded (only plain JSON is read from a model)")
+    kwargs = {k: v for k, v in kwargs.items() if k != "device"}
+    arch = kwargs.get("net_arch")
+    if isinstance(arch, list) and arch and isinstance(arch[0], dict):  # as SB3's load does
+        kwargs["net_arch"] = arch[0]
+    return kwargs
+
+
+def load_policy_weights(model_path: str | Path, cfg: AgentConfig) -> dict[str, Any]:
+    """The policy's state dict from an SB3 ``model.zip``, without unpickling anything.
+
+    Only the archive's JSON ``data`` (its cloudpickled ``:serialized:`` entries are never
+    decoded) and ``policy.pth`` (``torch.load(weights_only=True)``) are read; the rest of
+    what SB3's ``PPO.load`` takes from the file comes from the run's config and the env.
+    A model whose plain data contradicts the config is refused.
+    """
+    import torch
+
+    model_path = Path(model_path)
+    try:
+        with zipfile.ZipFile(model_path) as archive:
+            names = set(archive.namelist())
+            if "policy.pth" not in names:
+                raise ValueError(f"{model_path}: no policy.pth (not an SB3 PPO model)")
+            data = json.loads(archive.read("data")) if "data" in names else {}
+            weights_bytes = archive.read("policy.pth")
+    except zipfile.BadZipFile as err:
+        raise ValueError(f"{model_path}: not a zip archive") from err
+    except (UnicodeDecodeError, json.JSONDecodeError) as err:
+        raise ValueError(f"{model_path}: its data entry is not JSON ({err})") from err
+    if not isinstance(data, dict):
+        raise ValueError(f"{model_path}: its data entry is not a JSON object")
+    recorded = _model_policy_kwargs(data, model_path)
+    if recorded is not None and recorded != cfg.policy_kwargs:
+        raise ValueError(f"{model_path}: trained with policy_kwargs {recorded}, but the run's "
+                         f"config.yaml says {cfg.policy_kwargs}")
+    if data.get("use_sde", False) is not False:
+        raise ValueError(f"{model_path}: use_sde policies are not supported")
+    try:
+        weights = torch.load(io.BytesIO(weights_bytes), map_location="cpu", weights_only=True)
+    except Exception as err:  # weights_only refuses anything but tensors and plain data
+        raise ValueError(f"{model_path}: policy.pth is not a plain state dict ({err})") from err
+    if not (isinstance(weights, dict) and all(isinstance(k, str) and torch.is_tensor(v)
+                                              for k, v in weights.items())):
+        raise ValueError(f"{model_path}: policy.pth is not a state dict of tensors")
+    return weights
+
+
+def build_policy(weights: dict[str, Any], cfg: AgentConfig, observation_space: Any,
+                 action_space: Any, source: str | Path = "model") -> ActorCriticPolicy:
+    """The config's SB3 policy for these spaces, with ``weights`` loaded (CPU, eval mode)."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.utils import FloatSchedule
+
+    unknown = sorted(set(cfg.policy_kwargs) - PLAIN_POLICY_KWARGS)
+    if unknown:
+        raise ValueError(f"{source}: policy_kwargs.{unknown[0]} is not supported when loading "
+                         f"(allowed: {', '.join(sorted(PLAIN_POLICY_KWARGS))})")
+    policy_class = PPO.policy_aliases[cfg.policy]
+    lr = FloatSchedule(float(cfg.ppo.get("learning_rate", 3e-4)))  # only sizes the optimiser
+    policy = policy_class(observation_space, action_space, lr, use_sde=False,
+                          **cfg.policy_kwargs)
+    try:
+        policy.load_state_dict(weights, strict=True)
+    except RuntimeError as err:
+        raise ValueError(f"{source}: its weights do not fit a {cfg.policy} with "
+                         f"{cfg.policy_kwargs} for observations {observation_space.shape} "
+                         f"and actions {action_space.shape}: {err}") from err
+    policy.set_training_mode(False)
+    return policy
+
+
 def load_agent(spec: str, env_id: str | None = None
                ) -> tuple[Callable[[Any], Any], str, dict[str, Any], Any, str]:
-    """(make_policy, env_id, env_kwargs, normalizer, label) of a run, model or baseline."""
+    """(make_policy, env_id, env_kwargs, normalizer, label) of a run, model or baseline.
+
+    A run's files are read without unpickling: ``vecnormalize.npz`` and the model's JSON
+    data and weights (``load_normalization``, ``load_policy_weights``).
+    """
     if spec.startswith("baseline:"):
         name = spec.split(":", 1)[1]
         settings = _baseline_settings(name)
@@ -140,7 +298,6 @@ def load_agent(spec: str, env_id: str | None = None
         env = env_id or settings.get("env_id") or baselines.DEFAULT_ENV[name]
         return (lambda e: baselines.OpenLoopPolicy(gait, e)), env, env_kwargs, None, spec
     from contractile_gym.agents.config import load_agent_config
-    from stable_baselines3 import PPO
 
     path = Path(spec)
     run_dir = path if path.is_dir() else path.parent
@@ -149,13 +306,22 @@ def load_agent(spec: str, env_id: str | None = None
         raise FileNotFoundError(f"no model at {model_path}")
     cfg = load_agent_config(run_dir / "config.yaml")
     normalizer = None
-    if (run_dir / "vecnormalize.pkl").exists():
-        with open(run_dir / "vecnormalize.pkl", "rb") as f:
-            normalizer = pickle.load(f)
+    if (run_dir / NORMALIZATION_FILE).exists():
+        normalizer = load_normalization(run_dir / NORMALIZATION_FILE)
         normalizer.training = False
         normalizer.norm_reward = False
-    model = PPO.load(model_path, device="cpu")
-    return (lambda e: model), env_id or cfg.env_id, cfg.env_kwargs, normalizer, str(run_dir)
+    elif (run_dir / "vecnormalize.pkl").exists():
+        raise ValueError(
+            f"{run_dir / 'vecnormalize.pkl'} is a pickle, which can run code when loaded, so "
+            f"it is not read. If you trust it, convert it once: python -m "
+            f"contractile_gym.agents.pretrained_tools convert {run_dir}")
+    elif cfg.normalize is not None and cfg.normalize.get("norm_obs", True):
+        raise FileNotFoundError(f"no {NORMALIZATION_FILE} in {run_dir}, but its config.yaml "
+                                "normalises observations")
+    weights = load_policy_weights(model_path, cfg)
+    return ((lambda e: build_policy(weights, cfg, e.observation_space, e.action_space,
+                                    model_path)),
+            env_id or cfg.env_id, cfg.env_kwargs, normalizer, str(run_dir))
 
 
 def plot_learning_curve(run_dir: str | Path, out: str | Path) -> Path:

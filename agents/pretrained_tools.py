@@ -10,6 +10,12 @@ reference episode (``check.json``) that ``tests/test_pretrained.py`` replays.
 
 re-evaluates a packed controller and re-records its reference episode, keeping the model
 (after a change of the simulation core that moves trajectories within its tolerance).
+
+    python -m contractile_gym.agents.pretrained_tools convert RUN_DIR
+
+rewrites a run's ``vecnormalize.pkl`` (SB3's pickle, from older runs) as
+``vecnormalize.npz``, the plain arrays that evaluation reads.  Unpickling runs whatever
+code the file holds: convert only files you made yourself.
 """
 
 from __future__ import annotations
@@ -21,7 +27,14 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from contractile_gym.agents.evaluate import evaluate_policy, load_agent, same_tolerance
+from contractile_gym.agents.evaluate import (
+    NORMALIZATION_FILE,
+    evaluate_policy,
+    load_agent,
+    load_normalization,
+    same_tolerance,
+    save_normalization,
+)
 
 PRETRAINED = Path(__file__).resolve().parent / "pretrained"
 CHECK_STEPS = 200  # length of the reference episode replayed by the test
@@ -40,9 +53,29 @@ def reference_episode(agent: str) -> dict[str, Any]:
 def pack(run_dir: Path, name: str, baseline: str, episodes: int = 5) -> Path:
     out = PRETRAINED / name
     out.mkdir(parents=True, exist_ok=True)
-    for f in ("model.zip", "vecnormalize.pkl", "config.yaml", "summary.json"):
+    for f in ("model.zip", NORMALIZATION_FILE, "config.yaml", "summary.json"):
         shutil.copy(run_dir / f, out / f)
     return refresh(name, baseline, episodes)
+
+
+def convert(run_dir: Path) -> Path:
+    """Write ``run_dir/vecnormalize.npz`` from the run's trusted ``vecnormalize.pkl``, check
+    that it reads back equal, and delete the pickle."""
+    import pickle
+
+    import numpy as np
+
+    pkl = run_dir / "vecnormalize.pkl"
+    with open(pkl, "rb") as f:
+        old = pickle.load(f)  # trusted by the caller: this runs the file's code
+    out = save_normalization(old, run_dir / NORMALIZATION_FILE)
+    new = load_normalization(out)
+    for a, b in ((old.obs_rms, new.obs_rms), (old.ret_rms, new.ret_rms)):
+        if not (np.array_equal(a.mean, b.mean) and np.array_equal(a.var, b.var)
+                and a.count == b.count):
+            raise RuntimeError(f"{out} does not read back as {pkl}")
+    pkl.unlink()
+    return out
 
 
 def refresh(name: str, baseline: str, episodes: int = 5) -> Path:
@@ -79,8 +112,13 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("name")
     r.add_argument("--baseline", required=True, help="baseline:fig9 or baseline:fig8")
     r.add_argument("--episodes", type=int, default=5)
+    c = sub.add_parser("convert", help="rewrite RUN_DIR/vecnormalize.pkl as vecnormalize.npz "
+                       "(unpickles it: only for your own files)")
+    c.add_argument("run_dir", type=Path)
     args = parser.parse_args(argv)
-    if args.command == "pack":
+    if args.command == "convert":
+        print(f"wrote {convert(args.run_dir)}; removed {args.run_dir / 'vecnormalize.pkl'}")
+    elif args.command == "pack":
         out = pack(args.run_dir, args.name, args.baseline, args.episodes)
         print(f"packed {args.run_dir} as {out}")
     else:

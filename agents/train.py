@@ -6,7 +6,9 @@
 All bodies of the run step in one compiled call (the native vector env behind an SB3
 VecEnv adapter).  The run folder (``runs/ppo_<env>_<mode>_<YYYYmmdd-HHMMSS>`` unless
 ``--out``) receives config.yaml, progress.csv and TensorBoard events, monitor.csv,
-checkpoints/, model.zip, vecnormalize.pkl and summary.json.
+checkpoints/, model.zip, vecnormalize.npz (the normalisation statistics as plain arrays,
+what evaluation reads) and summary.json; vecnormalize.pkl is SB3's own pickle of them,
+for SB3 tools only (a pickle runs code when loaded: never load one you did not make).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from pathlib import Path
 import yaml
 from contractile_gym.agents.config import AgentConfig, load_agent_config
 from contractile_gym.agents.envs import make_vec_env
+from contractile_gym.agents.evaluate import NORMALIZATION_FILE, save_normalization
 
 
 def default_run_dir(cfg: AgentConfig) -> Path:
@@ -45,18 +48,30 @@ def train(cfg: AgentConfig, out: str | Path | None = None, progress: bool = True
     model = PPO(cfg.policy, venv, seed=cfg.seed, policy_kwargs=cfg.policy_kwargs or None,
                 device="cpu", verbose=0, **cfg.ppo)
     model.set_logger(configure(str(run_dir), ["csv", "tensorboard"]))
+
+    class Checkpoints(CheckpointCallback):
+        """SB3's checkpoints, with the normalisation as .npz instead of a pickle."""
+
+        def _on_step(self) -> bool:
+            super()._on_step()
+            normalizer = self.model.get_vec_normalize_env()
+            if self.n_calls % self.save_freq == 0 and normalizer is not None:
+                save_normalization(normalizer, self._checkpoint_path("vecnormalize_", "npz"))
+            return True
+
     callbacks = []
     if cfg.checkpoint_every:
-        callbacks.append(CheckpointCallback(
+        callbacks.append(Checkpoints(
             save_freq=max(cfg.checkpoint_every // cfg.n_envs, 1),
             save_path=str(run_dir / "checkpoints"), name_prefix="ppo",
-            save_vecnormalize=cfg.normalize is not None))
+            save_vecnormalize=False))
     start = time.perf_counter()
     model.learn(total_timesteps=cfg.total_timesteps, callback=callbacks, progress_bar=progress)
     wall = time.perf_counter() - start
     model.save(run_dir / "model.zip")
     if cfg.normalize is not None:
-        venv.save(str(run_dir / "vecnormalize.pkl"))
+        save_normalization(venv, run_dir / NORMALIZATION_FILE)
+        venv.save(str(run_dir / "vecnormalize.pkl"))  # for SB3 tools; never read here
     venv.close()
     summary = {"env_id": cfg.env_id, "timesteps": int(model.num_timesteps),
                "wall_time_s": wall, "timesteps_per_s": model.num_timesteps / wall,

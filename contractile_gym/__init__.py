@@ -10,6 +10,10 @@ Gymnasium by string entry points only (nothing heavy is imported here).
 
 __version__ = "0.1.0"
 
+from contractile_gym import _numba_cache
+
+_numba_cache.check()  # before any jitted module loads: a stale cache must not be used
+
 
 def _register_envs() -> None:
     try:
