@@ -11,6 +11,10 @@ registers itself.
 
 __version__ = "0.1.0"
 
+from contractile_gym import _numba_cache
+
+_numba_cache.check()  # before any jitted module loads: a stale cache must not be used
+
 
 def _register_envs() -> None:
     from contractile_gym.envs.registry import register_builtin_tasks
