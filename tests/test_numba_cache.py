@@ -42,7 +42,7 @@ def test_jitted_modules_and_their_imports_are_found_generically(copy):
     jitted, sources = _numba_cache.numba_sources(copy)
     names = {p.relative_to(copy).as_posix() for p in sources}
     assert {"physics/contact.py", "physics/dynamics.py", "physics/integrator.py",
-            "envs/kernels.py"} <= {p.relative_to(copy).as_posix() for p in jitted}
+            "envs/features.py"} <= {p.relative_to(copy).as_posix() for p in jitted}
     assert "physics/layout.py" in names  # no numba, but its constants are compiled in
     assert not names & {"cli.py", "plots.py", "envs/base.py", "_numba_cache.py"}
     # a new jitted module and its helper are picked up without a list to maintain
