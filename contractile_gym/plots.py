@@ -22,7 +22,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from contractile_gym.physics import shapes
+from contractile_gym.physics import layout, shapes
+from contractile_gym.physics.params import BodyModel
 from contractile_gym.simulate import Trajectory
 
 __all__ = [
@@ -40,7 +41,6 @@ __all__ = [
     "point_distances",
     "principal_stretches",
     "support_frame",
-    "trajectory_rows",
     "write_plots",
     "write_trajectory_video",
 ]
@@ -68,17 +68,18 @@ def _config(traj: Trajectory) -> dict:
     return traj.config
 
 
+def _model(traj: Trajectory) -> BodyModel:
+    if traj.model is None:
+        raise ValueError("the trajectory has no body model (simulate() records one)")
+    return traj.model
+
+
 def _shape(traj: Trajectory) -> shapes.Shape:
-    body = _config(traj)["body"]
-    if body["shape"] == "disk":
-        return shapes.disk(body["size"])
-    if body["shape"] == "square":
-        return shapes.square(body["size"])
-    return shapes.polygon(body["vertices"])
+    return _model(traj).shape
 
 
 def _rigid(traj: Trajectory) -> bool:
-    return bool(_config(traj)["body"].get("rigid", False))
+    return _model(traj).material.rigid
 
 
 def _drive_kind(traj: Trajectory) -> str:
@@ -413,46 +414,6 @@ def write_plots(traj: Trajectory, out_dir: str | Path, dpi: float = 100) -> list
 # --------------------------------------------------------------------------- video
 
 
-def trajectory_rows(traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
-    """State rows (n, layout.NY) and observation rows (n, energy.NO) of the samples.
-
-    Rebuilt from the trajectory's arrays (which hold every observed quantity and the
-    chart coordinates), so a run can be rendered without re-simulating it.
-    """
-    from contractile_gym.physics import layout
-    from contractile_gym.physics.kinematics import coordinate_rates_of, coordinates_of
-
-    n = len(traj.t)
-    obs = np.zeros((n, layout.NO))
-    for name, col in (("energy_kinetic", layout.O_KINETIC), ("energy_gravity", layout.O_GRAVITY),
-                      ("energy_elastic", layout.O_ELASTIC), ("energy_contact", layout.O_CONTACT),
-                      ("dissipated", layout.O_DISSIPATED), ("external_work", layout.O_WORK),
-                      ("power", layout.O_POWER), ("min_distance", layout.O_MIN_DISTANCE)):
-        obs[:, col] = getattr(traj, name)
-    for name, col in (("P", layout.O_P), ("Pdot", layout.O_PDOT), ("G", layout.O_G),
-                      ("Q", layout.O_Q)):
-        obs[:, col:col + 4] = getattr(traj, name).reshape(n, 4)
-    y = np.zeros((n, layout.NY))
-    y[:, [layout.Q_X, layout.Q_Y]] = traj.p0
-    y[:, [layout.V_X, layout.V_Y]] = traj.v0
-    y[:, layout.Q_TH] = traj.angle
-    y[:, layout.V_TH] = traj.angular_velocity
-    y[:, layout.Q_KA] = traj.kappa
-    y[:, layout.Q_CH] = traj.chi
-    y[:, layout.Z_DISSIPATED] = traj.dissipated
-    y[:, layout.Z_WORK] = traj.external_work
-    rigid = _rigid(traj)
-    for i in range(n):
-        if not rigid:
-            _, kad, chd = coordinate_rates_of(float(traj.angle[i]), float(traj.kappa[i]),
-                                              float(traj.chi[i]),
-                                              tuple(float(v) for v in traj.Pdot[i].ravel()))
-            y[i, layout.V_KA], y[i, layout.V_CH] = kad, chd
-        y[i, [layout.G_TH, layout.G_KA, layout.G_CH]] = coordinates_of(tuple(float(v)
-                                                              for v in traj.G[i].ravel()))
-    return y, obs
-
-
 def write_trajectory_video(traj: Trajectory, path: str | Path, fps: float = 25.0,
                            width: int = 480, height: int = 320,
                            pixels_per_meter: float = 120.0, caption: str | None = None,
@@ -463,15 +424,10 @@ def write_trajectory_video(traj: Trajectory, path: str | Path, fps: float = 25.0
     run sampled more coarsely than 1/fps plays at its own sampling rate).  Returns the
     path written (``.gif`` when no MP4 encoder is available).
     """
-    from contractile_gym.config import load_config
-    from contractile_gym.physics import layout
     from contractile_gym.rendering import Renderer, scene_from_state, write_video
 
-    cfg = load_config(_config(traj))
-    model = cfg.model
-    prm, iprm, verts, _ = model.pack(alpha_r=cfg.alpha_r)
-    rho0 = model.material.density
-    states, observations = trajectory_rows(traj)
+    model = _model(traj)
+    _, iprm, verts, _ = model.pack(alpha_r=float(traj.parameters[0, layout.P_ALPHA_R]))
     dt = float(np.median(np.diff(traj.t))) if len(traj.t) > 1 else 1.0
     stride = max(1, int(round(1.0 / (fps * dt))))
     play_fps = 1.0 / (stride * dt) if len(traj.t) > 1 else fps
@@ -482,16 +438,11 @@ def write_trajectory_video(traj: Trajectory, path: str | Path, fps: float = 25.0
 
     def frames():
         for i in range(0, len(traj.t), stride):
-            p = prm
-            if cfg.density_ramp is not None:  # the weight arrow follows the ramped density
-                ratio = cfg.density_ramp.density(rho0, float(traj.t[i])) / rho0
-                p = prm.copy()
-                for k in (layout.P_RHO, layout.P_MASS, layout.P_E11, layout.P_E12, layout.P_E22):
-                    p[k] *= ratio
-            scene = scene_from_state(model, states[i], observations[i],
+            # the sample's own parameters: the weight arrow follows a ramped density
+            scene = scene_from_state(model, traj.states[i], traj.observations[i],
                                      trace=traj.p0[:i + 1] if trace else None,
                                      time=float(traj.t[i]), caption=caption,
-                                     packed=(p, iprm, verts))
+                                     packed=(traj.parameters[i], iprm, verts))
             yield renderer.render(scene)
 
     try:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import math
 import time
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -18,53 +18,77 @@ import numpy as np
 from contractile_gym.config import RunConfig, load_config
 from contractile_gym.physics import layout
 from contractile_gym.physics.batch import STATUS_MESSAGES, BodyBatch, IntegrationError
+from contractile_gym.physics.params import BodyModel
 
 __all__ = ["Trajectory", "simulate"]
 
-# Trajectory array -> observation column (energy.O_*) or state column (layout.*)
+# named views: trajectory attribute -> observation column or state column
 _OBSERVED = {"energy_kinetic": layout.O_KINETIC, "energy_gravity": layout.O_GRAVITY,
              "energy_elastic": layout.O_ELASTIC, "energy_contact": layout.O_CONTACT,
              "dissipated": layout.O_DISSIPATED, "external_work": layout.O_WORK,
-             "power": layout.O_POWER,
-             "min_distance": layout.O_MIN_DISTANCE}
+             "power": layout.O_POWER, "min_distance": layout.O_MIN_DISTANCE}
 _MATRICES = {"P": layout.O_P, "Pdot": layout.O_PDOT, "G": layout.O_G, "Q": layout.O_Q}
 _STATE = {"angle": layout.Q_TH, "angular_velocity": layout.V_TH, "kappa": layout.Q_KA,
           "chi": layout.Q_CH}
+_ROWS = ("t", "states", "observations", "parameters")
+_SCALARS = {"steps_accepted": int, "steps_rejected": int, "wall_time": float, "status": str}
 
 
-@dataclass
+def _column(col: int, rows: str = "observations") -> property:
+    return property(lambda self: getattr(self, rows)[:, col],
+                    doc=f"column {col} of the {rows} rows")
+
+
+def _matrix(col: int) -> property:
+    return property(lambda self: self.observations[:, col:col + 4].reshape(-1, 2, 2),
+                    doc=f"observation columns {col}..{col + 3} as (n, 2, 2) matrices")
+
+
+@dataclass(eq=False)
 class Trajectory:
     """Samples of one run (n of them, t = 0 included), SI units, per unit depth.
 
-    Energies are J/m; ``dissipated`` and ``external_work`` are integrals since t = 0 (the
-    density ramp's energy jumps are booked as external work); ``power`` is the actuator
-    power vol Q . dG G^-1 (W/m).  Matrices are (n, 2, 2).
+    It keeps what the core produced: the state rows, the observation rows
+    (``BodyBatch.observe()``) and the float parameter rows of every sample (a density
+    ramp changes the latter), with the layouts of :mod:`contractile_gym.physics.layout`;
+    the named arrays (``p0``, ``P``, ``energy_kinetic``, ``contact_force``, ...) are views
+    of those rows.  Energies are J/m; ``dissipated`` and ``external_work`` are integrals
+    since t = 0 (the density ramp's energy jumps are booked as external work); ``power``
+    is the actuator power vol Q . dG G^-1 (W/m).  Matrices are (n, 2, 2).
     """
 
     t: np.ndarray
-    p0: np.ndarray
-    v0: np.ndarray
-    P: np.ndarray
-    Pdot: np.ndarray
-    G: np.ndarray
-    Q: np.ndarray
-    energy_kinetic: np.ndarray
-    energy_gravity: np.ndarray
-    energy_elastic: np.ndarray
-    energy_contact: np.ndarray
-    dissipated: np.ndarray
-    external_work: np.ndarray
-    power: np.ndarray
-    min_distance: np.ndarray
-    angle: np.ndarray
-    angular_velocity: np.ndarray
-    kappa: np.ndarray
-    chi: np.ndarray
+    states: np.ndarray  # (n, layout.NY)
+    observations: np.ndarray  # (n, layout.NO)
+    parameters: np.ndarray  # (n, layout.NP)
     steps_accepted: int = 0
     steps_rejected: int = 0
     wall_time: float = 0.0
     config: dict = field(default_factory=dict)
     status: str = "ok"  # or why the run stopped early (raise_on_failure=False)
+    model: BodyModel | None = field(default=None, repr=False)  # the body that ran
+
+    p0 = property(lambda self: self.states[:, [layout.Q_X, layout.Q_Y]], doc="barycenter")
+    v0 = property(lambda self: self.states[:, [layout.V_X, layout.V_Y]], doc="its velocity")
+    contact_force = property(lambda self: self.observations[:, [layout.O_FORCE_X,
+                                                                layout.O_FORCE_Y]],
+                             doc="total contact force (N/m)")
+    P = _matrix(layout.O_P)
+    Pdot = _matrix(layout.O_PDOT)
+    G = _matrix(layout.O_G)
+    Q = _matrix(layout.O_Q)
+    energy_kinetic = _column(layout.O_KINETIC)
+    energy_gravity = _column(layout.O_GRAVITY)
+    energy_elastic = _column(layout.O_ELASTIC)
+    energy_contact = _column(layout.O_CONTACT)
+    dissipated = _column(layout.O_DISSIPATED)
+    external_work = _column(layout.O_WORK)
+    power = _column(layout.O_POWER)
+    min_distance = _column(layout.O_MIN_DISTANCE)
+    angle = _column(layout.Q_TH, "states")
+    angular_velocity = _column(layout.V_TH, "states")
+    kappa = _column(layout.Q_KA, "states")
+    chi = _column(layout.Q_CH, "states")
 
     @property
     def energy_total(self) -> np.ndarray:
@@ -99,21 +123,23 @@ class Trajectory:
         return worst / scale if scale > 0 else worst
 
     def save_npz(self, path: str | Path) -> None:
-        """Write every array (compressed); the config goes in as the JSON string config_json."""
-        arrays = {f.name: np.asarray(getattr(self, f.name)) for f in fields(self)
-                  if f.name != "config"}
+        """Write the rows, every named array (for readers of the file) and the scalars
+        (compressed); the config goes in as the JSON string ``config_json``."""
+        arrays = {name: np.asarray(getattr(self, name)) for name in _ROWS}
+        for name in ("p0", "v0", "contact_force", *_MATRICES, *_OBSERVED, *_STATE):
+            arrays[name] = np.asarray(getattr(self, name))
+        arrays.update({name: np.asarray(getattr(self, name)) for name in _SCALARS})
         np.savez_compressed(path, config_json=np.asarray(json.dumps(self.config)), **arrays)
 
     @classmethod
     def load_npz(cls, path: str | Path) -> Trajectory:
-        """Read a file written by :meth:`save_npz`."""
+        """Read a file written by :meth:`save_npz` (the body is rebuilt from its config)."""
         with np.load(path, allow_pickle=False) as data:
-            values = {f.name: data[f.name] for f in fields(cls) if f.name != "config"}
+            values = {name: data[name] for name in _ROWS}
+            values.update({name: kind(data[name]) for name, kind in _SCALARS.items()})
             values["config"] = json.loads(str(data["config_json"]))
-        for name, kind in (("steps_accepted", int), ("steps_rejected", int),
-                           ("wall_time", float), ("status", str)):
-            values[name] = kind(values[name])
-        return cls(**values)
+        model = load_config(values["config"]).model if values["config"] else None
+        return cls(**values, model=model)
 
 
 def _sample_times(t_end: float, dt: float) -> np.ndarray:
@@ -164,12 +190,13 @@ def simulate(config: dict | str | Path | RunConfig, t_end: float | None = None,
                 [(t, d.pack()) for t, d in zip(cfg.drive_table.times[1:],
                                                cfg.drive_table.drives()[1:], strict=True)])
     times, is_sample = _event_times(cfg, _sample_times(run.t_end, run.output_interval))
-    ts, obs, states = [], [], []
+    ts, obs, states, prms = [], [], [], []
 
     def record() -> None:
         ts.append(float(batch.t[0]))
         obs.append(batch.observe()[0])
         states.append(batch.state[0].copy())
+        prms.append(batch.prm[0].copy())
 
     record()
     status = "ok"
@@ -196,17 +223,15 @@ def simulate(config: dict | str | Path | RunConfig, t_end: float | None = None,
         if sample:
             record()
     wall = time.perf_counter() - start
-    obs_a, states_a, n = np.array(obs), np.array(states), len(obs)
     return Trajectory(
         t=np.array(ts),
-        p0=states_a[:, [layout.Q_X, layout.Q_Y]],
-        v0=states_a[:, [layout.V_X, layout.V_Y]],
-        **{k: obs_a[:, c:c + 4].reshape(n, 2, 2) for k, c in _MATRICES.items()},
-        **{k: obs_a[:, c] for k, c in _OBSERVED.items()},
-        **{k: states_a[:, c] for k, c in _STATE.items()},
+        states=np.array(states),
+        observations=np.array(obs),
+        parameters=np.array(prms),
         steps_accepted=int(batch.counters[0, 0]),
         steps_rejected=int(batch.counters[0, 1]),
         wall_time=wall,
         config=cfg.data,
         status=status,
+        model=cfg.model,
     )

@@ -17,12 +17,12 @@ import pytest
 
 from contractile_gym.cli import main
 from contractile_gym.config import ConfigError, load_config
+from contractile_gym.physics import layout
 from contractile_gym.plots import (
     material_points,
     overview,
     point_distances,
     principal_stretches,
-    trajectory_rows,
     write_plots,
     write_trajectory_video,
 )
@@ -381,12 +381,16 @@ def test_point_distances_follow_the_support():
     assert np.all(np.minimum(d["A"], d["B"]) >= tr.min_distance - 1e-12)
 
 
-def test_trajectory_rows_rebuild_the_state():
+def test_the_trajectory_keeps_the_cores_rows():
     tr = run("fig8_couple_jump", 0.6)
-    states, obs = trajectory_rows(tr)
-    assert states.shape[0] == obs.shape[0] == len(tr.t)
+    states, obs = tr.states, tr.observations
+    assert states.shape == (len(tr.t), layout.NY) and obs.shape == (len(tr.t), layout.NO)
     cfg = load_scenario("fig8_couple_jump")
     np.testing.assert_allclose(states[0], cfg.state0, atol=1e-12)
+    # the named arrays are views of the rows, and the contact force is among them
+    np.testing.assert_array_equal(tr.P[:, 0, 1], obs[:, layout.O_P + 1])
+    resting = tr.min_distance < 2e-3
+    assert np.all(tr.contact_force[resting, 1] > 0)  # the floor pushes up where it touches
 
 
 def test_write_trajectory_video(tmp_path):

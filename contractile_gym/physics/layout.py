@@ -73,14 +73,15 @@ DR_X11, DR_X12, DR_X21, DR_G11, DR_G12, DR_G21, DR_G22, DR_T0 = 0, 1, 2, 3, 4, 5
 
 # --- observation rows (BodyBatch.observe(), one row per body) ---------------------
 # energies (J per m depth), power (W per m), nearest distance to the support (m),
-# P, dP/dt, G, Q (row-major 2x2)
+# P, dP/dt, G, Q (row-major 2x2), the contact force
 O_KINETIC, O_GRAVITY, O_ELASTIC, O_CONTACT = 0, 1, 2, 3
 O_DISSIPATED, O_WORK, O_POWER, O_MIN_DISTANCE = 4, 5, 6, 7
 O_P = 8  # 4 entries, row-major
 O_PDOT = 12
 O_G = 16
 O_Q = 20
-NO = 24
+O_FORCE_X, O_FORCE_Y = 24, 25  # total contact force f (N per m depth)
+NO = 26
 
 # --- status codes returned per body by the integrator ----------------------------
 STATUS_OK = 0

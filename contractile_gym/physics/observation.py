@@ -14,7 +14,12 @@ import numpy as np
 from numba import njit, prange
 
 from contractile_gym.physics import layout
-from contractile_gym.physics.contact import contact_potential, min_distance, support_frame
+from contractile_gym.physics.contact import (
+    contact_potential,
+    contact_wrench,
+    min_distance,
+    support_frame,
+)
 from contractile_gym.physics.dynamics import body_matrices, euler_tensor, relaxed_shape
 from contractile_gym.physics.linalg2 import IDENTITY, ddot, inv, mm
 from contractile_gym.physics.material import strain_energy_density
@@ -22,7 +27,8 @@ from contractile_gym.physics.material import strain_energy_density
 
 @njit(cache=True, error_model="numpy")
 def observe(t, y, prm, iprm, verts, drv, out):
-    """Fill ``out`` (length layout.NO) with energies, P, dP/dt, G, Q of a state row."""
+    """Fill ``out`` (length layout.NO) with energies, P, dP/dt, G, Q and the contact force
+    of a state row."""
     rigid = iprm[layout.I_RIGID] == 1
     r, u, pm, pd = body_matrices(y, rigid)
     p0 = (y[layout.Q_X], y[layout.Q_Y])
@@ -34,6 +40,9 @@ def observe(t, y, prm, iprm, verts, drv, out):
     out[layout.O_CONTACT] = contact_potential(prm, iprm, verts, p0, pm)
     n, tau, dc, a = support_frame(prm, p0, pm)
     out[layout.O_MIN_DISTANCE] = min_distance(prm, iprm, verts, dc, a[0], a[1])
+    f, _, _, _ = contact_wrench(prm, iprm, verts, p0, pm, (y[layout.V_X], y[layout.V_Y]), pd)
+    out[layout.O_FORCE_X] = f[0]
+    out[layout.O_FORCE_Y] = f[1]
     out[layout.O_DISSIPATED] = y[layout.Z_DISSIPATED]
     out[layout.O_WORK] = y[layout.Z_WORK]
     if rigid:

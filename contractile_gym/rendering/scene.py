@@ -12,7 +12,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from contractile_gym.physics import layout
-from contractile_gym.physics.contact import contact_wrench
 from contractile_gym.physics.params import BodyModel
 
 
@@ -73,7 +72,7 @@ def scene_from_state(
     """
     if packed is None:
         packed = model.pack()
-    prm, iprm, verts = packed[0], packed[1], packed[2]
+    prm, iprm = packed[0], packed[1]
     y = np.asarray(state, dtype=float).reshape(-1)
     obs = np.asarray(observation, dtype=float).reshape(-1)
     p0 = np.array([y[layout.Q_X], y[layout.Q_Y]])
@@ -88,15 +87,8 @@ def scene_from_state(
     support_point = np.array([prm[layout.P_OX], prm[layout.P_OY]], dtype=float)
     weight = float(prm[layout.P_MASS] * math.hypot(prm[layout.P_GX], prm[layout.P_GY]))
 
-    f, _, _, dmin = contact_wrench(
-        prm, iprm, verts,
-        (float(p0[0]), float(p0[1])),
-        tuple(float(v) for v in obs[layout.O_P:layout.O_P + 4]),
-        (float(y[layout.V_X]), float(y[layout.V_Y])),
-        tuple(float(v) for v in obs[layout.O_PDOT:layout.O_PDOT + 4]),
-    )
-    if dmin > 0:
-        force = np.array(f, dtype=float)
+    if obs[layout.O_MIN_DISTANCE] > 0:
+        force = obs[[layout.O_FORCE_X, layout.O_FORCE_Y]].copy()
         point = _nearest_boundary_point(shape.kind, ref, p0, pm, normal, shape.radius,
                                         max(8, int(iprm[layout.I_NU_R])))
     else:  # at or through the support: no valid contact field
