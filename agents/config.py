@@ -18,6 +18,7 @@ eval_episodes: 5            # episodes of the final evaluation
 from __future__ import annotations
 
 import copy
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,6 +34,16 @@ PPO_KEYS = {
     "learning_rate", "n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range",
     "clip_range_vf", "normalize_advantage", "ent_coef", "vf_coef", "max_grad_norm", "use_sde",
     "sde_sample_freq", "target_kl",
+}
+# PPO values checked here, so that a bad one stops a run before its folder exists:
+# key -> (kind, smallest value)
+PPO_VALUES = {
+    "learning_rate": ("number", 0.0), "gamma": ("number", 0.0), "gae_lambda": ("number", 0.0),
+    "clip_range": ("number", 0.0), "clip_range_vf": ("number", 0.0), "ent_coef": ("number", 0.0),
+    "vf_coef": ("number", 0.0), "max_grad_norm": ("number", 0.0), "target_kl": ("number", 0.0),
+    "n_steps": ("integer", 1), "batch_size": ("integer", 1), "n_epochs": ("integer", 1),
+    "sde_sample_freq": ("integer", -1), "normalize_advantage": ("bool", None),
+    "use_sde": ("bool", None),
 }
 NORMALIZE_KEYS = {"norm_obs", "norm_reward", "clip_obs", "clip_reward", "gamma", "epsilon"}
 
@@ -129,7 +140,26 @@ def parse_agent_config(data: Mapping[str, Any]) -> AgentConfig:
             raise AgentConfigError(f"policy must be 'MlpPolicy', got {data['policy']!r}")
         out["policy"] = data["policy"]
     ppo = out.get("ppo", {})
+    for key, value in ppo.items():
+        kind, low = PPO_VALUES[key]
+        if value is None and key in ("clip_range_vf", "target_kl"):  # None: off
+            continue
+        if kind == "bool":
+            ok = isinstance(value, bool)
+        elif kind == "integer":
+            ok = isinstance(value, int) and not isinstance(value, bool) and value >= low
+        else:
+            ok = (isinstance(value, (int, float)) and not isinstance(value, bool)
+                  and math.isfinite(value) and value >= low)
+        if not ok:
+            want = {"bool": "true or false", "integer": f"an integer >= {low}",
+                    "number": f"a number >= {low:g}"}[kind]
+            raise AgentConfigError(f"ppo.{key} must be {want}, got {value!r}")
     n_envs = out.get("n_envs", defaults.n_envs)
+    # PPO needs two transitions per rollout (it would fail after the run folder exists)
+    if "n_steps" in ppo and n_envs * ppo["n_steps"] < 2:
+        raise AgentConfigError(f"n_envs * ppo.n_steps must be at least 2, got {n_envs} * "
+                               f"{ppo['n_steps']}")
     if "batch_size" in ppo and "n_steps" in ppo and (n_envs * ppo["n_steps"]) % ppo[
             "batch_size"]:
         raise AgentConfigError("ppo.batch_size must divide n_envs * ppo.n_steps "
@@ -145,4 +175,58 @@ def load_agent_config(source: str | Path | Mapping[str, Any]) -> AgentConfig:
         data = read_yaml(Path(source))
     except ConfigError as err:
         raise AgentConfigError(str(err)) from err
-    return parse_agent_config(data)
+    try:
+        return parse_agent_config(data)
+    except AgentConfigError as err:  # say which file holds the bad key
+        raise AgentConfigError(f"{source}: {err}") from None
+
+
+def check_env_kwargs(env_id: str, env_kwargs: Mapping[str, Any], source: str | Path) -> None:
+    """Check ``env_id`` and ``env_kwargs`` against the environment's keywords and values
+    without building it, so that a misspelt key stops a run before anything is created.
+
+    Errors name the key and ``source`` (the config file).
+    """
+    import difflib
+    import inspect
+
+    import gymnasium as gym
+    from gymnasium.envs.registration import load_env_creator
+
+    import contractile_gym  # noqa: F401  (registers the environments)
+
+    ours = sorted(i for i in gym.registry if i.startswith("Contractile"))
+    if env_id not in ours:
+        raise AgentConfigError(f"{source}: env_id {env_id!r} is not a contractile_gym "
+                               f"environment (choose from {', '.join(ours)})")
+    spec = gym.spec(env_id)
+    env_cls = load_env_creator(spec.entry_point)
+    constructors = [env_cls]
+    if spec.vector_entry_point:  # training steps the vector env: a key must suit both
+        constructors.append(load_env_creator(spec.vector_entry_point))
+    named = [{n for n, p in inspect.signature(c).parameters.items()
+              if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)} for c in constructors]
+    # render_mode and the vector env's own arguments are set by the tools, not the config
+    own = set.intersection(*named) - {"render_mode", "num_envs", "autoreset_mode"}
+    try:
+        from dataclasses import fields
+
+        from contractile_gym.envs import EnvConfig
+
+        physics = {f.name for f in fields(EnvConfig)} - {"task"}
+    except (ImportError, TypeError):  # pragma: no cover - the env layer changed shape
+        EnvConfig, physics = None, set(env_kwargs)
+    allowed = own | physics | {"max_episode_steps"}
+    for key in env_kwargs:
+        if key not in allowed:
+            close = difflib.get_close_matches(str(key), sorted(allowed), n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise AgentConfigError(f"{source}: unknown key 'env_kwargs.{key}' for {env_id}"
+                                   f"{hint}; see docs/envs.md for the keywords")
+    task = getattr(env_cls, "task", None)
+    if EnvConfig is None or task is None:
+        return
+    try:  # the values (EnvConfig checks each and names it); cheap, nothing is compiled
+        EnvConfig(task=task, **{k: v for k, v in env_kwargs.items() if k in physics})
+    except (TypeError, ValueError) as err:
+        raise AgentConfigError(f"{source}: env_kwargs: {err}") from None

@@ -10,6 +10,7 @@ trained crawler and its learning curve into the run folder.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from contractile_gym.agents.config import load_agent_config
@@ -20,7 +21,15 @@ from contractile_gym.agents.evaluate import (
     plot_learning_curve,
     same_tolerance,
 )
-from contractile_gym.agents.train import train
+from contractile_gym.agents.train import (
+    add_run_folder_arguments,
+    check_run_folder,
+    run_folder,
+    train,
+)
+
+from contractile_gym.cli_args import PROG, positive_int, progress_enabled
+from contractile_gym.threads import set_threads
 
 CONFIG = Path(__file__).resolve().parent.parent / "configs" / "agents" / "ppo_crawl.yaml"
 
@@ -28,36 +37,60 @@ CONFIG = Path(__file__).resolve().parent.parent / "configs" / "agents" / "ppo_cr
 def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:
     parser = parser or argparse.ArgumentParser(prog="python -m contractile_gym.agents.quickstart",
                                                description=__doc__.splitlines()[0])
-    parser.add_argument("--timesteps", type=int, default=200_000,
-                        help="training budget (default 200000: a few minutes on 2 cores)")
-    parser.add_argument("--episodes", type=int, default=3, help="evaluation episodes")
-    parser.add_argument("--out", default="runs/quickstart", help="run folder")
+    parser.add_argument("--timesteps", type=positive_int, default=200_000, metavar="N",
+                        help="training budget (200000: a few minutes on 2 cores)")
+    parser.add_argument("--episodes", type=positive_int, default=3, metavar="N",
+                        help="evaluation episodes of each agent")
+    add_run_folder_arguments(parser, "runs/quickstart")
     return parser
 
 
 def run(args: argparse.Namespace) -> int:
     cfg = load_agent_config(CONFIG).with_overrides(total_timesteps=args.timesteps)
+    out = Path(args.out)
+    check_run_folder("--out", out, args.overwrite)  # before anything is trained
+    set_threads(args.threads)
+    progress = progress_enabled(args.no_progress)
     print(f"training PPO on {cfg.env_id} ({cfg.env_kwargs['action_mode']} mode) for "
           f"{cfg.total_timesteps} timesteps ...")
-    run_dir = train(cfg, args.out)
+    with run_folder(out):
+        run_dir = train(cfg, out, progress=progress)
     video = run_dir / "crawler.mp4"
+    frames: list = []
     results = []
+    dt = None
     for spec in (str(run_dir), "baseline:fig9"):
         make_policy, env_id, env_kwargs, normalizer, label = load_agent(spec)
         env_kwargs = same_tolerance(env_kwargs, cfg.env_kwargs)  # both on the same physics
-        results.append(evaluate_policy(make_policy, env_id, env_kwargs, args.episodes,
-                                       normalizer=normalizer, label=label,
-                                       video=video if spec == str(run_dir) else None))
-    curve = plot_learning_curve(run_dir, run_dir / "learning_curve.png")
+        res = evaluate_policy(make_policy, env_id, env_kwargs, args.episodes,
+                              normalizer=normalizer, label=label,
+                              frames=frames if spec == str(run_dir) else None,
+                              progress=progress)
+        dt = dt or res.dt
+        results.append(res)
     ppo, base = (r.summary() for r in results)
+    # the metrics first: a video or plot that fails afterwards cannot hide them
     print(f"\n{'metric':<18} {'PPO (' + str(cfg.total_timesteps) + ' steps)':>22} "
           f"{'Fig. 9 baseline':>22}")
     for m in METRICS:
         print(f"{m:<18} {ppo[m]['mean']:>14.4g} +- {ppo[m]['std']:<6.2g}"
               f"{base[m]['mean']:>14.4g} +- {base[m]['std']:<6.2g}")
-    print(f"\nvideo: {video.with_suffix('.gif') if not video.exists() else video}\n"
-          f"learning curve: {curve}\nrun folder: {run_dir}")
-    return 0
+    sys.stdout.flush()
+    from contractile_gym.rendering import write_video
+
+    code = 0
+    lines = []
+    for name, write in (("video", lambda: write_video(frames, video, fps=1.0 / dt)),
+                        ("learning curve", lambda: plot_learning_curve(
+                            run_dir, run_dir / "learning_curve.png"))):
+        try:
+            lines.append(f"{name}: {write()}")
+        except Exception as err:  # reported; the metrics are already out
+            print(f"{PROG} quickstart: error: could not write the {name}: "
+                  f"{type(err).__name__}: {err}", file=sys.stderr)
+            code = 1
+    print("\n" + "\n".join([*lines, f"run folder: {run_dir}"]))
+    return code
 
 
 def main(argv: list[str] | None = None) -> int:

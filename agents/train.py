@@ -13,13 +13,29 @@ from __future__ import annotations
 
 import argparse
 import json
+import shutil
+import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from datetime import datetime
 from pathlib import Path
 
 import yaml
-from contractile_gym.agents.config import AgentConfig, load_agent_config
+from contractile_gym.agents.config import AgentConfig, check_env_kwargs, load_agent_config
 from contractile_gym.agents.envs import make_vec_env
+
+from contractile_gym.cli_args import (
+    UsageError,
+    check_parent,
+    nonnegative_int,
+    positive_int,
+    progress_enabled,
+)
+from contractile_gym.threads import add_threads_argument, set_threads
+
+# files that mark a folder as a run folder (what --overwrite may replace)
+RUN_FILES = ("config.yaml", "model.zip", "summary.json", "progress.csv", "monitor.csv")
 
 
 def default_run_dir(cfg: AgentConfig) -> Path:
@@ -65,22 +81,99 @@ def train(cfg: AgentConfig, out: str | Path | None = None, progress: bool = True
     return run_dir
 
 
+def check_run_folder(option: str, path: Path, overwrite: bool) -> None:
+    """A folder for a new run: absent or empty, or (with ``overwrite``) an earlier run."""
+    if path.exists() and not path.is_dir():
+        raise UsageError(f"{option} {str(path)!r} is a file, not a folder")
+    if path.is_dir() and any(path.iterdir()):
+        if not overwrite:
+            raise UsageError(f"{option} {str(path)!r} is not empty; pass --overwrite to "
+                             "replace the run in it, or choose another folder")
+        if path.is_symlink() or not any((path / f).exists() for f in RUN_FILES):
+            raise UsageError(f"{option} {str(path)!r} does not look like a run folder (none "
+                             f"of {', '.join(RUN_FILES)}); --overwrite replaces only runs")
+    check_parent(option, path / "config.yaml")
+
+
+@contextmanager
+def run_folder(path: Path) -> Iterator[Path]:
+    """Yield ``path`` (checked by :func:`check_run_folder`) for a new run.
+
+    A run that fails or is interrupted leaves nothing behind: what it created is removed
+    and a run it was replacing (``--overwrite``) is put back.  The replaced run is deleted
+    only once the new one is complete.
+    """
+    existed = path.is_dir()
+    backup = None
+    if existed and any(path.iterdir()):
+        backup = path.with_name(f".{path.name}.replaced")
+        if backup.exists():  # left by an earlier crash of this very step
+            shutil.rmtree(backup)
+        path.rename(backup)
+        existed = False
+    try:
+        yield path
+    except BaseException:
+        if existed:  # an empty folder the user made: empty it again
+            for child in path.iterdir():
+                if child.is_dir() and not child.is_symlink():
+                    shutil.rmtree(child)
+                else:
+                    child.unlink()
+        else:
+            shutil.rmtree(path, ignore_errors=True)
+        if backup is not None:
+            backup.rename(path)
+        print(f"the run did not finish; removed what it had written to {path}"
+              + (" (the earlier run there is kept)" if backup is not None else ""),
+              file=sys.stderr)
+        raise
+    if backup is not None:
+        shutil.rmtree(backup)
+
+
+def add_run_folder_arguments(parser: argparse.ArgumentParser, default: str | None) -> None:
+    """--out, --overwrite, --threads and --no-progress (shared with quickstart)."""
+    parser.add_argument("--out", metavar="DIR", default=default,
+                        help="run folder; must be empty or new unless --overwrite"
+                        + ("" if default else " (default: runs/ppo_<env>_<mode>_<time>)"))
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace the run in a non-empty --out folder (the old run is "
+                        "deleted once the new one is complete)")
+    add_threads_argument(parser)
+    parser.add_argument("--no-progress", action="store_true",
+                        help="no progress bar (there is none either when stderr is not a "
+                        "terminal)")
+
+
 def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:
     parser = parser or argparse.ArgumentParser(prog="python -m contractile_gym.agents.train",
                                                description=__doc__.splitlines()[0])
     parser.add_argument("config", help="agent config YAML (configs/agents/*.yaml)")
-    parser.add_argument("--timesteps", type=int, help="override total_timesteps")
-    parser.add_argument("--seed", type=int, help="override seed")
-    parser.add_argument("--n-envs", type=int, help="override n_envs")
-    parser.add_argument("--out", help="run folder (default runs/ppo_<env>_<mode>_<time>)")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--timesteps", type=positive_int, metavar="N",
+                        help="training budget in timesteps (default: the config's "
+                        "total_timesteps)")
+    parser.add_argument("--seed", type=nonnegative_int,
+                        help="random seed (default: the config's seed)")
+    parser.add_argument("--n-envs", type=positive_int, metavar="N",
+                        help="bodies simulated in parallel (default: the config's n_envs)")
+    add_run_folder_arguments(parser, None)
     return parser
 
 
 def run(args: argparse.Namespace) -> int:
+    # everything is checked before the run folder is created
+    if Path(args.config).is_dir():
+        raise UsageError(f"CONFIG {args.config!r} is a folder; pass an agent config file "
+                         "(configs/agents/*.yaml)")
     cfg = load_agent_config(args.config).with_overrides(
         total_timesteps=args.timesteps, seed=args.seed, n_envs=args.n_envs)
-    run_dir = train(cfg, args.out, progress=not args.no_progress)
+    check_env_kwargs(cfg.env_id, cfg.env_kwargs, args.config)
+    out = Path(args.out) if args.out is not None else default_run_dir(cfg)
+    check_run_folder("--out", out, args.overwrite)
+    set_threads(args.threads)
+    with run_folder(out):
+        run_dir = train(cfg, out, progress=progress_enabled(args.no_progress))
     summary = json.loads((run_dir / "summary.json").read_text())
     print(f"trained {summary['timesteps']} timesteps in {summary['wall_time_s']:.1f} s "
           f"({summary['timesteps_per_s']:.0f}/s); run saved to {run_dir}")

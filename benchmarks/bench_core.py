@@ -54,6 +54,7 @@ from contractile_gym.physics.batch import DEFAULT_TOL, BodyBatch
 from contractile_gym.physics.params import BodyModel, Contact, Drive, Material
 from contractile_gym.physics.shapes import disk
 from contractile_gym.physics.state import initial_state
+from contractile_gym.threads import add_threads_argument, set_threads
 
 REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 D0 = 0.002
@@ -391,7 +392,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--sim-seconds-1024", type=float, default=0.25, help="timed sim s, N=1024")
     ap.add_argument("--rigid-seconds", type=float, default=2.0, help="timed sim s, rigid disk")
     ap.add_argument("--repeats", type=int, default=3, help="report the best of this many")
-    ap.add_argument("--threads", type=int, default=None, help="numba.set_num_threads")
+    add_threads_argument(ap)
     ap.add_argument("--sizes", type=int, nargs="+", default=[1, 64, 1024],
                     help="batch sizes of the Fig. 9 runs")
     ap.add_argument("--no-compile", action="store_true", help="skip the cold/warm start runs")
@@ -402,8 +403,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--save", metavar="PATH", help="also write the JSON object to PATH")
     args = ap.parse_args(argv)
 
-    if args.threads:
-        numba.set_num_threads(args.threads)
+    set_threads(args.threads)  # numba and torch; default: every available core
     scale = 0.1 if args.quick else 1.0
     repeats = 1 if args.quick else args.repeats
     sim_seconds = {1: args.sim_seconds_1, 64: args.sim_seconds_64,

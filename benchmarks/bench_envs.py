@@ -42,6 +42,7 @@ import numpy as np
 
 import contractile_gym  # noqa: F401  (registers the environments)
 from contractile_gym.physics import layout
+from contractile_gym.threads import add_threads_argument, set_threads
 
 IDS = ("ContractileCrawl-v0", "ContractileJump-v0")
 HOPPER = "Hopper-v5"
@@ -288,7 +289,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeats", type=int, default=5, help="report the best of this many")
     ap.add_argument("--sizes", type=int, nargs="+", default=[8, 64, 256],
                     help="native vector env sizes")
-    ap.add_argument("--threads", type=int, default=None, help="numba.set_num_threads")
+    add_threads_argument(ap)
     ap.add_argument("--no-hopper", action="store_true", help="skip Hopper-v5 even if present")
     ap.add_argument("--no-sweep", action="store_true", help="skip the tolerance sweep")
     ap.add_argument("--sweep-tols", type=float, nargs="+", default=[1e-2, 1e-3, 1e-4])
@@ -299,8 +300,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.quick:
         args.steps, args.repeats, args.sweep_steps, args.native_factor = 500, 1, 100, 1
-    if args.threads:
-        numba.set_num_threads(args.threads)
+    set_threads(args.threads)  # numba and torch; default: every available core
     warnings.filterwarnings("ignore", category=DeprecationWarning)
     res = run(args)
     text = json.dumps(res, indent=2)

@@ -14,26 +14,32 @@ import argparse
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+from contractile_gym import __version__
+from contractile_gym.cli_args import (
+    PROG,
+    HelpFormatter,
+    UsageError,
+    check_output_file,
+    check_parent,
+)
+from contractile_gym.cli_args import positive_float as _positive_float
 from contractile_gym.config import ConfigError
 from contractile_gym.physics.batch import IntegrationError
 
-PROG = "contractile-gym"
+if TYPE_CHECKING:
+    from contractile_gym.config import RunConfig
 
 # exit codes
 EXIT_OK = 0
 EXIT_FAILED = 1  # the run itself failed (the integrator stopped)
 EXIT_USAGE = 2  # a bad config or bad arguments (argparse uses 2 too)
+EXIT_INTERRUPTED = 130  # Ctrl-C, as a shell reports it
 
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
-    return value
+# simulate's up-front limits: what the compiled core can count, what fits in memory
+_MAX_STEPS_LIMIT = 2**63 - 1  # the integrator counts steps in int64
+_MAX_SAMPLES = 1_000_000  # recorded samples (t_end / output_interval)
 
 
 # --------------------------------------------------------------------------- simulate
@@ -45,7 +51,7 @@ def _add_simulate(subparsers: argparse._SubParsersAction) -> None:
         description="Simulate the run of a config file (docs/config.md) or of a bundled "
         "scenario (see 'contractile-gym scenarios') and print a summary.  --out DIR writes "
         "DIR/run.npz and the paper's plots (PNG); --out FILE.npz writes just the "
-        "trajectory.")
+        "trajectory.", formatter_class=HelpFormatter)
     p.add_argument("config", metavar="CONFIG",
                    help="run config (YAML file) or a scenario name, e.g. fig4_friction")
     p.add_argument("--t-end", type=_positive_float, metavar="T",
@@ -59,19 +65,62 @@ def _add_simulate(subparsers: argparse._SubParsersAction) -> None:
                    help="also write a video of the motion (DIR/run.mp4, or beside the .npz; "
                    "a GIF where no MP4 encoder is present); needs --out")
     p.add_argument("--fps", type=_positive_float, default=25.0,
-                   help="video frames per second of simulated time (default 25)")
+                   help="video frames per second of simulated time")
     p.set_defaults(func=_cmd_simulate)
 
 
+def _simulate_outputs(out: str, video: bool) -> tuple[Path, Path | None, Path | None]:
+    """(npz, folder or None, video or None) of ``--out``, checked before the run."""
+    path = Path(out)
+    if path.suffix.lower() == ".npz":  # any case: x.NPZ is the file x.NPZ
+        npz = check_output_file("--out", path, [".npz"])
+        folder = None
+    else:
+        if path.exists() and not path.is_dir():
+            raise UsageError(f"--out {out!r} is a file, not a folder (a trajectory file "
+                             "must end in .npz)")
+        check_parent("--out", path / "run.npz")
+        folder, npz = path, path / "run.npz"
+        if npz.is_symlink() or npz.is_dir():
+            raise UsageError(f"--out {out!r}: {str(npz)!r} is a symbolic link or a folder; "
+                             "refusing to write through it")
+    target = None
+    if video:
+        target = npz.with_suffix(".mp4")
+        for candidate in (target, target.with_suffix(".gif")):  # the GIF fallback too
+            if candidate.is_symlink() or candidate.is_dir():
+                raise UsageError(f"--video: {str(candidate)!r} is a symbolic link or a "
+                                 "folder; refusing to write through it")
+    return npz, folder, target
+
+
+def _check_run_limits(cfg: RunConfig) -> None:
+    """Settings that pass the config schema but that the run cannot honour."""
+    run = cfg.run
+    if run.max_steps > _MAX_STEPS_LIMIT:
+        raise ConfigError(f"run.max_steps must be at most {_MAX_STEPS_LIMIT} (2^63 - 1), got "
+                          f"{run.max_steps}")
+    samples = run.t_end / run.output_interval
+    if samples > _MAX_SAMPLES:
+        raise ConfigError(f"run.t_end {run.t_end:g} s with run.output_interval "
+                          f"{run.output_interval:g} s records {samples:.3g} samples (at most "
+                          f"{_MAX_SAMPLES}): shorten the run or raise run.output_interval")
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
+    from contractile_gym.config import load_config
     from contractile_gym.scenarios import resolve_config
     from contractile_gym.simulate import simulate  # the numba core loads only when needed
 
+    # every argument is checked before the run starts
     if args.video and not args.out:
-        raise ConfigError("--video needs --out (a folder, or a .npz file beside which the "
-                          "video is written)")
-    config = resolve_config(args.config)
-    traj = simulate(config, t_end=args.t_end, tol=args.tol)
+        raise UsageError("--video needs --out (a folder, or a .npz file beside which the "
+                         "video is written)")
+    npz, folder, video = _simulate_outputs(args.out, args.video) if args.out else (
+        None, None, None)
+    config = load_config(resolve_config(args.config)).with_run(t_end=args.t_end, tol=args.tol)
+    _check_run_limits(config)
+    traj = simulate(config)
     x, y = traj.p0[-1]
     print(f"simulated {traj.t[-1]:.6g} s in {traj.steps_accepted} steps "
           f"({traj.steps_rejected} rejected), wall time {traj.wall_time:.3g} s")
@@ -79,27 +128,21 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
           f"{traj.energy_scale:.4g} J/m")
     print(f"final position ({x:.6g}, {y:.6g}) m, angle {traj.angle[-1]:.6g} rad, "
           f"min distance {traj.min_distance[-1]:.4g} m")
-    if not args.out:
+    if npz is None:
         return EXIT_OK
-    out = Path(args.out)
-    if out.suffix.lower() == ".npz":
-        npz, folder = out, None
-    else:
-        folder = out
-        folder.mkdir(parents=True, exist_ok=True)
-        npz = folder / "run.npz"
-    traj.save_npz(npz)
+    npz.parent.mkdir(parents=True, exist_ok=True)
+    with open(npz, "wb") as f:  # a file object: numpy would append .npz to "x.NPZ"
+        traj.save_npz(f)
     print(f"trajectory ({len(traj.t)} samples) saved to {npz}")
     if folder is not None:
         from contractile_gym.plots import write_plots
 
         paths = write_plots(traj, folder)
         print(f"plots saved to {folder}: {', '.join(p.name for p in paths)}")
-    if args.video:
+    if video is not None:
         from contractile_gym.plots import write_trajectory_video
 
-        target = npz.with_suffix(".mp4")
-        written = write_trajectory_video(traj, target, fps=args.fps)
+        written = write_trajectory_video(traj, video, fps=args.fps)
         print(f"video saved to {written}")
     return EXIT_OK
 
@@ -111,7 +154,7 @@ def _add_scenarios(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "scenarios", help="list the bundled scenarios (the paper's runs)",
         description="List the bundled scenarios, one line each: name and description.  "
-        "Run one with 'contractile-gym simulate NAME --out DIR'.")
+        "Run one with 'contractile-gym simulate NAME --out DIR'.", formatter_class=HelpFormatter)
     p.set_defaults(func=_cmd_scenarios)
 
 
@@ -148,7 +191,8 @@ def _agent_command(name: str) -> Callable[[argparse._SubParsersAction], None]:
 
         module = importlib.import_module(f"contractile_gym.agents.{name}")
         help_, description = _AGENT_COMMANDS[name]
-        p = subparsers.add_parser(name, help=help_, description=description)
+        p = subparsers.add_parser(name, help=help_, description=description,
+                                  formatter_class=HelpFormatter)
         module.build_parser(p)
         p.set_defaults(func=module.run)
 
@@ -165,6 +209,8 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every registered subcommand."""
     parser = argparse.ArgumentParser(
         prog=PROG, description="A soft contractile body on a hard support.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}",
+                        help="print the version and exit")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for add in _COMMANDS:
         add(subparsers)
@@ -174,17 +220,21 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code (errors go to stderr, no traceback)."""
     args = build_parser().parse_args(argv)
+    prog = f"{PROG} {args.command}"
     try:
         return args.func(args)
-    except ConfigError as err:
-        print(f"{PROG}: config error: {err}", file=sys.stderr)
+    except (UsageError, ConfigError) as err:  # ConfigError: a bad config file or key
+        print(f"{prog}: error: {err}", file=sys.stderr)
         return EXIT_USAGE
     except IntegrationError as err:
-        print(f"{PROG}: {err}", file=sys.stderr)
+        print(f"{prog}: {err}", file=sys.stderr)
         return EXIT_FAILED
-    except OSError as err:  # e.g. --out in a missing directory
-        print(f"{PROG}: {err}", file=sys.stderr)
+    except OSError as err:  # e.g. a full disk while writing
+        print(f"{prog}: {err}", file=sys.stderr)
         return EXIT_FAILED
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -1,0 +1,439 @@
+"""The command line: every argument is checked before any work, errors are one line with
+exit code 2 (never a traceback), metrics survive a failing optional output, runs never
+mix or leave partial folders, --threads, --version and the help text."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+from contractile_gym.cli import build_parser, main  # noqa: E402
+from contractile_gym.threads import available_threads, check_threads, set_threads  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+CRAWL_YAML = "configs/agents/ppo_crawl.yaml"
+PRETRAINED = "agents/pretrained/crawl_contraction"
+_SCRIPT = Path(sys.executable).parent / "contractile-gym"
+CLI = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "contractile_gym.cli"]
+
+
+def cli(*argv: str, cwd: Path = ROOT, timeout: float = 300) -> subprocess.CompletedProcess:
+    """Run the installed command; stdin/stderr are pipes (no TTY: no progress bar)."""
+    env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "MPLBACKEND": "Agg"}
+    return subprocess.run([*CLI, *argv], cwd=cwd, env=env, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def assert_usage_error(res: subprocess.CompletedProcess, command: str, *fragments: str) -> None:
+    assert res.returncode == 2, res.stderr
+    assert "Traceback" not in res.stderr
+    last = res.stderr.strip().splitlines()[-1]
+    assert last.startswith(f"contractile-gym {command}: error: "), res.stderr
+    for fragment in fragments:
+        assert fragment in last, (fragment, last)
+
+
+def _agent_yaml(tmp_path: Path, name: str, **changes: object) -> Path:
+    """configs/agents/ppo_crawl.yaml with some top-level sections replaced."""
+    import yaml
+
+    data = yaml.safe_load((ROOT / CRAWL_YAML).read_text())
+    data.update(changes)
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def _files(folder: Path) -> set[Path]:
+    return set(folder.rglob("*")) if folder.exists() else set()
+
+
+# --------------------------------------------------------------------------- evaluate
+
+
+def test_evaluate_checks_plot_before_running_episodes(tmp_path):
+    video, plot = tmp_path / "ep.mp4", tmp_path / "c.png"
+    start = time.perf_counter()
+    res = cli("evaluate", PRETRAINED, "--video", str(video), "--plot", str(plot))
+    assert_usage_error(res, "evaluate", "--plot", "progress.csv")
+    assert not video.exists() and not plot.exists()  # no episode ran
+    assert time.perf_counter() - start < 60
+
+
+def test_evaluate_baseline_refuses_plot_at_once(tmp_path):
+    res = cli("evaluate", "baseline:fig9", "--plot", str(tmp_path / "c.png"))
+    assert_usage_error(res, "evaluate", "--plot needs a training run", "baseline:fig9")
+
+
+def test_evaluate_writes_metrics_then_the_video(tmp_path):
+    video = tmp_path / "sub" / "ep.mp4"
+    res = cli("evaluate", "baseline:fig9", "--episodes", "1", "--max-steps", "5", "--json",
+              "--video", str(video))
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)  # stdout is only the JSON
+    assert out["episodes"][0]["steps"] == 5
+    written = [p for p in (video, video.with_suffix(".gif")) if p.exists()]
+    assert len(written) == 1 and written[0].stat().st_size > 0
+    assert "video saved to" in res.stderr
+    assert "step/s" not in res.stderr and "%|" not in res.stderr  # no bar off a terminal
+
+
+def test_evaluate_keeps_the_metrics_when_the_video_fails(tmp_path, capsys, monkeypatch):
+    import contractile_gym.rendering
+
+    def broken(*args, **kwargs):
+        raise OSError("No space left on device")
+
+    monkeypatch.setattr(contractile_gym.rendering, "write_video", broken)
+    code = main(["evaluate", "baseline:fig9", "--episodes", "1", "--max-steps", "3",
+                 "--video", str(tmp_path / "ep.mp4")])
+    captured = capsys.readouterr()
+    assert code == 1
+    assert "distance" in captured.out and "cost_of_transport" in captured.out
+    assert "--video" in captured.err and "No space left on device" in captured.err
+
+
+def test_evaluate_unknown_baseline_lists_them():
+    res = cli("evaluate", "baseline:fig7")
+    assert_usage_error(res, "evaluate", "'baseline:fig7'", "baseline:fig9", "baseline:fig8")
+
+
+def test_evaluate_zero_episodes_is_a_usage_error():
+    res = cli("evaluate", "baseline:fig9", "--episodes", "0")
+    assert_usage_error(res, "evaluate", "--episodes", "must be >= 1, got 0")
+    assert "nan" not in res.stdout
+
+
+def test_evaluate_an_agent_config_says_what_to_pass():
+    res = cli("evaluate", CRAWL_YAML)
+    assert_usage_error(res, "evaluate", "is an agent config, not a trained run",
+                       f"contractile-gym train {CRAWL_YAML}")
+
+
+def test_evaluate_refuses_another_task_without_the_flag():
+    res = cli("evaluate", PRETRAINED, "--env", "ContractileJump-v0")
+    assert_usage_error(res, "evaluate", "--env ContractileJump-v0",
+                       "trained on ContractileCrawl-v0", "--allow-other-env")
+
+
+def test_evaluate_refuses_an_env_the_run_does_not_fit(tmp_path):
+    import yaml
+
+    run = tmp_path / "run"
+    shutil.copytree(ROOT / PRETRAINED, run)
+    cfg = yaml.safe_load((run / "config.yaml").read_text())
+    cfg["env_kwargs"]["forward_direction"] = 1.0  # a crawl-only keyword
+    (run / "config.yaml").write_text(yaml.safe_dump(cfg))
+    res = cli("evaluate", str(run), "--env", "ContractileJump-v0", "--allow-other-env")
+    assert_usage_error(res, "evaluate", "--env ContractileJump-v0", "forward_direction")
+
+
+def test_evaluate_shows_progress_only_when_asked(capsys):
+    from contractile_gym.agents.baselines import Fig9Gait, OpenLoopPolicy
+    from contractile_gym.agents.evaluate import evaluate_policy
+
+    def run(progress: bool) -> str:
+        evaluate_policy(lambda env: OpenLoopPolicy(Fig9Gait(), env), "ContractileCrawl-v0",
+                        {"action_mode": "contraction"}, episodes=2, max_steps=3,
+                        progress=progress, label="fig9")
+        return capsys.readouterr().err
+
+    bar = run(True)
+    assert "fig9:" in bar and "/6 [" in bar and "step/s" in bar
+    assert run(False) == ""
+
+
+# --------------------------------------------------------------------------- train
+
+
+def test_train_zero_envs_is_a_usage_error(tmp_path):
+    res = cli("train", CRAWL_YAML, "--n-envs", "0", "--out", str(tmp_path / "run"))
+    assert_usage_error(res, "train", "--n-envs", "must be >= 1, got 0")
+    assert not (tmp_path / "run").exists()
+
+
+def test_train_misspelt_env_kwarg_names_key_and_file_and_creates_nothing(tmp_path):
+    bad = _agent_yaml(tmp_path, "bad.yaml", env_kwargs={"action_mode": "contraction",
+                                                         "tol_x": 1e-4})
+    work = tmp_path / "work"
+    work.mkdir()
+    res = cli("train", str(bad), cwd=work)  # default run folder: runs/... under cwd
+    assert_usage_error(res, "train", "env_kwargs.tol_x", str(bad), "did you mean 'tol'")
+    assert _files(work) == set()
+
+
+def test_train_refuses_a_non_empty_out(tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "config.yaml").write_text("earlier run\n")
+    res = cli("train", CRAWL_YAML, "--timesteps", "2048", "--n-envs", "8", "--out", str(out))
+    assert_usage_error(res, "train", f"--out '{out}' is not empty", "--overwrite")
+    assert (out / "config.yaml").read_text() == "earlier run\n"
+
+
+def test_interrupted_train_leaves_no_run_folder(tmp_path):
+    out = tmp_path / "run"
+    env = {**os.environ, "SDL_VIDEODRIVER": "dummy"}
+    proc = subprocess.Popen([*CLI, "train", CRAWL_YAML, "--timesteps", "1000000", "--n-envs",
+                             "8", "--out", str(out), "--threads", "1"], cwd=ROOT, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not (out / "config.yaml").exists():
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() < deadline, "the run folder never appeared"
+            time.sleep(0.1)
+        time.sleep(1.0)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "removed what it had written" in err
+    assert "Traceback" not in err
+    assert not out.exists()
+
+
+def _fake_train(fail: bool):
+    def train(cfg, out, progress=True):
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "config.yaml").write_text("new run\n")
+        if fail:
+            raise RuntimeError("the optimiser diverged")
+        (out / "summary.json").write_text(json.dumps(
+            {"timesteps": 1, "wall_time_s": 1.0, "timesteps_per_s": 1.0}))
+        return out
+
+    return train
+
+
+@pytest.mark.parametrize("empty_before", [True, False])
+def test_failed_train_removes_what_it_created(tmp_path, monkeypatch, empty_before):
+    import contractile_gym.agents.train as train_module
+
+    out = tmp_path / "run"
+    if empty_before:
+        out.mkdir()
+    monkeypatch.setattr(train_module, "train", _fake_train(fail=True))
+    with pytest.raises(RuntimeError, match="diverged"):
+        main(["train", CRAWL_YAML, "--out", str(out)])
+    assert out.exists() == empty_before and _files(out) == set()
+
+
+def test_overwrite_replaces_a_run_only_once_the_new_one_is_complete(tmp_path, monkeypatch,
+                                                                     capsys):
+    import contractile_gym.agents.train as train_module
+
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "model.zip").write_text("old model\n")
+    monkeypatch.setattr(train_module, "train", _fake_train(fail=True))
+    with pytest.raises(RuntimeError):
+        main(["train", CRAWL_YAML, "--out", str(out), "--overwrite"])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]  # no backup left
+    assert (out / "model.zip").read_text() == "old model\n"  # the old run is back
+    monkeypatch.setattr(train_module, "train", _fake_train(fail=False))
+    assert main(["train", CRAWL_YAML, "--out", str(out), "--overwrite"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["config.yaml", "summary.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+# --------------------------------------------------------------------------- threads
+
+
+def test_set_threads_sets_numba_and_torch():
+    import numba
+    import torch
+
+    before = (numba.get_num_threads(), torch.get_num_threads())
+    try:
+        assert set_threads(1) == 1
+        assert numba.get_num_threads() == 1 and torch.get_num_threads() == 1
+        n = available_threads()
+        assert set_threads() == n and numba.get_num_threads() == n
+        assert torch.get_num_threads() == n
+    finally:
+        numba.set_num_threads(before[0])
+        torch.set_num_threads(before[1])
+
+
+@pytest.mark.parametrize("n", [0, -2, "max+1"])
+def test_check_threads_refuses_out_of_range(n):
+    n = available_threads() + 1 if n == "max+1" else n
+    with pytest.raises(ValueError, match=rf"--threads must be an integer from 1 to "
+                       rf"{available_threads()} .*got {n}"):
+        check_threads(n)
+
+
+@pytest.mark.parametrize("script", ["benchmarks/bench_core.py", "benchmarks/bench_envs.py"])
+def test_benchmarks_refuse_bad_threads(script):
+    res = subprocess.run([sys.executable, script, "--threads", "0"], cwd=ROOT,
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2 and "argument --threads: must be an integer from 1" in res.stderr
+
+
+# --------------------------------------------------------------------------- help, version
+
+
+def test_version():
+    from contractile_gym import __version__
+
+    res = cli("--version")
+    assert res.returncode == 0 and res.stdout.strip() == f"contractile-gym {__version__}"
+
+
+def _subparsers():
+    parser = build_parser()
+    (sub,) = [a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction"]
+    return sub.choices
+
+
+def test_every_option_has_help_and_defaults_are_shown():
+    for name, parser in _subparsers().items():
+        for action in parser._actions:
+            assert action.help and action.help.strip(), (name, action.dest)
+    def help_of(name: str) -> str:
+        return " ".join(_subparsers()[name].format_help().split())  # unwrapped
+
+    assert "deterministic episodes (default: 5)" in help_of("evaluate")
+    assert "seed + i) (default: 0)" in help_of("evaluate")
+    assert "e.g. --threads 1" in help_of("train")
+    assert "(default: 200000)" in help_of("quickstart")
+    assert "(default: runs/quickstart)" in help_of("quickstart")
+
+
+# --------------------------------------------------------------------------- bad input table
+
+
+@pytest.fixture
+def bad_inputs(tmp_path):
+    """Files the table below refers to as {tmp}/NAME."""
+    _agent_yaml(tmp_path, "tol_x.yaml", env_kwargs={"action_mode": "contraction",
+                                                     "tol_x": 1e-4})
+    _agent_yaml(tmp_path, "tol_5.yaml", env_kwargs={"action_mode": "contraction", "tol": 5})
+    _agent_yaml(tmp_path, "hopper.yaml", env_id="Hopper-v5")
+    _agent_yaml(tmp_path, "lr.yaml", ppo={"learning_rate": "fast"})
+    _agent_yaml(tmp_path, "steps.yaml", n_envs=1, ppo={"n_steps": 1, "batch_size": 1})
+    (tmp_path / "max_steps.yaml").write_text(
+        "body: {shape: disk}\ninitial: {clearance: 0.01}\n"
+        "run: {t_end: 0.05, max_steps: 100000000000000000000}\n")
+    (tmp_path / "afile").write_text("not a folder\n")
+    (tmp_path / "elsewhere.npz").write_text("someone else's file\n")
+    (tmp_path / "link.npz").symlink_to(tmp_path / "elsewhere.npz")
+    (tmp_path / "link.mp4").symlink_to(tmp_path / "elsewhere.npz")
+    (tmp_path / "linkdir").mkdir()
+    (tmp_path / "linkdir" / "run.npz").symlink_to(tmp_path / "elsewhere.npz")
+    (tmp_path / "notrun").mkdir()
+    (tmp_path / "notrun" / "notes.txt").write_text("keep me\n")
+    return tmp_path
+
+
+BAD = [
+    # (argv, exit code, fragment of the error line)
+    ([], 2, "required: COMMAND"),
+    (["fly"], 2, "invalid choice: 'fly'"),
+    (["scenarios", "extra"], 2, "unrecognized arguments: extra"),
+    # train
+    (["train", CRAWL_YAML, "--n-envs", "0"], 2, "argument --n-envs: must be >= 1, got 0"),
+    (["train", CRAWL_YAML, "--timesteps", "0"], 2, "argument --timesteps: must be >= 1"),
+    (["train", CRAWL_YAML, "--timesteps", "lots"], 2, "argument --timesteps: not an integer"),
+    (["train", CRAWL_YAML, "--seed", "-1"], 2, "argument --seed: must be >= 0, got -1"),
+    (["train", CRAWL_YAML, "--threads", "0"], 2, "argument --threads: must be an integer"),
+    (["train", CRAWL_YAML, "--threads", "100000"], 2, "got 100000"),
+    (["train", "{tmp}/missing.yaml"], 2, "missing.yaml"),
+    (["train", "configs/agents"], 2, "CONFIG 'configs/agents' is a folder"),
+    (["train", CRAWL_YAML, "--out", "{tmp}/afile"], 2, "afile' is a file, not a folder"),
+    (["train", CRAWL_YAML, "--out", "{tmp}/notrun"], 2, "notrun' is not empty"),
+    (["train", CRAWL_YAML, "--out", "{tmp}/notrun", "--overwrite"], 2,
+     "does not look like a run folder"),
+    (["train", CRAWL_YAML, "--out", "{tmp}/afile/run"], 2, "afile' is not a folder"),
+    (["train", "{tmp}/tol_x.yaml"], 2, "tol_x.yaml: unknown key 'env_kwargs.tol_x'"),
+    (["train", "{tmp}/tol_5.yaml"], 2, "tol_5.yaml: env_kwargs: tol must lie in"),
+    (["train", "{tmp}/hopper.yaml"], 2, "'Hopper-v5' is not a contractile_gym environment"),
+    (["train", "{tmp}/lr.yaml"], 2, "ppo.learning_rate must be a number >= 0, got 'fast'"),
+    (["train", "{tmp}/steps.yaml"], 2, "n_envs * ppo.n_steps must be at least 2"),
+    # evaluate
+    (["evaluate", "baseline:fig7"], 2, "unknown baseline 'baseline:fig7'"),
+    (["evaluate", "baseline:fig9", "--episodes", "0"], 2, "argument --episodes: must be >= 1"),
+    (["evaluate", "baseline:fig9", "--episodes", "2.5"], 2, "--episodes: not an integer"),
+    (["evaluate", "baseline:fig9", "--max-steps", "0"], 2, "argument --max-steps: must be >= 1"),
+    (["evaluate", "baseline:fig9", "--seed", "-3"], 2, "argument --seed: must be >= 0"),
+    (["evaluate", "baseline:fig9", "--threads", "-1"], 2, "argument --threads"),
+    (["evaluate", "baseline:fig9", "--plot", "{tmp}/c.png"], 2, "--plot needs a training run"),
+    (["evaluate", "baseline:fig9", "--video", "{tmp}/v.txt"], 2, "must end in .gif or .mp4"),
+    (["evaluate", "baseline:fig9", "--video", "{tmp}/link.mp4"], 2, "is a symbolic link"),
+    (["evaluate", "baseline:fig9", "--video", "{tmp}/afile/v.mp4"], 2, "afile' is not a folder"),
+    (["evaluate", "baseline:fig9", "--video", "{tmp}/notrun"], 2, "must end in .gif or .mp4"),
+    (["evaluate", "baseline:fig9", "--env", "Hopper-v5"], 2,
+     "--env 'Hopper-v5' is not a contractile_gym environment"),
+    (["evaluate", "baseline:fig9", "--env", "ContractileJump-v0"], 2, "--allow-other-env"),
+    (["evaluate", CRAWL_YAML], 2, "is an agent config, not a trained run"),
+    (["evaluate", "{tmp}/nothing"], 2, "no such run folder or model file"),
+    (["evaluate", "{tmp}/notrun"], 2, "the folder has no model.zip"),
+    (["evaluate", "README.md"], 2, "neither a run folder nor a model .zip"),
+    (["evaluate", PRETRAINED, "--plot", "{tmp}/c.png"], 2, "has no progress.csv"),
+    (["evaluate", PRETRAINED, "--plot", "{tmp}/c.xyz"], 2, "--plot '"),
+    (["evaluate", PRETRAINED, "--env", "ContractileJump-v0"], 2, "trained on ContractileCrawl-v0"),
+    # simulate
+    (["simulate", "fig4_frictionless", "--t-end", "0"], 2, "argument --t-end: must be a finite"),
+    (["simulate", "fig4_frictionless", "--t-end", "inf"], 2, "got inf"),
+    (["simulate", "fig4_frictionless", "--tol", "nan"], 2, "argument --tol"),
+    (["simulate", "fig4_frictionless", "--fps", "0"], 2, "argument --fps"),
+    (["simulate", "fig4_frictionless", "--video"], 2, "--video needs --out"),
+    (["simulate", "fig10_nothing"], 2, "'fig10_nothing'"),
+    (["simulate", "{tmp}/max_steps.yaml"], 2, "run.max_steps must be at most"),
+    (["simulate", "fig4_frictionless", "--t-end", "1e9"], 2, "raise run.output_interval"),
+    (["simulate", "fig4_frictionless", "--out", "{tmp}/link.npz"], 2, "is a symbolic link"),
+    (["simulate", "fig4_frictionless", "--out", "{tmp}/linkdir"], 2, "symbolic link"),
+    (["simulate", "fig4_frictionless", "--out", "{tmp}/afile"], 2, "is a file, not a folder"),
+    (["simulate", "fig4_frictionless", "--out", "{tmp}/afile/x.npz"], 2, "is not a folder"),
+    # quickstart
+    (["quickstart", "--timesteps", "0"], 2, "argument --timesteps: must be >= 1"),
+    (["quickstart", "--episodes", "0"], 2, "argument --episodes: must be >= 1"),
+    (["quickstart", "--threads", "0"], 2, "argument --threads"),
+    (["quickstart", "--out", "{tmp}/notrun"], 2, "notrun' is not empty"),
+    (["quickstart", "--out", "{tmp}/afile"], 2, "is a file, not a folder"),
+]
+
+
+@pytest.mark.parametrize("argv, code, fragment", BAD, ids=[" ".join(r[0]) for r in BAD])
+def test_bad_input(bad_inputs, capsys, argv, code, fragment):
+    argv = [a.replace("{tmp}", str(bad_inputs)) for a in argv]
+    before = _files(bad_inputs), _files(ROOT / "runs")
+    try:
+        result = main(argv)
+    except SystemExit as exc:  # argparse's own errors
+        result = exc.code
+    err = capsys.readouterr().err
+    assert result == code, err
+    assert "Traceback" not in err
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("contractile-gym") and ": error: " in last, err
+    assert fragment.replace("{tmp}", str(bad_inputs)) in last, err
+    assert (_files(bad_inputs), _files(ROOT / "runs")) == before  # nothing was written
+
+
+def test_bad_input_table_covers_every_command():
+    commands = {argv[0] for argv, _, _ in BAD if argv}
+    assert commands >= set(_subparsers())
+    assert len(BAD) >= 30
+
+
+def test_simulate_npz_suffix_in_any_case(tmp_path, capsys):
+    out = tmp_path / "x.NPZ"
+    assert main(["simulate", "fig4_frictionless", "--t-end", "0.05", "--out", str(out)]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["x.NPZ"]
+    assert "saved to" in capsys.readouterr().out
