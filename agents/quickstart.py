@@ -94,7 +94,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    return run(build_parser().parse_args(argv))
+    """``contractile-gym quickstart ...`` (the same checks and one-line errors)."""
+    from contractile_gym.cli import main as cli_main
+
+    return cli_main(["quickstart", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":

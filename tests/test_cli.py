@@ -154,6 +154,15 @@ def test_evaluate_shows_progress_only_when_asked(capsys):
     assert run(False) == ""
 
 
+@pytest.mark.parametrize("module", ["evaluate", "train", "quickstart"])
+def test_module_entry_points_give_the_same_errors(module):
+    argv = {"evaluate": ["baseline:fig7"], "train": [CRAWL_YAML, "--n-envs", "0"],
+            "quickstart": ["--episodes", "0"]}[module]
+    res = subprocess.run([sys.executable, "-m", f"contractile_gym.agents.{module}", *argv],
+                         cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert_usage_error(res, module)
+
+
 # --------------------------------------------------------------------------- train
 
 
