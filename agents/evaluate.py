@@ -31,6 +31,7 @@ from contractile_gym.cli_args import (
     UsageError,
     check_output_file,
     nonnegative_int,
+    path_arg,
     positive_int,
     progress_enabled,
 )
@@ -231,10 +232,10 @@ def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.Argu
                         help="seed of the first episode (episode i uses seed + i)")
     parser.add_argument("--max-steps", type=positive_int, metavar="N",
                         help="episode length in steps (default: the environment's)")
-    parser.add_argument("--video", metavar="FILE.mp4",
+    parser.add_argument("--video", metavar="FILE.mp4", type=path_arg,
                         help="write the first episode as MP4 (or .gif; a GIF where no MP4 "
                         "encoder is present)")
-    parser.add_argument("--plot", metavar="FILE.png",
+    parser.add_argument("--plot", metavar="FILE.png", type=path_arg,
                         help="write the learning curve (runs with a progress.csv only)")
     parser.add_argument("--json", action="store_true",
                         help="print the metrics as JSON (only JSON on stdout)")
@@ -318,6 +319,9 @@ def plan_evaluation(args: argparse.Namespace) -> EvaluationPlan:
     what = "pass a run folder of 'contractile-gym train', its model.zip, or baseline:fig9"
     if not path.exists():
         raise UsageError(f"AGENT {spec!r}: no such run folder or model file ({what})")
+    if path.name == "config.yaml" and (path.parent / "model.zip").is_file():
+        raise UsageError(f"AGENT {spec!r} is the config of a run: pass the run folder "
+                         f"{str(path.parent)!r} instead")
     if path.is_file() and path.suffix.lower() in (".yaml", ".yml"):
         raise UsageError(f"AGENT {spec!r} is an agent config, not a trained run: train it "
                          f"first ('contractile-gym train {spec} --out runs/NAME') and pass "

@@ -29,6 +29,7 @@ from contractile_gym.cli_args import (
     UsageError,
     check_parent,
     nonnegative_int,
+    path_arg,
     positive_int,
     progress_enabled,
 )
@@ -134,7 +135,7 @@ def run_folder(path: Path) -> Iterator[Path]:
 
 def add_run_folder_arguments(parser: argparse.ArgumentParser, default: str | None) -> None:
     """--out, --overwrite, --threads and --no-progress (shared with quickstart)."""
-    parser.add_argument("--out", metavar="DIR", default=default,
+    parser.add_argument("--out", metavar="DIR", default=default, type=path_arg,
                         help="run folder; must be empty or new unless --overwrite"
                         + ("" if default else " (default: runs/ppo_<env>_<mode>_<time>)"))
     parser.add_argument("--overwrite", action="store_true",
@@ -161,11 +162,27 @@ def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.Argu
     return parser
 
 
+def _refuse_run_config(path: str) -> None:
+    """A simulation config (body, run, ...) is for 'simulate'; say so instead of
+    'unknown key'."""
+    from contractile_gym.config import ConfigError, read_yaml
+
+    try:
+        data = read_yaml(path)
+    except ConfigError:
+        return  # load_agent_config reports it
+    if isinstance(data, dict) and "env_id" not in data and {"body", "run"} & set(data):
+        raise UsageError(f"CONFIG {path!r} is a simulation config (it has no env_id); run it "
+                         f"with 'contractile-gym simulate {path}', or pass an agent config "
+                         "(configs/agents/*.yaml)")
+
+
 def run(args: argparse.Namespace) -> int:
     # everything is checked before the run folder is created
     if Path(args.config).is_dir():
         raise UsageError(f"CONFIG {args.config!r} is a folder; pass an agent config file "
                          "(configs/agents/*.yaml)")
+    _refuse_run_config(args.config)
     cfg = load_agent_config(args.config).with_overrides(
         total_timesteps=args.timesteps, seed=args.seed, n_envs=args.n_envs)
     check_env_kwargs(cfg.env_id, cfg.env_kwargs, args.config)

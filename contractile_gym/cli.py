@@ -23,6 +23,7 @@ from contractile_gym.cli_args import (
     UsageError,
     check_output_file,
     check_parent,
+    path_arg,
 )
 from contractile_gym.cli_args import positive_float as _positive_float
 from contractile_gym.config import ConfigError
@@ -58,7 +59,7 @@ def _add_simulate(subparsers: argparse._SubParsersAction) -> None:
                    help="simulated time in s (overrides run.t_end)")
     p.add_argument("--tol", type=_positive_float, metavar="TOL",
                    help="integrator tolerance (overrides run.tol)")
-    p.add_argument("--out", metavar="DIR|run.npz",
+    p.add_argument("--out", metavar="DIR|run.npz", type=path_arg,
                    help="a folder for run.npz and the plots, or a .npz file for the "
                    "trajectory alone (default: nothing saved)")
     p.add_argument("--video", action="store_true",
@@ -107,6 +108,17 @@ def _check_run_limits(cfg: RunConfig) -> None:
                           f"{_MAX_SAMPLES}): shorten the run or raise run.output_interval")
 
 
+def _refuse_agent_config(path: Path) -> None:
+    """An agent config (env_id, ppo, ...) is for 'train'; say so instead of 'unknown key'."""
+    from contractile_gym.config import read_yaml
+
+    data = read_yaml(path)
+    if isinstance(data, dict) and "env_id" in data:
+        raise UsageError(f"CONFIG {str(path)!r} is an agent config (it has env_id); run it "
+                         f"with 'contractile-gym train {path}', or pass a run config "
+                         "(docs/config.md) or a scenario name")
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from contractile_gym.config import load_config
     from contractile_gym.scenarios import resolve_config
@@ -118,7 +130,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
                          "video is written)")
     npz, folder, video = _simulate_outputs(args.out, args.video) if args.out else (
         None, None, None)
-    config = load_config(resolve_config(args.config)).with_run(t_end=args.t_end, tol=args.tol)
+    path = resolve_config(args.config)
+    _refuse_agent_config(path)
+    config = load_config(path).with_run(t_end=args.t_end, tol=args.tol)
     _check_run_limits(config)
     traj = simulate(config)
     x, y = traj.p0[-1]

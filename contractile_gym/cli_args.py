@@ -69,6 +69,13 @@ def positive_float(text: str) -> float:
     return value
 
 
+def path_arg(text: str) -> str:
+    """argparse type: a file or folder name (an empty one would mean "nothing" silently)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("must not be empty")
+    return text
+
+
 def progress_enabled(no_progress: bool) -> bool:
     """Progress bars go to stderr, and only to a terminal: logs and tests stay clean."""
     return not no_progress and sys.stderr.isatty()
