@@ -294,7 +294,7 @@ def _check_spaces(own_id: str, other_id: str, env_kwargs: dict[str, Any]) -> Non
 
 def plan_evaluation(args: argparse.Namespace) -> EvaluationPlan:
     """Check every argument before any episode runs; UsageError names the culprit."""
-    from contractile_gym.agents.config import load_agent_config
+    from contractile_gym.agents.config import check_env_kwargs, load_agent_config
 
     spec = args.agent
     video = check_output_file("--video", args.video, VIDEO_SUFFIXES) if args.video else None
@@ -338,6 +338,7 @@ def plan_evaluation(args: argparse.Namespace) -> EvaluationPlan:
         raise UsageError(f"AGENT {spec!r}: no config.yaml in {str(run_dir)!r} (the run's "
                          "environment is read from it)")
     cfg = load_agent_config(run_dir / "config.yaml")
+    check_env_kwargs(cfg.env_id, cfg.env_kwargs, run_dir / "config.yaml")
     if plot is not None and not (run_dir / "progress.csv").is_file():
         raise UsageError(f"--plot: {str(run_dir)!r} has no progress.csv, so there is no "
                          "learning curve to plot (a packed controller keeps none); drop --plot")

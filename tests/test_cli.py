@@ -139,6 +139,19 @@ def test_evaluate_refuses_an_env_the_run_does_not_fit(tmp_path):
     assert_usage_error(res, "evaluate", "--env ContractileJump-v0", "forward_direction")
 
 
+def test_evaluate_checks_the_runs_recorded_env_kwargs(tmp_path):
+    import yaml
+
+    run = tmp_path / "run"
+    shutil.copytree(ROOT / PRETRAINED, run)
+    cfg = yaml.safe_load((run / "config.yaml").read_text())
+    cfg["env_kwargs"]["stretch_limt"] = 1.3
+    (run / "config.yaml").write_text(yaml.safe_dump(cfg))
+    res = cli("evaluate", str(run))
+    assert_usage_error(res, "evaluate", "env_kwargs.stretch_limt", str(run / "config.yaml"),
+                       "did you mean 'stretch_limit'")
+
+
 def test_evaluate_shows_progress_only_when_asked(capsys):
     from contractile_gym.agents.baselines import Fig9Gait, OpenLoopPolicy
     from contractile_gym.agents.evaluate import evaluate_policy
