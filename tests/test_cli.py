@@ -383,7 +383,7 @@ BAD = [
      "does not look like a run folder"),
     (["train", CRAWL_YAML, "--out", "{tmp}/afile/run"], 2, "afile' is not a folder"),
     (["train", "{tmp}/tol_x.yaml"], 2, "tol_x.yaml: unknown key 'env_kwargs.tol_x'"),
-    (["train", "{tmp}/tol_5.yaml"], 2, "tol_5.yaml: env_kwargs: tol must lie in"),
+    (["train", "{tmp}/tol_5.yaml"], 2, "tol_5.yaml: env_kwargs: tol must be <= 0.1"),
     (["train", "{tmp}/hopper.yaml"], 2, "'Hopper-v5' is not a contractile_gym environment"),
     (["train", "{tmp}/lr.yaml"], 2, "ppo.learning_rate must be a number >= 0, got 'fast'"),
     (["train", "{tmp}/steps.yaml"], 2, "n_envs * ppo.n_steps must be at least 2"),
