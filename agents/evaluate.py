@@ -4,8 +4,8 @@
                                           [--plot curve.png] [--json]
 
 RUN_OR_MODEL is a run folder of ``contractile_gym.agents.train``, a ``model.zip``, or
-``baseline:fig9`` / ``baseline:fig8`` (parameters from ``configs/agents/baselines.yaml``
-when present).
+``baseline:fig9`` / ``baseline:fig8`` (parameters from ``configs/agents/baselines.yaml``,
+shipped with the package).
 Metrics per episode: return; distance crawled (x at the end minus x at the start, in the
 task's forward direction); peak clearance (highest distance of the lowest boundary point
 from the floor); mean speed (distance / duration); energy spent (the actuator's positive
@@ -25,7 +25,8 @@ from typing import Any
 import numpy as np
 from contractile_gym.agents import baselines
 
-BASELINES_CONFIG = Path(__file__).resolve().parent.parent / "configs" / "agents" / "baselines.yaml"
+from contractile_gym import resources
+
 METRICS = ("episode_return", "distance", "peak_clearance", "mean_speed", "energy",
            "cost_of_transport")
 
@@ -114,11 +115,10 @@ def evaluate_policy(make_policy: Callable[[Any], Any], env_id: str, env_kwargs: 
 
 
 def _baseline_settings(name: str) -> dict[str, Any]:
-    if not BASELINES_CONFIG.exists():
-        return {}
     from contractile_gym.config import read_yaml
 
-    return (read_yaml(BASELINES_CONFIG) or {}).get(name, {}) or {}
+    # a missing baselines.yaml is a ResourceError, not the gait's untuned defaults
+    return (read_yaml(resources.agent_config("baselines")) or {}).get(name, {}) or {}
 
 
 def same_tolerance(env_kwargs: dict[str, Any], reference: dict[str, Any]) -> dict[str, Any]:

@@ -23,7 +23,9 @@ from typing import Any
 
 from contractile_gym.agents.evaluate import evaluate_policy, load_agent, same_tolerance
 
-PRETRAINED = Path(__file__).resolve().parent / "pretrained"
+from contractile_gym import resources
+
+PRETRAINED = resources.pretrained_dir()  # agents/pretrained, shipped with the package
 CHECK_STEPS = 200  # length of the reference episode replayed by the test
 CHECK_SEED = 0
 

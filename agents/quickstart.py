@@ -10,7 +10,6 @@ trained crawler and its learning curve into the run folder.
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from contractile_gym.agents.config import load_agent_config
 from contractile_gym.agents.evaluate import (
@@ -22,7 +21,9 @@ from contractile_gym.agents.evaluate import (
 )
 from contractile_gym.agents.train import train
 
-CONFIG = Path(__file__).resolve().parent.parent / "configs" / "agents" / "ppo_crawl.yaml"
+from contractile_gym import resources
+
+CONFIG = "ppo_crawl"  # configs/agents/ppo_crawl.yaml, shipped with the package
 
 
 def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:
@@ -36,7 +37,8 @@ def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.Argu
 
 
 def run(args: argparse.Namespace) -> int:
-    cfg = load_agent_config(CONFIG).with_overrides(total_timesteps=args.timesteps)
+    cfg = load_agent_config(resources.agent_config(CONFIG))
+    cfg = cfg.with_overrides(total_timesteps=args.timesteps)
     print(f"training PPO on {cfg.env_id} ({cfg.env_kwargs['action_mode']} mode) for "
           f"{cfg.total_timesteps} timesteps ...")
     run_dir = train(cfg, args.out)

@@ -1,7 +1,7 @@
 """The paper's runs (Figs. 3-9) as ready scenario configs.
 
 The configs live in ``configs/scenarios/`` of the repository (one YAML each, the only
-copy); the package finds them there from an editable install or a clean clone.  Each
+copy), installed as package data (``contractile_gym.resources``).  Each
 file's comments say which figure it reproduces and which values were chosen where the
 paper is illegible.
 
@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from contractile_gym import resources
 from contractile_gym.config import ConfigError, RunConfig, load_config, read_yaml
 
 __all__ = [
@@ -45,8 +46,8 @@ SCENARIOS = (
 
 
 def scenario_dir() -> Path:
-    """The folder holding the scenario YAML files (``<repository>/configs/scenarios``)."""
-    return Path(__file__).resolve().parents[1] / "configs" / "scenarios"
+    """The folder holding the scenario YAML files (``configs/scenarios``, package data)."""
+    return resources.configs_dir("scenarios")
 
 
 def scenario_names() -> list[str]:
@@ -58,12 +59,7 @@ def scenario_path(name: str) -> Path:
     """The YAML file of a bundled scenario; :class:`ConfigError` for an unknown name."""
     if name not in SCENARIOS:
         raise ConfigError(f"unknown scenario {name!r} (scenarios: {', '.join(SCENARIOS)})")
-    path = scenario_dir() / f"{name}.yaml"
-    if not path.is_file():
-        raise ConfigError(f"scenario {name!r}: its config {str(path)!r} is missing (the "
-                          f"scenarios ship in the repository's configs/scenarios; install "
-                          f"the package from a clone, e.g. pip install -e .)")
-    return path
+    return resources.scenario_config(name)  # ResourceError if the installation lacks it
 
 
 def load_scenario(name: str) -> RunConfig:

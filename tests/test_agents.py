@@ -44,6 +44,7 @@ def test_override_keeps_batch_size_a_divisor():
     assert (cfg.n_envs * cfg.ppo["n_steps"]) % cfg.ppo["batch_size"] == 0
 
 
+@pytest.mark.slow
 def test_fig9_gait_reproduces_the_paper_shape_and_crawls_forward():
     res = evaluate_policy(lambda env: OpenLoopPolicy(Fig9Gait(), env), "ContractileCrawl-v0",
                           {"action_mode": "contraction"}, episodes=1, max_steps=150)
@@ -63,6 +64,7 @@ def test_baseline_spec_loads_from_config():
     assert normalizer is None and label == "baseline:fig9"
 
 
+@pytest.mark.slow
 def test_train_save_load_evaluate_loop(tmp_path, capsys):
     """The whole loop on a tiny budget: train -> save -> load -> evaluate -> curve."""
     run = tmp_path / "run"

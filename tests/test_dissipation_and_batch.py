@@ -84,6 +84,7 @@ def test_halving_tolerance_changes_trajectory_less_than_error_estimate(case):
         assert abs(a[idx] - b[idx]) < est[idx], (idx, abs(a[idx] - b[idx]), est[idx])
 
 
+@pytest.mark.slow
 def test_batch_equals_single_bodies():
     cases = [fig4_friction_disk(), soft_couple_disk(), fig9_crawler(), soft_couple_disk(1e8)]
     cases = cases * 3  # 12 bodies: the parallel kernel

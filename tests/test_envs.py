@@ -49,6 +49,7 @@ def test_registered_with_time_limits():
     env.close()
 
 
+@pytest.mark.slow
 def test_make_with_module_prefix_needs_no_import():
     code = ("import gymnasium as gym; e = gym.make('contractile_gym:ContractileJump-v0'); "
             "o, _ = e.reset(seed=0); print(o.shape, e.spec.max_episode_steps)")
@@ -361,6 +362,7 @@ def test_env_pickles_and_continues_identically():
     np.testing.assert_array_equal(o1, o2)
 
 
+@pytest.mark.slow
 def test_runs_under_sb3_subprocvecenv():
     from stable_baselines3.common.vec_env import SubprocVecEnv
 

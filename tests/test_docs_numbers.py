@@ -1,0 +1,95 @@
+"""The environment numbers docs/envs.md quotes come from ``scripts/docs_numbers.py``.
+
+The script writes them to ``docs/numbers.json`` (values and their quoted form) with the
+sentences that quote them.  Here: every such sentence appears in the docs with the JSON's
+numbers, and the seed-0 gait rows are recomputed and must agree with the JSON to 0.5 %
+(the docs quote three significant figures).  After a change of the physics or the
+environments, run ``python scripts/docs_numbers.py`` and update the sentences it lists.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+RECORD = json.loads((ROOT / "docs" / "numbers.json").read_text(encoding="utf-8"))
+REL = 5e-3  # recomputed against recorded values
+ABS = 1e-9  # for values that are zero (the frictionless crawl's x)
+
+
+def _script():
+    spec = importlib.util.spec_from_file_location("docs_numbers",
+                                                  ROOT / "scripts" / "docs_numbers.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _flat(text: str) -> str:
+    return re.sub(r"\s+", " ", text)
+
+
+def test_the_json_is_what_the_script_writes():
+    script = _script()
+    assert RECORD["quotes"] == script.QUOTES
+    assert RECORD["formatted"] == script.formatted(RECORD["values"])
+    assert list(RECORD["seeds"]) == list(script.SEEDS)
+
+
+@pytest.mark.parametrize("doc", sorted(RECORD["quotes"]))
+def test_the_docs_quote_the_recorded_numbers(doc):
+    text = _flat((ROOT / doc).read_text(encoding="utf-8"))
+    missing = [q.format(**RECORD["formatted"]) for q in RECORD["quotes"][doc]
+               if _flat(q.format(**RECORD["formatted"])) not in text]
+    assert not missing, f"{doc} does not say (run scripts/docs_numbers.py): {missing}"
+
+
+def test_the_gait_rows_recompute():
+    now = _script().measure_gaits()
+    for key, value in now.items():
+        assert value == pytest.approx(RECORD["values"][key], rel=REL, abs=ABS), key
+
+
+# --- the gallery: docs/gallery.md quotes docs/gallery/gallery.json (scripts/make_gallery.py)
+GALLERY = json.loads((ROOT / "docs" / "gallery" / "gallery.json").read_text(encoding="utf-8"))
+
+
+def _gallery_script():
+    spec = importlib.util.spec_from_file_location("make_gallery",
+                                                  ROOT / "scripts" / "make_gallery.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_gallery_quotes_its_json():
+    script = _gallery_script()
+    from contractile_gym.scenarios import scenario_names
+
+    assert sorted(GALLERY["scenarios"]) == sorted(scenario_names())
+    text = (ROOT / "docs" / "gallery.md").read_text(encoding="utf-8")
+    table = text.split(script.BEGIN, 1)[1].split(script.END, 1)[0].strip()
+    assert table == script.run_table(GALLERY), "run scripts/make_gallery.py"
+    for name, e in GALLERY["scenarios"].items():
+        assert e["residual_text"] == f"{e['residual']:.2g}"
+        assert (ROOT / "docs" / "gallery" / f"{name}.png").is_file()
+        assert f"![{name}](gallery/{name}.png)" in text
+
+
+def test_the_quickest_gallery_run_recomputes():
+    """The cheapest scenario, run again: the same simulated time, and the residual to 5 %
+    (it is quoted to 2 digits); a change of the core that moves it means regenerating the
+    gallery."""
+    from contractile_gym.scenarios import scenario_path
+    from contractile_gym.simulate import simulate
+
+    name = min(GALLERY["scenarios"], key=lambda n: GALLERY["scenarios"][n]["wall_time_s"])
+    e = GALLERY["scenarios"][name]
+    traj = simulate(scenario_path(name))
+    assert float(traj.t[-1]) == pytest.approx(e["t_end"])
+    assert traj.relative_energy_residual == pytest.approx(e["residual"], rel=0.05), name
