@@ -126,27 +126,30 @@ def returns(env_id: str, actions, label: str, **kwargs) -> dict[str, float]:
             f"{label}_peak_max": float(peak.max())}
 
 
-def measure_gaits() -> dict[str, float]:
-    """The scripted-gait rows (seed 0, as tests/test_envs.py), the rest clearance."""
+def measure_gaits(full: bool = True) -> dict[str, float]:
+    """The scripted-gait rows (seed 0, as tests/test_envs.py), the rest clearance; without
+    ``full`` only those at the default keywords (the cheap part the fast test recomputes)."""
     out: dict[str, float] = {}
-    for tol, key in ((1e-3, ""), (1e-4, "_tol1e-4")):
+    for tol, key in ((1e-3, ""), (1e-4, "_tol1e-4"))[:2 if full else 1]:
         e = _episode(CRAWL, 0, lambda s, env: fig9(s, env, FIG9_STEPS), tol=tol)
         out[f"fig9_x{key}"] = e["x"]
         if not key:
             out["fig9_return"], out["fig9_peak_cm"] = e["return"], 100 * e["peak"]
             # the ctrl_cost_weight at which the control cost equals the forward reward
             out["fig9_break_even_ctrl_weight"] = e["forward"] / (-e["ctrl"] / e["ctrl_weight"])
-    out["fig9_frictionless_x"] = _episode(
-        CRAWL, 0, lambda s, env: fig9(s, env, FIG9_STEPS), beta_f_at_d0=0.0,
-        reset_noise_scale=0.0)["x"]
+    if full:
+        out["fig9_frictionless_x"] = _episode(
+            CRAWL, 0, lambda s, env: fig9(s, env, FIG9_STEPS), beta_f_at_d0=0.0,
+            reset_noise_scale=0.0)["x"]
     e = _episode(JUMP, 0, lambda s, env: fig8(s, env, FIG8_STEPS))
     env = gym.make(JUMP)
     rest = float(env.unwrapped.rest_clearance)
     env.close()
     out.update(fig8_peak_mm=1e3 * e["peak"], fig8_peak_over_rest=e["peak"] / rest,
                fig8_return=e["return"], rest_clearance_mm=1e3 * rest)
-    out["fig8_paper_friction_peak_mm"] = 1e3 * _episode(
-        JUMP, 0, lambda s, env: fig8(s, env, FIG8_STEPS), beta_f_at_d0=PAPER_BETA_F)["peak"]
+    if full:
+        out["fig8_paper_friction_peak_mm"] = 1e3 * _episode(
+            JUMP, 0, lambda s, env: fig8(s, env, FIG8_STEPS), beta_f_at_d0=PAPER_BETA_F)["peak"]
     return out
 
 

@@ -49,8 +49,13 @@ def test_the_docs_quote_the_recorded_numbers(doc):
     assert not missing, f"{doc} does not say (run scripts/docs_numbers.py): {missing}"
 
 
-def test_the_gait_rows_recompute():
-    now = _script().measure_gaits()
+@pytest.mark.parametrize("full", [
+    False,  # the rows at the default keywords: cheap
+    pytest.param(True, marks=pytest.mark.slow),  # also tol 1e-4 and the changed frictions
+])
+def test_the_gait_rows_recompute(full):
+    now = _script().measure_gaits(full)
+    assert len(now) >= (10 if full else 7)
     for key, value in now.items():
         assert value == pytest.approx(RECORD["values"][key], rel=REL, abs=ABS), key
 
