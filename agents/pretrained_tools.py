@@ -36,7 +36,9 @@ from contractile_gym.agents.evaluate import (
     save_normalization,
 )
 
-PRETRAINED = Path(__file__).resolve().parent / "pretrained"
+from contractile_gym import resources
+
+PRETRAINED = resources.pretrained_dir()  # agents/pretrained, shipped with the package
 CHECK_STEPS = 200  # length of the reference episode replayed by the test
 CHECK_SEED = 0
 

@@ -28,10 +28,11 @@ from contractile_gym.agents.train import (
     train,
 )
 
+from contractile_gym import resources
 from contractile_gym.cli_args import PROG, positive_int, progress_enabled
 from contractile_gym.threads import set_threads
 
-CONFIG = Path(__file__).resolve().parent.parent / "configs" / "agents" / "ppo_crawl.yaml"
+CONFIG = "ppo_crawl"  # configs/agents/ppo_crawl.yaml, shipped with the package
 
 
 def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:
@@ -46,7 +47,8 @@ def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.Argu
 
 
 def run(args: argparse.Namespace) -> int:
-    cfg = load_agent_config(CONFIG).with_overrides(total_timesteps=args.timesteps)
+    cfg = load_agent_config(resources.agent_config(CONFIG))
+    cfg = cfg.with_overrides(total_timesteps=args.timesteps)
     out = Path(args.out)
     check_run_folder("--out", out, args.overwrite)  # before anything is trained
     set_threads(args.threads)
