@@ -20,9 +20,9 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
-from contractile_gym.envs.scripted import fig8_actions, fig9_actions
 
 import contractile_gym  # noqa: F401  (registers the environments)
+from contractile_gym.paper import Fig8Couple, Fig9Gait
 
 ROOT = Path(__file__).resolve().parents[1]
 JSON_PATH = ROOT / "docs" / "numbers.json"
@@ -108,12 +108,13 @@ def zero_actions(seed: int, env: gym.Env) -> np.ndarray:
 
 def fig9(seed: int, env: gym.Env, steps: int | None = None) -> np.ndarray:
     u = env.unwrapped
-    return fig9_actions(steps or _length(env), u.dt, u.config.max_rate, mirror=True)
+    return Fig9Gait(mirror=True).actions(steps or _length(env), u.dt, u.config.max_rate)
 
 
 def fig8(seed: int, env: gym.Env, steps: int | None = None) -> np.ndarray:
     u = env.unwrapped
-    return fig8_actions(steps or _length(env), u.dt, u.config.max_couple, u.config.mu_v)
+    return Fig8Couple().actions(steps or _length(env), u.dt, u.config.max_couple,
+                                u.config.mu_v)
 
 
 def returns(env_id: str, actions, label: str, **kwargs) -> dict[str, float]:
