@@ -4,7 +4,7 @@
 
 writes ``agents/pretrained/NAME/`` with the model, its normalisation statistics, config,
 training summary, the evaluation next to the baseline's (5 episodes each), and a short
-reference episode (``check.json``) that ``tests/test_pretrained.py`` replays.
+reference episode (``check.json``) that ``tests/agents/test_pretrained.py`` replays.
 
     python -m contractile_gym.agents.pretrained_tools refresh NAME --baseline baseline:fig9
 

@@ -128,7 +128,7 @@ def returns(env_id: str, actions, label: str, **kwargs) -> dict[str, float]:
 
 
 def measure_gaits(full: bool = True) -> dict[str, float]:
-    """The scripted-gait rows (seed 0, as tests/test_envs.py), the rest clearance; without
+    """The scripted-gait rows (seed 0, as tests/envs/test_envs.py), the rest clearance; without
     ``full`` only those at the default keywords (the cheap part the fast test recomputes)."""
     out: dict[str, float] = {}
     for tol, key in ((1e-3, ""), (1e-4, "_tol1e-4"))[:2 if full else 1]:

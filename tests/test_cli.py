@@ -15,11 +15,8 @@ from pathlib import Path
 
 import pytest
 
-os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
-os.environ.setdefault("MPLBACKEND", "Agg")
-
-from contractile_gym.cli import build_parser, main  # noqa: E402
-from contractile_gym.threads import available_threads, check_threads, set_threads  # noqa: E402
+from contractile_gym.cli import build_parser, main
+from contractile_gym.threads import available_threads, check_threads, set_threads
 
 ROOT = Path(__file__).resolve().parent.parent
 CRAWL_YAML = "configs/agents/ppo_crawl.yaml"

@@ -8,14 +8,10 @@ metrics.  ``evaluation.json`` holds the 5-episode comparison with the baseline.
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import pytest
-
-os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
-
-from contractile_gym.agents.pretrained_tools import PRETRAINED, reference_episode  # noqa: E402
+from contractile_gym.agents.pretrained_tools import PRETRAINED, reference_episode
 
 NAMES = sorted(p.name for p in PRETRAINED.iterdir() if (p / "model.zip").exists())
 METRICS = ("episode_return", "distance", "peak_clearance", "energy")

@@ -4,19 +4,18 @@ from __future__ import annotations
 
 import os
 
-os.environ["SDL_VIDEODRIVER"] = "dummy"
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 
-import gymnasium as gym  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-from gymnasium.vector import AutoresetMode, VectorEnv  # noqa: E402
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode, VectorEnv
 
-import contractile_gym  # noqa: E402, F401
-from contractile_gym.envs.crawl import CrawlVectorEnv  # noqa: E402
-from contractile_gym.envs.jump import JumpVectorEnv  # noqa: E402
-from contractile_gym.envs.sb3 import ContractileSB3VecEnv  # noqa: E402
-from contractile_gym.physics import layout  # noqa: E402
+import contractile_gym  # noqa: F401
+from contractile_gym.envs.crawl import CrawlVectorEnv
+from contractile_gym.envs.jump import JumpVectorEnv
+from contractile_gym.envs.sb3 import ContractileSB3VecEnv
+from contractile_gym.physics import layout
 
 IDS = ["ContractileCrawl-v0", "ContractileJump-v0"]
 

@@ -3,18 +3,14 @@
 from __future__ import annotations
 
 import json
-import os
 
 import numpy as np
 import pytest
+from contractile_gym.agents.baselines import Fig8Couple, Fig9Gait, OpenLoopPolicy
+from contractile_gym.agents.config import AgentConfigError, load_agent_config, parse_agent_config
+from contractile_gym.agents.evaluate import evaluate_policy, load_agent
 
-os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
-
-from contractile_gym.agents.baselines import Fig8Couple, Fig9Gait, OpenLoopPolicy  # noqa: E402
-from contractile_gym.agents.config import AgentConfigError, load_agent_config, parse_agent_config  # noqa: E402
-from contractile_gym.agents.evaluate import evaluate_policy, load_agent  # noqa: E402
-
-from contractile_gym.cli import main  # noqa: E402
+from contractile_gym.cli import main
 
 
 @pytest.mark.parametrize("name", ["ppo_crawl", "ppo_crawl_couple", "ppo_jump",

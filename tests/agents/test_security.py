@@ -11,7 +11,6 @@ from __future__ import annotations
 import base64
 import io
 import json
-import os
 import pickle
 import shutil
 import zipfile
@@ -20,16 +19,13 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-
-os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
-
-from contractile_gym.agents.evaluate import (  # noqa: E402
+from contractile_gym.agents.evaluate import (
     NORMALIZATION_FILE,
     load_agent,
     load_normalization,
     save_normalization,
 )
-from contractile_gym.agents.pretrained_tools import PRETRAINED  # noqa: E402
+from contractile_gym.agents.pretrained_tools import PRETRAINED
 
 SOURCE = PRETRAINED / "crawl_contraction"
 

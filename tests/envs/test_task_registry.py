@@ -3,19 +3,15 @@
 
 from __future__ import annotations
 
-import os
+import gymnasium as gym
+import numpy as np
+import pytest
+from numba import njit
 
-os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
-
-import gymnasium as gym  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-from numba import njit  # noqa: E402
-
-import contractile_gym  # noqa: E402, F401
-from contractile_gym.envs import ContractileEnv, ContractileVectorEnv, Task, TaskKeyword  # noqa: E402
-from contractile_gym.envs.registry import TASKS, get_task, register_task  # noqa: E402
-from contractile_gym.physics import layout  # noqa: E402
+import contractile_gym  # noqa: F401
+from contractile_gym.envs import ContractileEnv, ContractileVectorEnv, Task, TaskKeyword
+from contractile_gym.envs.registry import TASKS, get_task, register_task
+from contractile_gym.physics import layout
 
 # --- the whole toy task: reward the centre's upward speed ------------------------------
 

@@ -5,25 +5,24 @@ from __future__ import annotations
 
 import os
 
-os.environ["SDL_VIDEODRIVER"] = "dummy"  # before pygame is imported: no display needed
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 
-import math  # noqa: E402
-import pickle  # noqa: E402
-import subprocess  # noqa: E402
-import sys  # noqa: E402
-import warnings  # noqa: E402
+import math
+import pickle
+import subprocess
+import sys
+import warnings
 
-import gymnasium as gym  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
+import gymnasium as gym
+import numpy as np
+import pytest
 
-import contractile_gym  # noqa: E402, F401
-from contractile_gym.envs.crawl import CRAWL, CrawlEnv  # noqa: E402
-from contractile_gym.envs.env_config import EnvConfig  # noqa: E402
-from contractile_gym.envs.jump import JUMP  # noqa: E402
-from contractile_gym.paper import Fig8Couple, Fig9Gait  # noqa: E402
-from contractile_gym.physics import layout  # noqa: E402
+import contractile_gym  # noqa: F401
+from contractile_gym.envs.crawl import CRAWL, CrawlEnv
+from contractile_gym.envs.env_config import EnvConfig
+from contractile_gym.envs.jump import JUMP
+from contractile_gym.paper import Fig8Couple, Fig9Gait
+from contractile_gym.physics import layout
 
 IDS = ["ContractileCrawl-v0", "ContractileJump-v0"]
 MODES = ["contraction", "couple"]

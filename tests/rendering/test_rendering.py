@@ -4,22 +4,21 @@ from __future__ import annotations
 
 import os
 
-os.environ["SDL_VIDEODRIVER"] = "dummy"  # before pygame is imported: no display needed
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 
-import dataclasses  # noqa: E402
-import math  # noqa: E402
+import dataclasses
+import math
 
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
+import numpy as np
+import pytest
 
-from contractile_gym.physics import layout  # noqa: E402
-from contractile_gym.physics.batch import BodyBatch  # noqa: E402
-from contractile_gym.physics.params import BodyModel, Material, Support  # noqa: E402
-from contractile_gym.physics.shapes import square  # noqa: E402
-from contractile_gym.physics.state import initial_state  # noqa: E402
-from contractile_gym.rendering import Renderer, Scene, scene_from_state, write_video  # noqa: E402
-from contractile_gym.rendering import renderer as R  # noqa: E402
+from contractile_gym.physics import layout
+from contractile_gym.physics.batch import BodyBatch
+from contractile_gym.physics.params import BodyModel, Material, Support
+from contractile_gym.physics.shapes import square
+from contractile_gym.physics.state import initial_state
+from contractile_gym.rendering import Renderer, Scene, scene_from_state, write_video
+from contractile_gym.rendering import renderer as R
 
 # A soft disk (diameter 1 m) rests with its lowest point at ~1.29 mm (docs/physics.md,
 # Contact fields); at 1.3 mm the repulsion is still ~5 % short of the weight.
