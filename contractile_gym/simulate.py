@@ -17,31 +17,30 @@ import numpy as np
 
 from contractile_gym.config import RunConfig, load_config
 from contractile_gym.physics import layout
-from contractile_gym.physics.batch import STATUS_MESSAGES, BodyBatch, IntegrationError
+from contractile_gym.physics.batch import (
+    STATUS_MESSAGES,
+    BodyBatch,
+    IntegrationError,
+    named_columns,
+)
 from contractile_gym.physics.params import BodyModel
 
 __all__ = ["Trajectory", "simulate"]
 
-# named views: trajectory attribute -> observation column or state column
-_OBSERVED = {"energy_kinetic": layout.O_KINETIC, "energy_gravity": layout.O_GRAVITY,
-             "energy_elastic": layout.O_ELASTIC, "energy_contact": layout.O_CONTACT,
-             "dissipated": layout.O_DISSIPATED, "external_work": layout.O_WORK,
-             "power": layout.O_POWER, "min_distance": layout.O_MIN_DISTANCE}
-_MATRICES = {"P": layout.O_P, "Pdot": layout.O_PDOT, "G": layout.O_G, "Q": layout.O_Q}
+# the state columns with a name of their own (the observation columns are all named)
 _STATE = {"angle": layout.Q_TH, "angular_velocity": layout.V_TH, "kappa": layout.Q_KA,
           "chi": layout.Q_CH}
 _ROWS = ("t", "states", "observations", "parameters")
 _SCALARS = {"steps_accepted": int, "steps_rejected": int, "wall_time": float, "status": str}
 
 
-def _column(col: int, rows: str = "observations") -> property:
-    return property(lambda self: getattr(self, rows)[:, col],
-                    doc=f"column {col} of the {rows} rows")
+def _observed(name: str) -> property:
+    return property(lambda self: named_columns(self.observations)[name],
+                    doc=f"observation rows' {name!r} (layout.OBSERVATION_COLUMNS)")
 
 
-def _matrix(col: int) -> property:
-    return property(lambda self: self.observations[:, col:col + 4].reshape(-1, 2, 2),
-                    doc=f"observation columns {col}..{col + 3} as (n, 2, 2) matrices")
+def _state(col: int) -> property:
+    return property(lambda self: self.states[:, col], doc=f"state column {col}")
 
 
 @dataclass(eq=False)
@@ -70,25 +69,7 @@ class Trajectory:
 
     p0 = property(lambda self: self.states[:, [layout.Q_X, layout.Q_Y]], doc="barycenter")
     v0 = property(lambda self: self.states[:, [layout.V_X, layout.V_Y]], doc="its velocity")
-    contact_force = property(lambda self: self.observations[:, [layout.O_FORCE_X,
-                                                                layout.O_FORCE_Y]],
-                             doc="total contact force (N/m)")
-    P = _matrix(layout.O_P)
-    Pdot = _matrix(layout.O_PDOT)
-    G = _matrix(layout.O_G)
-    Q = _matrix(layout.O_Q)
-    energy_kinetic = _column(layout.O_KINETIC)
-    energy_gravity = _column(layout.O_GRAVITY)
-    energy_elastic = _column(layout.O_ELASTIC)
-    energy_contact = _column(layout.O_CONTACT)
-    dissipated = _column(layout.O_DISSIPATED)
-    external_work = _column(layout.O_WORK)
-    power = _column(layout.O_POWER)
-    min_distance = _column(layout.O_MIN_DISTANCE)
-    angle = _column(layout.Q_TH, "states")
-    angular_velocity = _column(layout.V_TH, "states")
-    kappa = _column(layout.Q_KA, "states")
-    chi = _column(layout.Q_CH, "states")
+    # plus a view for every named observation column and state column (set below)
 
     @property
     def energy_total(self) -> np.ndarray:
@@ -126,7 +107,7 @@ class Trajectory:
         """Write the rows, every named array (for readers of the file) and the scalars
         (compressed); the config goes in as the JSON string ``config_json``."""
         arrays = {name: np.asarray(getattr(self, name)) for name in _ROWS}
-        for name in ("p0", "v0", "contact_force", *_MATRICES, *_OBSERVED, *_STATE):
+        for name in ("p0", "v0", *layout.OBSERVATION_COLUMNS, *_STATE):
             arrays[name] = np.asarray(getattr(self, name))
         arrays.update({name: np.asarray(getattr(self, name)) for name in _SCALARS})
         np.savez_compressed(path, config_json=np.asarray(json.dumps(self.config)), **arrays)
@@ -140,6 +121,13 @@ class Trajectory:
             values["config"] = json.loads(str(data["config_json"]))
         model = load_config(values["config"]).model if values["config"] else None
         return cls(**values, model=model)
+
+
+# the named views: P, Q, G, energy_kinetic, ..., contact_force, angle, kappa, ...
+for _name in layout.OBSERVATION_COLUMNS:
+    setattr(Trajectory, _name, _observed(_name))
+for _name, _col in _STATE.items():
+    setattr(Trajectory, _name, _state(_col))
 
 
 def _sample_times(t_end: float, dt: float) -> np.ndarray:

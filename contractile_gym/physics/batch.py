@@ -105,9 +105,15 @@ class BodyBatch:
         self.jac_age[body] = SMOOTH_REFRESH
 
     def observe(self) -> np.ndarray:
-        """Observation rows (N, layout.NO): energies, P, dP/dt, G, Q, power, ..."""
+        """Observation rows (N, layout.NO): energies, P, dP/dt, G, Q, power, contact force
+        (columns ``layout.O_*``; by name: :meth:`observe_named`)."""
         kernel = observe_parallel if len(self) >= PARALLEL_MIN_BODIES else observe_serial
         return kernel(self.t, self.state, self.prm, self.iprm, self.verts, self.drive)
+
+    def observe_named(self) -> dict[str, np.ndarray]:
+        """The observation rows by name (``layout.OBSERVATION_COLUMNS``): energies (N,),
+        ``P``, ``Pdot``, ``G``, ``Q`` (N, 2, 2), ``contact_force`` (N, 2), ..."""
+        return named_columns(self.observe())
 
     def set_density(self, body: int, density: float) -> None:
         """Change one body's density (the paper's detachment "trick"), velocities kept.
@@ -125,3 +131,13 @@ class BodyBatch:
         after = self.observe()[body]
         self.state[body, layout.Z_WORK] += (after[layout.O_KINETIC] + after[layout.O_GRAVITY]
                                        - before[layout.O_KINETIC] - before[layout.O_GRAVITY])
+
+
+def named_columns(rows: np.ndarray) -> dict[str, np.ndarray]:
+    """Observation rows (..., layout.NO) as named views (see ``BodyBatch.observe_named``)."""
+    out = {}
+    for name, (col, size) in layout.OBSERVATION_COLUMNS.items():
+        block = rows[..., col:col + size]
+        out[name] = block[..., 0] if size == 1 else (
+            block.reshape(*rows.shape[:-1], 2, 2) if size == 4 else block)
+    return out

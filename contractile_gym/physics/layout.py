@@ -82,6 +82,14 @@ O_G = 16
 O_Q = 20
 O_FORCE_X, O_FORCE_Y = 24, 25  # total contact force f (N per m depth)
 NO = 26
+# the columns by name: name -> (first column, entries); 4 entries are a row-major 2x2
+OBSERVATION_COLUMNS = {
+    "energy_kinetic": (O_KINETIC, 1), "energy_gravity": (O_GRAVITY, 1),
+    "energy_elastic": (O_ELASTIC, 1), "energy_contact": (O_CONTACT, 1),
+    "dissipated": (O_DISSIPATED, 1), "external_work": (O_WORK, 1), "power": (O_POWER, 1),
+    "min_distance": (O_MIN_DISTANCE, 1), "P": (O_P, 4), "Pdot": (O_PDOT, 4), "G": (O_G, 4),
+    "Q": (O_Q, 4), "contact_force": (O_FORCE_X, 2),
+}
 
 # --- status codes returned per body by the integrator ----------------------------
 STATUS_OK = 0

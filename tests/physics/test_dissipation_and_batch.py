@@ -137,3 +137,17 @@ def test_division_by_zero_inside_the_kernel_is_a_status_not_an_exception():
     status = batch.advance(0.02, raise_on_failure=False)
     assert np.all(status == layout.STATUS_BAD_INPUT)
     assert np.all(batch.t == 0.0)
+
+
+def test_observation_columns_have_names():
+    model, state = fig9_crawler()
+    batch = BodyBatch([model] * 3, np.stack([state] * 3))
+    batch.advance(0.05)
+    rows, named = batch.observe(), batch.observe_named()
+    assert set(named) == set(layout.OBSERVATION_COLUMNS)
+    np.testing.assert_array_equal(named["energy_kinetic"], rows[:, layout.O_KINETIC])
+    np.testing.assert_array_equal(named["P"][:, 1, 0], rows[:, layout.O_P + 2])
+    assert named["contact_force"].shape == (3, 2) and np.all(named["contact_force"][:, 1] > 0)
+    covered = sorted(c for col, n in layout.OBSERVATION_COLUMNS.values()
+                     for c in range(col, col + n))
+    assert covered == list(range(layout.NO))  # every column has exactly one name

@@ -44,7 +44,7 @@ def test_jitted_modules_and_their_imports_are_found_generically(copy):
     assert {"physics/contact.py", "physics/dynamics.py", "physics/integrator.py",
             "envs/features.py"} <= {p.relative_to(copy).as_posix() for p in jitted}
     assert "physics/layout.py" in names  # no numba, but its constants are compiled in
-    assert not names & {"cli.py", "plots.py", "envs/base.py", "_numba_cache.py"}
+    assert not names & {"cli.py", "plots.py", "envs/sb3.py", "_numba_cache.py"}
     # a new jitted module and its helper are picked up without a list to maintain
     (copy / "extra").mkdir()
     (copy / "extra" / "__init__.py").write_text("")
