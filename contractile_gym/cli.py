@@ -14,7 +14,6 @@ import argparse
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from contractile_gym import __version__
 from contractile_gym.cli_args import (
@@ -29,9 +28,6 @@ from contractile_gym.cli_args import positive_float as _positive_float
 from contractile_gym.config import ConfigError
 from contractile_gym.physics.batch import IntegrationError
 
-if TYPE_CHECKING:
-    from contractile_gym.config import RunConfig
-
 # exit codes
 EXIT_OK = 0
 EXIT_FAILED = 1  # the run itself failed (the integrator stopped)
@@ -39,8 +35,6 @@ EXIT_USAGE = 2  # a bad config or bad arguments (argparse uses 2 too)
 EXIT_INTERRUPTED = 130  # Ctrl-C, as a shell reports it
 
 # simulate's up-front limits: what the compiled core can count, what fits in memory
-_MAX_STEPS_LIMIT = 2**63 - 1  # the integrator counts steps in int64
-_MAX_SAMPLES = 1_000_000  # recorded samples (t_end / output_interval)
 
 
 # --------------------------------------------------------------------------- simulate
@@ -95,19 +89,6 @@ def _simulate_outputs(out: str, video: bool) -> tuple[Path, Path | None, Path | 
     return npz, folder, target
 
 
-def _check_run_limits(cfg: RunConfig) -> None:
-    """Settings that pass the config schema but that the run cannot honour."""
-    run = cfg.run
-    if run.max_steps > _MAX_STEPS_LIMIT:
-        raise ConfigError(f"run.max_steps must be at most {_MAX_STEPS_LIMIT} (2^63 - 1), got "
-                          f"{run.max_steps}")
-    samples = run.t_end / run.output_interval
-    if samples > _MAX_SAMPLES:
-        raise ConfigError(f"run.t_end {run.t_end:g} s with run.output_interval "
-                          f"{run.output_interval:g} s records {samples:.3g} samples (at most "
-                          f"{_MAX_SAMPLES}): shorten the run or raise run.output_interval")
-
-
 def _refuse_agent_config(path: Path) -> None:
     """An agent config (env_id, ppo, ...) is for 'train'; say so instead of 'unknown key'."""
     from contractile_gym.config import read_yaml
@@ -133,7 +114,6 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     path = resolve_config(args.config)
     _refuse_agent_config(path)
     config = load_config(path).with_run(t_end=args.t_end, tol=args.tol)
-    _check_run_limits(config)
     traj = simulate(config)
     x, y = traj.p0[-1]
     print(f"simulated {traj.t[-1]:.6g} s in {traj.steps_accepted} steps "

@@ -10,7 +10,7 @@ coefficient - with a :class:`ConfigError` whose message names the full key path.
 
 from __future__ import annotations
 
-import copy
+import dataclasses
 import math
 import re
 from collections.abc import Mapping
@@ -164,13 +164,14 @@ class RunConfig:
     drive_table: DriveTable | None = None
 
     def with_run(self, **settings: Any) -> RunConfig:
-        """A copy with some ``run`` keys replaced (``None`` values are ignored), re-validated."""
+        """A copy with some ``run`` keys replaced (``None`` values are ignored); the run
+        section is checked again, the rest is kept as it was validated."""
         settings = {k: v for k, v in settings.items() if v is not None}
         if not settings:
             return self
-        data = copy.deepcopy(self.data)
-        data["run"].update(settings)
-        return load_config(data)
+        run_data, run = _run({**self.data["run"], **settings})
+        _check_ramp(self.density_ramp, self.model.material.density, run)
+        return dataclasses.replace(self, run=run, data={**self.data, "run": run_data})
 
 
 # --------------------------------------------------------------------------- YAML
@@ -427,6 +428,10 @@ def _initial(raw: Any, model: BodyModel) -> tuple[dict, InitialConditions, np.nd
     return data, conditions, state0
 
 
+MAX_STEPS_LIMIT = 2**63 - 1  # the integrator counts steps in int64
+MAX_SAMPLES = 1_000_000  # recorded samples (t_end / output_interval): bounded memory
+
+
 def _run(raw: Any) -> tuple[dict, RunSettings]:
     r = _section(raw, "run", _RUN)
     d = RunSettings()
@@ -435,9 +440,23 @@ def _run(raw: Any) -> tuple[dict, RunSettings]:
         output_interval=_number(r.get("output_interval", d.output_interval),
                                 "run.output_interval", gt=0),
         tol=_number(r.get("tol", d.tol), "run.tol", gt=0, lt=1),
-        max_steps=_integer(r.get("max_steps", d.max_steps), "run.max_steps", gt=0),
+        max_steps=checks.integer(r.get("max_steps", d.max_steps), "run.max_steps", ge=1,
+                                 le=MAX_STEPS_LIMIT),
     )
+    samples = settings.t_end / settings.output_interval
+    if samples > MAX_SAMPLES:
+        raise ConfigError(f"run.t_end {settings.t_end:g} s with run.output_interval "
+                          f"{settings.output_interval:g} s records {samples:.3g} samples (at "
+                          f"most {MAX_SAMPLES}): shorten the run or raise run.output_interval")
     return dict(settings.__dict__), settings
+
+
+def _check_ramp(ramp: DensityRamp | None, density: float, run: RunSettings) -> None:
+    if ramp is not None and ramp.rate < 0:
+        final = ramp.density(density, run.t_end)
+        if not final > 0:
+            raise ConfigError(f"density_ramp.rate: the density would fall to {final:g} kg/m^3 "
+                              f"(<= 0) before run.t_end")
 
 
 def _plots(raw: Any) -> tuple[dict, PlotSettings]:
@@ -544,11 +563,7 @@ def load_config(source: Mapping | str | Path | RunConfig) -> RunConfig:
     run_data, run = _run(top.get("run"))
     ramp_data, ramp = _density_ramp(top.get("density_ramp"), run.output_interval)
     plots_data, plots = _plots(top.get("plots"))
-    if ramp is not None and ramp.rate < 0:
-        final = ramp.density(material.density, run.t_end)
-        if not final > 0:
-            raise ConfigError(f"density_ramp.rate: the density would fall to {final:g} kg/m^3 "
-                              f"(<= 0) before run.t_end")
+    _check_ramp(ramp, material.density, run)
     data = {"body": body, "contact": contact_data, "support": support_data,
             "gravity": list(gravity), "drive": drive_data, "drive_table": table_data,
             "initial": initial_data, "density_ramp": ramp_data, "run": run_data,
