@@ -68,6 +68,7 @@ class EnvCore:
         w[layout.W_DT] = self.dt
         self.w = w
         self.task_params = self.task.params(config.task_values)
+        self._reward = self.task.reward
         self.include_x = config.include_x
         self.obs_dim = 17 if self.include_x else 16
         self.obs = np.zeros((self.n, self.obs_dim), dtype=np.float32)
@@ -137,15 +138,14 @@ class EnvCore:
     def _measure(self, active: np.ndarray) -> None:
         features(self.rows, self.batch.state, self.prev, active, self.include_x, self.w,
                  self.scale, self.rest_clearances, self.obs, self.terms)
-        self.task.reward(self.terms, active, self.task_params, self.task_terms)
+        self._reward(self.terms, active, self.task_params, self.task_terms)
 
     # --- info --------------------------------------------------------------------
     def info_of(self, i: int) -> dict[str, float]:
         """The info keys of body ``i`` as floats (one env's step info)."""
-        t = self.terms[i]
-        info = {k: float(sign * t[col]) for k, (col, sign) in COMMON_INFO.items()}
-        for j, name in enumerate(self.task.term_names):
-            info[name] = float(self.task_terms[i, j])
+        t = self.terms[i].tolist()  # one conversion: Python floats, cheap to index
+        info = {k: sign * t[col] for k, (col, sign) in COMMON_INFO.items()}
+        info.update(zip(self.task.term_names, self.task_terms[i].tolist(), strict=True))
         return info
 
     def info_arrays(self, reset: bool = False) -> dict[str, np.ndarray]:
