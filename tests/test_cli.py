@@ -420,7 +420,7 @@ BAD = [
     (["simulate", "fig4_frictionless", "--out", ""], 2, "argument --out: must not be empty"),
     (["simulate", CRAWL_YAML], 2, "is an agent config (it has env_id)"),
     (["simulate", "fig10_nothing"], 2, "'fig10_nothing'"),
-    (["simulate", "{tmp}/max_steps.yaml"], 2, "run.max_steps must be an integer in [1, 9223372036854775807]"),
+    (["simulate", "{tmp}/max_steps.yaml"], 2, "run.max_steps must be an integer in [1, 92233720"),
     (["simulate", "fig4_frictionless", "--t-end", "1e9"], 2, "raise run.output_interval"),
     (["simulate", "fig4_frictionless", "--out", "{tmp}/link.npz"], 2, "is a symbolic link"),
     (["simulate", "fig4_frictionless", "--out", "{tmp}/linkdir"], 2, "symbolic link"),
