@@ -41,8 +41,12 @@ class Fig8Couple(paper.Fig8Couple):
         return np.clip(np.array([q11 / env.config.max_couple, 0.0]), -1, 1)
 
 
-GAITS = {"fig9": Fig9Gait, "fig8": Fig8Couple}
-DEFAULT_ENV = {"fig9": "ContractileCrawl-v0", "fig8": "ContractileJump-v0"}
+# Each gait twice, named apart: "-paper" with the paper's values, "-tuned" with the values
+# tuned on the environment (configs/agents/baselines.yaml says how).
+GAITS = {"fig9-paper": Fig9Gait, "fig9-tuned": Fig9Gait,
+         "fig8-paper": Fig8Couple, "fig8-tuned": Fig8Couple}
+DEFAULT_ENV = {"fig9-paper": "ContractileCrawl-v0", "fig9-tuned": "ContractileCrawl-v0",
+               "fig8-paper": "ContractileJump-v0", "fig8-tuned": "ContractileJump-v0"}
 
 
 class OpenLoopPolicy:

@@ -4,8 +4,9 @@
                                           [--plot curve.png] [--json]
 
 RUN_OR_MODEL is a run folder of ``contractile_gym.agents.train``, a ``model.zip``, or
-``baseline:fig9`` / ``baseline:fig8`` (parameters from ``configs/agents/baselines.yaml``,
-shipped with the package).
+``baseline:NAME``, one of the paper's gaits: ``fig9-paper`` / ``fig8-paper`` with the
+paper's values, ``fig9-tuned`` / ``fig8-tuned`` tuned on the environment (parameters from
+``configs/agents/baselines.yaml``, shipped with the package).
 Metrics per episode: return; distance crawled (x at the end minus x at the start, in the
 task's forward direction); peak clearance (highest distance of the lowest boundary point
 from the floor); mean speed (distance / duration); energy spent (the actuator's positive
@@ -385,7 +386,7 @@ def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.Argu
                                                description=__doc__.splitlines()[0])
     parser.add_argument("agent", metavar="AGENT",
                         help="a run folder of 'contractile-gym train', its model.zip, or "
-                        "baseline:fig9 / baseline:fig8")
+                        "baseline:fig9-paper|fig9-tuned|fig8-paper|fig8-tuned")
     parser.add_argument("--env", metavar="ID",
                         help="environment id (default: the one the run was trained on, or "
                         "the baseline's)")
@@ -471,6 +472,9 @@ def plan_evaluation(args: argparse.Namespace) -> EvaluationPlan:
                          f"from {', '.join(known)})")
     if spec.startswith("baseline:"):
         name = spec.split(":", 1)[1]
+        if name in ("fig9", "fig8"):  # two gaits of that name: the paper's and the tuned one
+            raise UsageError(f"{spec!r} names two gaits: baseline:{name}-paper (the paper's "
+                             f"values) or baseline:{name}-tuned (tuned on the environment)")
         if name not in baselines.GAITS:
             raise UsageError(f"unknown baseline {spec!r} (the baselines are "
                              f"{', '.join('baseline:' + n for n in baselines.GAITS)})")
@@ -482,7 +486,7 @@ def plan_evaluation(args: argparse.Namespace) -> EvaluationPlan:
                              "--allow-other-env to run it on another task anyway")
         return EvaluationPlan(None, args.env, video, plot)
     path = Path(spec)
-    what = "pass a run folder of 'contractile-gym train', its model.zip, or baseline:fig9"
+    what = "pass a run folder of 'contractile-gym train', its model.zip, or baseline:fig9-tuned"
     if not path.exists():
         raise UsageError(f"AGENT {spec!r}: no such run folder or model file ({what})")
     if path.name == "config.yaml" and (path.parent / "model.zip").is_file():

@@ -1,12 +1,13 @@
 """Package a training run as a pretrained controller, and check one against its record.
 
-    python -m contractile_gym.agents.pretrained_tools pack RUN_DIR NAME --baseline baseline:fig9
+    python -m contractile_gym.agents.pretrained_tools pack RUN_DIR NAME \
+        --baseline baseline:fig9-tuned
 
 writes ``agents/pretrained/NAME/`` with the model, its normalisation statistics, config,
 training summary, the evaluation next to the baseline's (5 episodes each), and a short
 reference episode (``check.json``) that ``tests/agents/test_pretrained.py`` replays.
 
-    python -m contractile_gym.agents.pretrained_tools refresh NAME --baseline baseline:fig9
+    python -m contractile_gym.agents.pretrained_tools refresh NAME --baseline baseline:fig9-tuned
 
 re-evaluates a packed controller and re-records its reference episode, keeping the model
 (after a change of the simulation core that moves trajectories within its tolerance).
@@ -108,11 +109,11 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("pack", help="package a run folder as agents/pretrained/NAME")
     p.add_argument("run_dir", type=Path)
     p.add_argument("name")
-    p.add_argument("--baseline", required=True, help="baseline:fig9 or baseline:fig8")
+    p.add_argument("--baseline", required=True, help="baseline:fig9-tuned or baseline:fig8-tuned")
     p.add_argument("--episodes", type=int, default=5)
     r = sub.add_parser("refresh", help="re-evaluate agents/pretrained/NAME, keep its model")
     r.add_argument("name")
-    r.add_argument("--baseline", required=True, help="baseline:fig9 or baseline:fig8")
+    r.add_argument("--baseline", required=True, help="baseline:fig9-tuned or baseline:fig8-tuned")
     r.add_argument("--episodes", type=int, default=5)
     c = sub.add_parser("convert", help="rewrite RUN_DIR/vecnormalize.pkl as vecnormalize.npz "
                        "(unpickles it: only for your own files)")

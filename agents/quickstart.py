@@ -1,4 +1,4 @@
-"""The newcomer's first command: train a crawler briefly, compare it with the paper's gait.
+"""The newcomer's first command: train a crawler briefly, compare it with the tuned Fig. 9 gait.
 
     contractile-gym quickstart [--timesteps 200000] [--out runs/quickstart]
 
@@ -61,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
     frames: list = []
     results = []
     dt = None
-    for spec in (str(run_dir), "baseline:fig9"):
+    for spec in (str(run_dir), "baseline:fig9-tuned"):
         make_policy, env_id, env_kwargs, normalizer, label = load_agent(spec)
         env_kwargs = same_tolerance(env_kwargs, cfg.env_kwargs)  # both on the same physics
         res = evaluate_policy(make_policy, env_id, env_kwargs, args.episodes,

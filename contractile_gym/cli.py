@@ -168,7 +168,7 @@ _AGENT_COMMANDS = {
     "train": ("train PPO from an agent config (configs/agents/*.yaml)",
               "Train a controller with PPO on the native vector environment; the run folder "
               "gets the model, normalisation statistics, logs and checkpoints."),
-    "evaluate": ("evaluate a run, a model or a paper gait (baseline:fig9|fig8)",
+    "evaluate": ("evaluate a run, a model or a paper gait (baseline:fig9-paper, ...)",
                  "Deterministic episodes with distance, peak clearance, speed, energy and "
                  "cost of transport; optional video and learning curve."),
     "quickstart": ("train a crawler briefly and compare it with the Fig. 9 gait",

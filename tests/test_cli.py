@@ -19,6 +19,7 @@ from contractile_gym.cli import build_parser, main
 from contractile_gym.threads import available_threads, check_threads, set_threads
 
 ROOT = Path(__file__).resolve().parent.parent
+FIG9 = ["evaluate", "baseline:fig9-tuned"]  # the tuned Fig. 9 gait, the quickest agent
 CRAWL_YAML = "configs/agents/ppo_crawl.yaml"
 PRETRAINED = "agents/pretrained/crawl_contraction"
 _SCRIPT = Path(sys.executable).parent / "contractile-gym"
@@ -69,13 +70,13 @@ def test_evaluate_checks_plot_before_running_episodes(tmp_path):
 
 
 def test_evaluate_baseline_refuses_plot_at_once(tmp_path):
-    res = cli("evaluate", "baseline:fig9", "--plot", str(tmp_path / "c.png"))
-    assert_usage_error(res, "evaluate", "--plot needs a training run", "baseline:fig9")
+    res = cli("evaluate", "baseline:fig9-tuned", "--plot", str(tmp_path / "c.png"))
+    assert_usage_error(res, "evaluate", "--plot needs a training run", "baseline:fig9-tuned")
 
 
 def test_evaluate_writes_metrics_then_the_video(tmp_path):
     video = tmp_path / "sub" / "ep.mp4"
-    res = cli("evaluate", "baseline:fig9", "--episodes", "1", "--max-steps", "5", "--json",
+    res = cli("evaluate", "baseline:fig9-tuned", "--episodes", "1", "--max-steps", "5", "--json",
               "--video", str(video))
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)  # stdout is only the JSON
@@ -93,7 +94,7 @@ def test_evaluate_keeps_the_metrics_when_the_video_fails(tmp_path, capsys, monke
         raise OSError("No space left on device")
 
     monkeypatch.setattr(contractile_gym.rendering, "write_video", broken)
-    code = main(["evaluate", "baseline:fig9", "--episodes", "1", "--max-steps", "3",
+    code = main([*FIG9, "--episodes", "1", "--max-steps", "3",
                  "--video", str(tmp_path / "ep.mp4")])
     captured = capsys.readouterr()
     assert code == 1
@@ -103,11 +104,12 @@ def test_evaluate_keeps_the_metrics_when_the_video_fails(tmp_path, capsys, monke
 
 def test_evaluate_unknown_baseline_lists_them():
     res = cli("evaluate", "baseline:fig7")
-    assert_usage_error(res, "evaluate", "'baseline:fig7'", "baseline:fig9", "baseline:fig8")
+    assert_usage_error(res, "evaluate", "'baseline:fig7'", "baseline:fig9-tuned",
+                       "baseline:fig8-paper")
 
 
 def test_evaluate_zero_episodes_is_a_usage_error():
-    res = cli("evaluate", "baseline:fig9", "--episodes", "0")
+    res = cli("evaluate", "baseline:fig9-tuned", "--episodes", "0")
     assert_usage_error(res, "evaluate", "--episodes", "must be >= 1, got 0")
     assert "nan" not in res.stdout
 
@@ -388,19 +390,20 @@ BAD = [
     (["train", CRAWL_YAML, "--out", ""], 2, "argument --out: must not be empty"),
     # evaluate
     (["evaluate", "baseline:fig7"], 2, "unknown baseline 'baseline:fig7'"),
-    (["evaluate", "baseline:fig9", "--episodes", "0"], 2, "argument --episodes: must be >= 1"),
-    (["evaluate", "baseline:fig9", "--episodes", "2.5"], 2, "--episodes: not an integer"),
-    (["evaluate", "baseline:fig9", "--max-steps", "0"], 2, "argument --max-steps: must be >= 1"),
-    (["evaluate", "baseline:fig9", "--seed", "-3"], 2, "argument --seed: must be >= 0"),
-    (["evaluate", "baseline:fig9", "--threads", "-1"], 2, "argument --threads"),
-    (["evaluate", "baseline:fig9", "--plot", "{tmp}/c.png"], 2, "--plot needs a training run"),
-    (["evaluate", "baseline:fig9", "--video", "{tmp}/v.txt"], 2, "must end in .gif or .mp4"),
-    (["evaluate", "baseline:fig9", "--video", "{tmp}/link.mp4"], 2, "is a symbolic link"),
-    (["evaluate", "baseline:fig9", "--video", "{tmp}/afile/v.mp4"], 2, "afile' is not a folder"),
-    (["evaluate", "baseline:fig9", "--video", "{tmp}/notrun"], 2, "must end in .gif or .mp4"),
-    (["evaluate", "baseline:fig9", "--env", "Hopper-v5"], 2,
+    (["evaluate", "baseline:fig9"], 2, "names two gaits: baseline:fig9-paper"),
+    ([*FIG9, "--episodes", "0"], 2, "argument --episodes: must be >= 1"),
+    ([*FIG9, "--episodes", "2.5"], 2, "--episodes: not an integer"),
+    ([*FIG9, "--max-steps", "0"], 2, "argument --max-steps: must be >= 1"),
+    ([*FIG9, "--seed", "-3"], 2, "argument --seed: must be >= 0"),
+    ([*FIG9, "--threads", "-1"], 2, "argument --threads"),
+    ([*FIG9, "--plot", "{tmp}/c.png"], 2, "--plot needs a training run"),
+    ([*FIG9, "--video", "{tmp}/v.txt"], 2, "must end in .gif or .mp4"),
+    ([*FIG9, "--video", "{tmp}/link.mp4"], 2, "is a symbolic link"),
+    ([*FIG9, "--video", "{tmp}/afile/v.mp4"], 2, "afile' is not a folder"),
+    ([*FIG9, "--video", "{tmp}/notrun"], 2, "must end in .gif or .mp4"),
+    ([*FIG9, "--env", "Hopper-v5"], 2,
      "--env 'Hopper-v5' is not a contractile_gym environment"),
-    (["evaluate", "baseline:fig9", "--env", "ContractileJump-v0"], 2, "--allow-other-env"),
+    ([*FIG9, "--env", "ContractileJump-v0"], 2, "--allow-other-env"),
     (["evaluate", CRAWL_YAML], 2, "is an agent config, not a trained run"),
     (["evaluate", "{tmp}/nothing"], 2, "no such run folder or model file"),
     (["evaluate", "{tmp}/notrun"], 2, "the folder has no model.zip"),
@@ -409,7 +412,7 @@ BAD = [
     (["evaluate", PRETRAINED, "--plot", "{tmp}/c.xyz"], 2, "--plot '"),
     (["evaluate", PRETRAINED, "--env", "ContractileJump-v0"], 2, "trained on ContractileCrawl-v0"),
     (["evaluate", f"{PRETRAINED}/config.yaml"], 2, "is the config of a run: pass the run folder"),
-    (["evaluate", "baseline:fig9", "--video", ""], 2, "argument --video: must not be empty"),
+    ([*FIG9, "--video", ""], 2, "argument --video: must not be empty"),
     (["evaluate", PRETRAINED, "--plot", " "], 2, "argument --plot: must not be empty"),
     # simulate
     (["simulate", "fig4_frictionless", "--t-end", "0"], 2, "argument --t-end: must be a finite"),

@@ -105,14 +105,14 @@ def test_cli_runs_from_the_wheel_outside_the_repository(installed):
     listing = _run([cli, "scenarios"], cwd=work, env=env).stdout
     assert "fig4_friction" in listing and "fig9_crawl" in listing
     _run([cli, "simulate", "fig4_friction", "--t-end", "0.05"], cwd=work, env=env)
-    out = _run([cli, "evaluate", "baseline:fig9", "--episodes", "1", "--json"],
+    out = _run([cli, "evaluate", "baseline:fig9-tuned", "--episodes", "1", "--json"],
                cwd=work, env=env).stdout
     result = json.loads(out[out.index("{"):])
     # the tuned gait of configs/agents/baselines.yaml, not the gait's untuned defaults:
     # the same episode as from this checkout
     from contractile_gym.agents.evaluate import evaluate_policy, load_agent
 
-    make_policy, env_id, env_kwargs, normalizer, label = load_agent("baseline:fig9")
+    make_policy, env_id, env_kwargs, normalizer, label = load_agent("baseline:fig9-tuned")
     here = evaluate_policy(make_policy, env_id, env_kwargs, episodes=1, label=label)
     assert result["env_id"] == env_id
     assert result["episodes"][0]["distance"] == pytest.approx(here.episodes[0].distance,

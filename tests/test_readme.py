@@ -66,8 +66,8 @@ SHORTENED = {
         ".venv/bin/contractile-gym evaluate {run} --video {tmp}/ep.mp4 --plot {tmp}/curve.png "
         "--episodes 1 --max-steps 50",
     # 5 full episodes: 1 short one
-    ".venv/bin/contractile-gym evaluate baseline:fig9":
-        ".venv/bin/contractile-gym evaluate baseline:fig9 --episodes 1 --max-steps 50",
+    ".venv/bin/contractile-gym evaluate baseline:fig9-tuned":
+        ".venv/bin/contractile-gym evaluate baseline:fig9-tuned --episodes 1 --max-steps 50",
 }
 
 

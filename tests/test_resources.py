@@ -51,7 +51,7 @@ def test_missing_configs_are_reported_not_replaced(no_configs, capsys):
         scenario_path("fig4_friction")
     # the baseline's tuned parameters are required, not replaced by the gait's defaults
     with pytest.raises(resources.ResourceError):
-        load_agent("baseline:fig9")
+        load_agent("baseline:fig9-tuned")
     assert main(["scenarios"]) != 0
     assert "contractile_gym.no_configs_here" in capsys.readouterr().err
     assert main(["simulate", "fig4_friction", "--t-end", "0.01"]) != 0

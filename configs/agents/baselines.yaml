@@ -1,4 +1,5 @@
-# The paper's open-loop gaits, as evaluated by `contractile-gym evaluate baseline:NAME`.
+# The paper's open-loop gaits, as evaluated by `contractile-gym evaluate baseline:NAME`:
+# NAME-paper has the paper's values, NAME-tuned the values tuned on the environment.
 # fig9: Fig. 9's rotating contraction (contraction mode). The paper's values are
 #   period 1.15 s, gamma0 1.2, spin 0.87 pi / period; `mirror: true` crawls towards +x
 #   (the env rewards +x). "Best-tuned" parameters from
@@ -13,9 +14,15 @@
 #   mode). The paper's values are period 0.4 s, ratio 0.95 1/s. Best-tuned over period
 #   {0.25 .. 3.0} x ratio {0.95 .. 2.0} (scored by peak clearance): period 1.5 s, ratio 2.0
 #   (the env's max_couple caps the ratio at 2.0 with mu_v = 1e6).
-fig9:
+fig9-paper:
+  env_id: ContractileCrawl-v0
+  params: {period: 1.15, gamma0: 1.2, spin_ratio: 0.87, mirror: true}
+fig9-tuned:
   env_id: ContractileCrawl-v0
   params: {period: 1.15, gamma0: 1.28, spin_ratio: 0.2, mirror: true}
-fig8:
+fig8-paper:
+  env_id: ContractileJump-v0
+  params: {period: 0.4, ratio: 0.95}
+fig8-tuned:
   env_id: ContractileJump-v0
   params: {period: 1.5, ratio: 2.0}

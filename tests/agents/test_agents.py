@@ -55,9 +55,9 @@ def test_fig8_couple_lifts_the_body():
 
 
 def test_baseline_spec_loads_from_config():
-    make_policy, env_id, env_kwargs, normalizer, label = load_agent("baseline:fig9")
+    make_policy, env_id, env_kwargs, normalizer, label = load_agent("baseline:fig9-tuned")
     assert env_id == "ContractileCrawl-v0" and env_kwargs["action_mode"] == "contraction"
-    assert normalizer is None and label == "baseline:fig9"
+    assert normalizer is None and label == "baseline:fig9-tuned"
 
 
 @pytest.mark.slow
