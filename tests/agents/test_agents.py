@@ -88,3 +88,18 @@ def test_baselines_are_compared_at_the_controllers_tolerance():
         "action_mode": "contraction", "tol": 1e-4}
     assert same_tolerance(base, {"action_mode": "couple"}) == base
     assert "tol" not in base  # not modified in place
+
+
+def test_learning_curve_says_when_no_episode_has_finished():
+    from contractile_gym.agents.evaluate import learning_curve_figure
+
+    empty = learning_curve_figure([{"time/total_timesteps": "2048", "rollout/ep_rew_mean": ""}])
+    texts = [t.get_text() for t in empty.axes[0].texts]
+    assert any("no episode has finished yet" in t and "2,048" in t for t in texts)
+    rows = [{"time/total_timesteps": str(k * 1_000_000), "rollout/ep_rew_mean": str(k)}
+            for k in range(1, 6)]
+    fig = learning_curve_figure(rows)
+    fig.canvas.draw()
+    labels = [t.get_text() for t in fig.axes[0].get_xticklabels() if t.get_text()]
+    assert labels and all(len(t) <= 6 for t in labels)  # "2 M", not "2000000"
+    assert not fig.axes[0].texts
