@@ -32,8 +32,14 @@ COMMON_INFO = {
     "energy": (layout.T_ENERGY, 1.0),
     "reward_ctrl": (layout.T_R_CTRL, -1.0),
     "drive_scale": (layout.T_DRIVE_SCALE, 1.0),
+    # the energy balance since the reset (J per m of depth): the integrator's residual is
+    # energy - energy(reset) + energy_dissipated - actuator_work, against energy_scale
+    "energy_dissipated": (layout.T_DISSIPATED, 1.0),
+    "actuator_work": (layout.T_WORK, 1.0),
+    "energy_scale": (layout.T_ENERGY_SCALE, 1.0),
 }
-RESET_INFO = ("x_position", "y_position", "clearance", "energy")
+RESET_INFO = ("x_position", "y_position", "clearance", "energy", "energy_dissipated",
+              "actuator_work", "energy_scale")
 
 
 def status_message(code: int) -> str:
@@ -75,6 +81,7 @@ class EnvCore:
         self.terms = np.zeros((self.n, layout.NT))
         self.task_terms = np.zeros((self.n, len(self.task.term_names)))
         self.prev = np.zeros((self.n, 3))
+        self.reset_ref = np.zeros((self.n, layout.NR))
         self.scale = np.ones(self.n)
         self.rest_clearances = np.full(self.n, self.rest_clearance)
         self.all_active = np.ones(self.n, dtype=np.bool_)
@@ -111,6 +118,10 @@ class EnvCore:
             self.prev[i] = (y[layout.Q_X], y[layout.Q_Y], y[layout.Z_WORK])
             self.scale[i] = 1.0
         self.rows = b.observe()
+        for i in indices:
+            o = self.rows[i]
+            self.reset_ref[i] = (o[layout.O_GRAVITY], o[layout.O_CONTACT],
+                                 o[layout.O_DISSIPATED], o[layout.O_WORK], 0.0)
         active = np.zeros(self.n, dtype=np.bool_)
         active[list(indices)] = True
         self._measure(active)
@@ -136,8 +147,9 @@ class EnvCore:
         return status
 
     def _measure(self, active: np.ndarray) -> None:
-        features(self.rows, self.batch.state, self.prev, active, self.include_x, self.w,
-                 self.scale, self.rest_clearances, self.obs, self.terms)
+        features(self.rows, self.batch.state, self.prev, self.reset_ref, active,
+                 self.include_x, self.w, self.scale, self.rest_clearances, self.obs,
+                 self.terms)
         self._reward(self.terms, active, self.task_params, self.task_terms)
 
     # --- info --------------------------------------------------------------------

@@ -31,13 +31,14 @@ def _clip(v, lo, hi):
 
 
 @njit(cache=True, error_model="numpy")
-def features(rows, state, prev, active, include_x, w, scale, rest_clearance, obs_out,
-             terms_out):
+def features(rows, state, prev, reset_ref, active, include_x, w, scale, rest_clearance,
+             obs_out, terms_out):
     """Observation vectors (float32, clipped to their bounds) and the common step terms.
 
     ``rows`` are BodyBatch.observe() rows, ``prev`` (N, 3) holds x, y and the actuator
-    work at the start of the step (updated in place to the current values).  Only the
-    ``active`` bodies are computed.  ``T_REWARD`` is left for the task's reward.
+    work at the start of the step (updated in place to the current values), ``reset_ref``
+    (N, layout.NR) the values at the reset and the running energy scale (updated).  Only
+    the ``active`` bodies are computed.  ``T_REWARD`` is left for the task's reward.
     """
     for b in range(rows.shape[0]):
         if not active[b]:
@@ -70,6 +71,15 @@ def features(rows, state, prev, active, include_x, w, scale, rest_clearance, obs
         t[layout.T_R_CTRL] = w[layout.W_CTRL] * cost_power / w[layout.W_WEIGHT]
         t[layout.T_REWARD] = 0.0
         t[layout.T_DRIVE_SCALE] = scale[b]
+        # the energy balance since the reset, in J per m: energy - energy0 + dissipated -
+        # work is the integrator's residual, against the largest mechanical energy held
+        ref = reset_ref[b]
+        held = (o[layout.O_KINETIC] + abs(o[layout.O_GRAVITY] - ref[layout.R_GRAVITY])
+                + o[layout.O_ELASTIC] + abs(o[layout.O_CONTACT] - ref[layout.R_CONTACT]))
+        ref[layout.R_SCALE] = max(ref[layout.R_SCALE], held)
+        t[layout.T_DISSIPATED] = o[layout.O_DISSIPATED] - ref[layout.R_DISSIPATED]
+        t[layout.T_WORK] = o[layout.O_WORK] - ref[layout.R_WORK]
+        t[layout.T_ENERGY_SCALE] = ref[layout.R_SCALE]
         for j in range(layout.NT):
             if not math.isfinite(t[j]):
                 t[j] = 0.0

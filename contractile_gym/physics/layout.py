@@ -108,7 +108,14 @@ T_REST_CLEARANCE = 9  # the body's nearest distance to the support at rest (m)
 T_R_CTRL = 10  # ctrl_cost_weight * power+ (or |power|) / (m |g|)   (a cost, >= 0)
 T_REWARD = 11  # the reward (written by the task's reward kernel)
 T_DRIVE_SCALE = 12  # factor in [0, 1] the action was scaled by to respect the stretch bound
-NT = 13
+T_DISSIPATED = 13  # energy dissipated since the reset (J per m depth)
+T_WORK = 14  # actuator work since the reset (J per m depth)
+T_ENERGY_SCALE = 15  # max since the reset of K + |U - U0| + Phi + |W - W0| (J per m depth)
+NT = 16
+
+# --- per-body values at the reset, kept by the environments (and the running scale) ---
+R_GRAVITY, R_CONTACT, R_DISSIPATED, R_WORK, R_SCALE = 0, 1, 2, 3, 4
+NR = 5
 
 # --- the environments' common float parameters (one row per env) -------------------------
 W_CTRL, W_WEIGHT, W_ABS_POWER, W_DT = 0, 1, 2, 3

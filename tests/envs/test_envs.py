@@ -436,4 +436,36 @@ def test_observation_layout_matches_the_physics():
                              row[layout.O_G:layout.O_G + 4],
                              [y[5], y[6], row[layout.O_MIN_DISTANCE]]])
     np.testing.assert_array_equal(obs, expect.astype(np.float32))
-    assert layout.NT == 13 and info["clearance"] == row[layout.O_MIN_DISTANCE]
+    assert layout.NT == 16 and info["clearance"] == row[layout.O_MIN_DISTANCE]
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_info_carries_the_energy_balance(env_id):
+    """energy - energy0 + energy_dissipated - actuator_work is the integrator's residual,
+    as the core's own rows give it, in the single and the vector env alike."""
+    env = gym.make(env_id)
+    _, info0 = env.reset(seed=3)
+    assert info0["energy_dissipated"] == 0.0 and info0["actuator_work"] == 0.0
+    u = env.unwrapped
+    rows = [u.batch.observe()[0]]
+    rng = np.random.default_rng(0)
+    for _ in range(60):
+        _, _, _, _, info = env.step(rng.uniform(-1, 1, env.action_space.shape))
+        rows.append(u.batch.observe()[0])
+    rows = np.array(rows)
+    e = (rows[:, layout.O_KINETIC] + rows[:, layout.O_GRAVITY] + rows[:, layout.O_ELASTIC]
+         + rows[:, layout.O_CONTACT])
+    work = rows[-1, layout.O_WORK] - rows[0, layout.O_WORK]
+    diss = rows[-1, layout.O_DISSIPATED] - rows[0, layout.O_DISSIPATED]
+    assert info["actuator_work"] == pytest.approx(work, rel=1e-12, abs=1e-12)
+    assert info["energy_dissipated"] == pytest.approx(diss, rel=1e-12, abs=1e-12)
+    assert info["energy"] == pytest.approx(e[-1], rel=1e-12)
+    held = (rows[:, layout.O_KINETIC] + abs(rows[:, layout.O_GRAVITY] - rows[0, layout.O_GRAVITY])
+            + rows[:, layout.O_ELASTIC] + abs(rows[:, layout.O_CONTACT]
+                                              - rows[0, layout.O_CONTACT]))
+    assert info["energy_scale"] == pytest.approx(held.max(), rel=1e-12)
+    assert info["actuator_work"] != 0.0 and info["energy_dissipated"] > 0.0
+    venv = gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point")
+    _, vinfo0 = venv.reset(seed=3)
+    for key in ("energy_dissipated", "actuator_work", "energy_scale"):
+        assert vinfo0[key].shape == (2,) and vinfo0[key][0] == info0[key]
