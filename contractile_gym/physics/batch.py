@@ -132,6 +132,42 @@ class BodyBatch:
         self.state[body, layout.Z_WORK] += (after[layout.O_KINETIC] + after[layout.O_GRAVITY]
                                        - before[layout.O_KINETIC] - before[layout.O_GRAVITY])
 
+    def set_adhesion(self, beta_a: np.ndarray | float, bodies=None) -> np.ndarray:
+        """Set the attractive adhesion coefficient beta_a (Pa m^nu_a) of ``bodies`` (an
+        index array or mask; None: all), as a cell makes or releases its adhesions.
+
+        At fixed state this changes the contact potential by
+        dW = -(beta_a_new - beta_a_old) int d^(1 - nu_a) dA / (nu_a - 1); that jump is
+        booked as external work (as :meth:`set_density` does), so the energy balance stays
+        exact.  Returns dW per selected body (J per m depth).  An env with controllable
+        adhesion passes ``level * beta_a_max``, level in [0, 1] (docs/physics.md).
+        """
+        idx = np.arange(len(self)) if bodies is None else np.arange(len(self))[bodies]
+        idx = np.atleast_1d(idx)
+        new = np.broadcast_to(np.asarray(beta_a, dtype=float), idx.shape)
+        if not np.all(np.isfinite(new) & (new >= 0.0)):
+            raise ValueError(f"beta_a must be finite and >= 0, got {beta_a!r}")
+        nu = self.iprm[idx]
+        if np.any((new > 0.0) & (nu[:, layout.I_NU_A] >= nu[:, layout.I_NU_R])):
+            raise ValueError("beta_a > 0 needs nu_a < nu_r (repulsion must win as d -> 0)")
+        before = self._contact_potential(idx)
+        self.prm[idx, layout.P_BETA_A] = new
+        dw = self._contact_potential(idx) - before
+        # booked as the observed difference, so the balance sees exactly what it books;
+        # not finite only for a body already at the support (its step would have failed)
+        self.state[idx, layout.Z_WORK] += dw
+        # The stepper's smooth Jacobian cache (jac_smooth, jac_age) is contact-free
+        # (jacobian.contact_free zeroes beta_a) and the contact part is rebuilt every step,
+        # so unlike set_density there is nothing to refresh: a run in which beta_a does
+        # not change stays bit for bit the same.
+        return dw
+
+    def _contact_potential(self, idx: np.ndarray) -> np.ndarray:
+        """W of the bodies ``idx`` (the same kernel as observe's O_CONTACT)."""
+        rows = observe_serial(self.t[idx], self.state[idx], self.prm[idx], self.iprm[idx],
+                              self.verts[idx], self.drive[idx])
+        return rows[:, layout.O_CONTACT]
+
 
 def named_columns(rows: np.ndarray) -> dict[str, np.ndarray]:
     """Observation rows (..., layout.NO) as named views (see ``BodyBatch.observe_named``)."""
