@@ -32,6 +32,8 @@ COMMON_INFO = {
     "energy": (layout.T_ENERGY, 1.0),
     "reward_ctrl": (layout.T_R_CTRL, -1.0),
     "drive_scale": (layout.T_DRIVE_SCALE, 1.0),
+    "couple_scale": (layout.T_COUPLE_SCALE, 1.0),
+    "power_scale": (layout.T_POWER_SCALE, 1.0),
     # the energy balance since the reset (J per m of depth): the integrator's residual is
     # energy - energy(reset) + energy_dissipated - actuator_work, against energy_scale
     "energy_dissipated": (layout.T_DISSIPATED, 1.0),
@@ -66,6 +68,9 @@ class EnvCore:
         self.max_drive = (config.max_rate if self.command == actuation.COMMAND_CONTRACTION
                           else config.max_couple)
         self.frob2_max = actuation.frob2_limit(config.stretch_limit)
+        self.couple_max = config.max_reactive_couple or math.inf  # inf: no bound
+        self.power_max = config.max_power or math.inf
+        self.factors = np.ones((self.n, actuation.NFACTORS))
         self.dt = config.dt
         w = np.zeros(layout.NW)
         w[layout.W_CTRL] = config.ctrl_cost_weight
@@ -117,6 +122,7 @@ class EnvCore:
             b.drive[i] = self.drive0
             self.prev[i] = (y[layout.Q_X], y[layout.Q_Y], y[layout.Z_WORK])
             self.scale[i] = 1.0
+            self.factors[i] = 1.0
         self.rows = b.observe()
         for i in indices:
             o = self.rows[i]
@@ -140,7 +146,8 @@ class EnvCore:
         else:
             duration = np.where(active, self.dt, 0.0)
         actuation.apply_commands(actions, active, self.command, b.t, b.state, b.prm, b.drive,
-                                 self.max_drive, self.frob2_max, self.dt, self.scale)
+                                 self.max_drive, self.frob2_max, self.dt, self.scale,
+                                 self.couple_max, self.power_max, self.factors)
         status = b.advance(duration, raise_on_failure=False)
         self.rows = b.observe()
         self._measure(active)
@@ -148,8 +155,8 @@ class EnvCore:
 
     def _measure(self, active: np.ndarray) -> None:
         features(self.rows, self.batch.state, self.prev, self.reset_ref, active,
-                 self.include_x, self.w, self.scale, self.rest_clearances, self.obs,
-                 self.terms)
+                 self.include_x, self.w, self.scale, self.factors, self.rest_clearances,
+                 self.obs, self.terms)
         self._reward(self.terms, active, self.task_params, self.task_terms)
 
     # --- info --------------------------------------------------------------------

@@ -98,6 +98,10 @@ class EnvConfig:
     max_rate: float = 2.0  # 1/s, contraction mode: |X_ij| <= max_rate
     max_couple: float | None = None  # Pa, couple mode; None: max_rate * mu_v
     stretch_limit: float = 1.3  # principal stretches of G kept in [1/limit, limit]
+    # contraction mode: bounds on the reactive couple |Q| (Pa) and the actuator power
+    # |vol Q . X| (W per m) at the start of each step; None: no bound
+    max_reactive_couple: float | None = None
+    max_power: float | None = None
     tol: float = DEFAULT_TOL  # integrator tolerance (relative; docs/envs.md "Tolerance")
     max_substeps: int = 200_000  # integrator steps per control interval before failing
     reset_noise_scale: float = 0.01
@@ -148,6 +152,13 @@ class EnvConfig:
         exclude = bool(exclude) if isinstance(exclude, np.bool_) else exclude
         set_(self, "exclude_current_positions_from_observation",
              checks.boolean(exclude, "exclude_current_positions_from_observation"))
+        for name in ("max_reactive_couple", "max_power"):
+            value = getattr(self, name)
+            if value is not None:
+                if mode != "contraction":
+                    raise checks.ParameterError(f"{name} applies to the contraction mode only "
+                                                f"(the couple mode is bounded by max_couple)")
+                set_(self, name, _positive(name, value))
         self._resolve_body(mode)
         set_(self, "max_couple", self.max_rate * self.mu_v if self.max_couple is None
              else _positive("max_couple", self.max_couple))

@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from contractile_gym.physics import layout
+from contractile_gym.physics import actuation, layout
 
 # observation bounds (finite, generous): values beyond are clipped (documented)
 BOUND_POSITION = 1.0e4  # x (m)
@@ -31,12 +31,13 @@ def _clip(v, lo, hi):
 
 
 @njit(cache=True, error_model="numpy")
-def features(rows, state, prev, reset_ref, active, include_x, w, scale, rest_clearance,
-             obs_out, terms_out):
+def features(rows, state, prev, reset_ref, active, include_x, w, scale, factors,
+             rest_clearance, obs_out, terms_out):
     """Observation vectors (float32, clipped to their bounds) and the common step terms.
 
     ``rows`` are BodyBatch.observe() rows, ``prev`` (N, 3) holds x, y and the actuator
-    work at the start of the step (updated in place to the current values), ``reset_ref``
+    work at the start of the step (updated in place to the current values), ``scale`` and
+    ``factors`` the actuation's factors (physics.actuation), ``reset_ref``
     (N, layout.NR) the values at the reset and the running energy scale (updated).  Only
     the ``active`` bodies are computed.  ``T_REWARD`` is left for the task's reward.
     """
@@ -71,6 +72,8 @@ def features(rows, state, prev, reset_ref, active, include_x, w, scale, rest_cle
         t[layout.T_R_CTRL] = w[layout.W_CTRL] * cost_power / w[layout.W_WEIGHT]
         t[layout.T_REWARD] = 0.0
         t[layout.T_DRIVE_SCALE] = scale[b]
+        t[layout.T_COUPLE_SCALE] = factors[b, actuation.FACTOR_COUPLE]
+        t[layout.T_POWER_SCALE] = factors[b, actuation.FACTOR_POWER]
         # the energy balance since the reset, in J per m: energy - energy0 + dissipated -
         # work is the integrator's residual, against the largest mechanical energy held
         ref = reset_ref[b]

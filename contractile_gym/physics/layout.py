@@ -111,7 +111,9 @@ T_DRIVE_SCALE = 12  # factor in [0, 1] the action was scaled by to respect the s
 T_DISSIPATED = 13  # energy dissipated since the reset (J per m depth)
 T_WORK = 14  # actuator work since the reset (J per m depth)
 T_ENERGY_SCALE = 15  # max since the reset of K + |U - U0| + Phi + |W - W0| (J per m depth)
-NT = 16
+T_COUPLE_SCALE = 16  # the factor of the reactive-couple bound (contraction mode; 1: not hit)
+T_POWER_SCALE = 17  # the factor of the actuator-power bound (contraction mode; 1: not hit)
+NT = 18
 
 # --- per-body values at the reset, kept by the environments (and the running scale) ---
 R_GRAVITY, R_CONTACT, R_DISSIPATED, R_WORK, R_SCALE = 0, 1, 2, 3, 4

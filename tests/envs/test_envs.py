@@ -436,7 +436,7 @@ def test_observation_layout_matches_the_physics():
                              row[layout.O_G:layout.O_G + 4],
                              [y[5], y[6], row[layout.O_MIN_DISTANCE]]])
     np.testing.assert_array_equal(obs, expect.astype(np.float32))
-    assert layout.NT == 16 and info["clearance"] == row[layout.O_MIN_DISTANCE]
+    assert layout.NT == 18 and info["clearance"] == row[layout.O_MIN_DISTANCE]
 
 
 @pytest.mark.parametrize("env_id", IDS)
@@ -469,3 +469,21 @@ def test_info_carries_the_energy_balance(env_id):
     _, vinfo0 = venv.reset(seed=3)
     for key in ("energy_dissipated", "actuator_work", "energy_scale"):
         assert vinfo0[key].shape == (2,) and vinfo0[key][0] == info0[key]
+
+
+def test_actuator_bounds_scale_the_contraction_down():
+    bound = 3.5e4  # W per m: the tuned gaits never reach it, random actions do
+    env = gym.make(IDS[0], max_power=bound, max_reactive_couple=4.5e4)
+    env.reset(seed=0)
+    rng = np.random.default_rng(1)
+    scales = []
+    for _ in range(150):
+        _, _, _, _, info = env.step(rng.uniform(-1, 1, 3))
+        scales.append(info["power_scale"])
+        assert 0.0 <= info["couple_scale"] <= 1.0
+    assert min(scales) < 1.0 and max(scales) == 1.0
+    free = gym.make(IDS[0])  # no bound: the factors are 1
+    free.reset(seed=0)
+    assert free.step(np.ones(3, np.float32))[4]["power_scale"] == 1.0
+    with pytest.raises(ValueError, match="max_power applies to the contraction mode only"):
+        gym.make(IDS[0], action_mode="couple", max_power=1e4)
