@@ -22,10 +22,10 @@ from typing import Any
 import numpy as np
 import yaml
 
-from contractile_gym.physics import checks, shapes
+from contractile_gym.physics import checks, limits, shapes
 from contractile_gym.physics.actuation import rate_between
 from contractile_gym.physics.batch import DEFAULT_MAX_STEPS, DEFAULT_TOL
-from contractile_gym.physics.checks import ParameterError
+from contractile_gym.physics.checks import ParameterError, show
 from contractile_gym.physics.params import BodyModel, Contact, Drive, Material, Support
 from contractile_gym.physics.state import initial_state
 
@@ -177,8 +177,60 @@ class RunConfig:
 # --------------------------------------------------------------------------- YAML
 
 
+MAX_FILE_BYTES = 1_000_000  # a config file is a few hundred bytes to a few kB
+MAX_DEPTH = 32  # nesting of mappings and lists (a config needs 4)
+MAX_NODES = 100_000  # values of the document once every alias is expanded
+
+
 class _Loader(yaml.SafeLoader):
-    """SafeLoader that reads ``1e3`` as a float (YAML 1.2) and refuses duplicate keys."""
+    """SafeLoader that reads ``1e3`` as a float (YAML 1.2), refuses duplicate keys, and
+    bounds the work a small file can ask for: the nesting depth (MAX_DEPTH) and the
+    number of values once aliases are expanded (MAX_NODES; a "billion laughs" file of
+    nested anchors is refused before anything is built from it)."""
+
+    _depth = 0
+
+    def compose_node(self, parent, index):
+        self._depth += 1
+        try:
+            if self._depth > MAX_DEPTH:
+                mark = self.peek_event().start_mark
+                raise ConfigError(f"nested more than {MAX_DEPTH} levels deep (line "
+                                  f"{mark.line + 1})")
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def construct_document(self, node):
+        _check_expanded_size(node)
+        return super().construct_document(node)
+
+
+def _check_expanded_size(root: yaml.Node) -> None:
+    """Count the values of ``root`` with every alias expanded (memoised per node, so the
+    count itself is cheap); refuse more than MAX_NODES."""
+    sizes: dict[int, int] = {}
+
+    def size(node: yaml.Node, depth: int) -> int:
+        known = sizes.get(id(node))
+        if known is not None:
+            return known
+        if depth > MAX_DEPTH:  # a cycle through a recursive alias
+            raise ConfigError(f"nested more than {MAX_DEPTH} levels deep (line "
+                              f"{node.start_mark.line + 1})")
+        n = 1
+        if isinstance(node, yaml.SequenceNode):
+            n += sum(size(child, depth + 1) for child in node.value)
+        elif isinstance(node, yaml.MappingNode):
+            n += sum(size(k, depth + 1) + size(v, depth + 1) for k, v in node.value)
+        if n > MAX_NODES:
+            raise ConfigError(f"the document expands to more than {MAX_NODES} values once "
+                              f"its aliases are expanded (line {node.start_mark.line + 1}): "
+                              f"refused")
+        sizes[id(node)] = n
+        return n
+
+    size(root, 0)
 
 
 _Loader.add_implicit_resolver(
@@ -205,16 +257,33 @@ _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _constru
 def read_yaml(path: str | Path) -> Any:
     """Parse a YAML file; a missing or unparseable file raises :class:`ConfigError`."""
     path = Path(path)
+    name = str(path)
     try:
-        text = path.read_text()
+        with path.open("rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)
     except OSError as err:
-        raise ConfigError(f"cannot read config file {str(path)!r}: {err.strerror}") from None
+        raise ConfigError(f"cannot read config file {name!r}: {err.strerror}") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise ConfigError(f"config file {name!r} is larger than {MAX_FILE_BYTES} bytes: not "
+                          f"a run config")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise ConfigError(f"config file {name!r} is not UTF-8 text (byte {err.start}): not a "
+                          f"YAML file") from None
+    return parse_yaml(text, f"config file {name!r}")
+
+
+def parse_yaml(text: str, what: str = "config") -> Any:
+    """Parse YAML text with the bounded loader; errors are ConfigErrors naming ``what``."""
     try:
         return yaml.load(text, Loader=_Loader)  # a SafeLoader subclass
     except ConfigError as err:
-        raise ConfigError(f"config file {str(path)!r}: {err}") from None
+        raise ConfigError(f"{what}: {err}") from None
     except yaml.YAMLError as err:
-        raise ConfigError(f"config file {str(path)!r} is not valid YAML: {err}") from None
+        raise ConfigError(f"{what} is not valid YAML: {err}") from None
+    except RecursionError:
+        raise ConfigError(f"{what}: nested too deeply to parse") from None
 
 
 # --------------------------------------------------------------------------- value checks
@@ -224,11 +293,11 @@ def _section(value: Any, path: str, allowed: tuple[str, ...]) -> dict:
     if value is None:
         return {}
     if not isinstance(value, Mapping):
-        raise ConfigError(f"{path} must be a mapping, got {value!r}")
+        raise ConfigError(f"{path} must be a mapping, got {show(value)}")
     for key in value:
         if key not in allowed:
             where = f"{path}.{key}" if path else str(key)
-            raise ConfigError(f"unknown key {where!r} (allowed: {', '.join(allowed)})")
+            raise ConfigError(f"unknown key {show(where)} (allowed: {', '.join(allowed)})")
     return dict(value)
 
 
@@ -286,7 +355,7 @@ def parse_body(raw: Any) -> tuple[dict, shapes.Shape, Material]:
     b = _section(raw, "body", _BODY)
     kind = b.get("shape", "disk")
     if kind not in ("disk", "square", "polygon"):
-        raise ConfigError(f"body.shape must be one of disk, square, polygon, got {kind!r}")
+        raise ConfigError(f"body.shape must be one of disk, square, polygon, got {show(kind)}")
     out: dict[str, Any] = {"shape": kind}
     try:
         if kind == "polygon":
@@ -296,14 +365,22 @@ def parse_body(raw: Any) -> tuple[dict, shapes.Shape, Material]:
                 raise ConfigError("body.vertices is required for body.shape 'polygon'")
             v = b["vertices"]
             if not isinstance(v, (list, tuple)):
-                raise ConfigError(f"body.vertices must be a list of [x, y] pairs, got {v!r}")
+                raise ConfigError(f"body.vertices must be a list of [x, y] pairs, got {show(v)}")
             verts = [list(_vector(p, f"body.vertices[{i}]", 2)) for i, p in enumerate(v)]
+            for i, p in enumerate(verts):
+                for j, c in enumerate(p):
+                    _number(c, f"body.vertices[{i}][{j}]", ge=-limits.SIZE_RANGE[1],
+                            le=limits.SIZE_RANGE[1])
             shape = shapes.polygon(verts)
+            _number(shape.size, "body.vertices (the polygon's diameter)",
+                    ge=limits.SIZE_RANGE[0], le=limits.SIZE_RANGE[1])
             out["vertices"] = verts
         else:
             if "vertices" in b:
-                raise ConfigError(f"body.vertices is only for body.shape 'polygon', not {kind!r}")
-            size = _number(b.get("size", 1.0), "body.size", gt=0)
+                raise ConfigError(f"body.vertices is only for body.shape 'polygon', not "
+                                  f"{show(kind)}")
+            size = _number(b.get("size", 1.0), "body.size", ge=limits.SIZE_RANGE[0],
+                           le=limits.SIZE_RANGE[1])
             shape = shapes.disk(size) if kind == "disk" else shapes.square(size)
             out["size"] = size
     except ConfigError:
@@ -329,11 +406,16 @@ def parse_contact(raw: Any, shape: shapes.Shape, density: float, gravity: tuple[
         "nu_r": checks.exponent(c.get("nu_r", defaults.nu_r), "contact.nu_r", 2),
         "alpha_r": _optional(c.get("alpha_r"), _number, "contact.alpha_r", gt=0),
         "calibration_edge": _optional(c.get("calibration_edge"), _number,
-                                      "contact.calibration_edge", gt=0),
+                                      "contact.calibration_edge", ge=limits.SIZE_RANGE[0],
+                                      le=limits.SIZE_RANGE[1]),
         "nu_a": checks.exponent(c.get("nu_a", defaults.nu_a), "contact.nu_a", 2),
         "nu_d": checks.exponent(c.get("nu_d", defaults.nu_d), "contact.nu_d", 1),
         "nu_f": checks.exponent(c.get("nu_f", defaults.nu_f), "contact.nu_f", 1),
     }
+    size_key = "body.vertices (diameter)" if shape.kind == "polygon" else "body.size"
+    limits.check_d0(out["d0"], shape.size, size_key)
+    if out["calibration_edge"] is not None:
+        limits.check_d0(out["d0"], out["calibration_edge"], "contact.calibration_edge")
     # alpha_r first: the adhesion coefficients may be given as multiples of it
     try:
         alpha_r = out["alpha_r"]
@@ -358,6 +440,11 @@ def parse_contact(raw: Any, shape: shapes.Shape, density: float, gravity: tuple[
             out[name] = _number(c[alt], f"contact.{alt}", ge=0) * factor[name]
         else:
             out[name] = _number(c.get(name, getattr(defaults, name)), f"contact.{name}", ge=0)
+    calibrated = None
+    if math.hypot(*gravity) > 0 and out["alpha_r"] is not None:
+        calibrated = shapes.calibrated_alpha_r(density, out["calibration_edge"] or shape.size,
+                                               math.hypot(*gravity), out["d0"], out["nu_r"])
+    limits.check_contact(out, alpha_r, calibrated, set(c))
     return out, Contact(**out), float(alpha_r)
 
 
@@ -377,11 +464,11 @@ def _drive(raw: Any) -> tuple[dict, Drive]:
         {k for keys in _DRIVE_FIELDS.values() for k in keys})))
     kind = d.pop("kind", "passive")
     if kind not in _DRIVE_FIELDS:
-        raise ConfigError(f"drive.kind must be one of {', '.join(_DRIVE_FIELDS)}, got {kind!r}")
+        raise ConfigError(f"drive.kind must be one of {', '.join(_DRIVE_FIELDS)}, got {show(kind)}")
     allowed = _DRIVE_FIELDS[kind]
     for key in d:
         if key not in allowed:
-            raise ConfigError(f"drive.{key} is not used by drive.kind {kind!r} (allowed: "
+            raise ConfigError(f"drive.{key} is not used by drive.kind {show(kind)} (allowed: "
                               f"{', '.join(('kind',) + allowed)})")
     out: dict[str, Any] = {"kind": kind}
     if "period" in d:
@@ -418,11 +505,30 @@ def _initial(raw: Any, model: BodyModel) -> tuple[dict, InitialConditions, np.nd
             values[key] = _optional(value, _number, path, gt=0)
         else:
             values[key] = _number(value, path, gt=0 if key == "chi" else None)
+    bounds = {"position": limits.COORDINATE_MAX, "velocity": limits.SPEED_MAX,
+              "clearance": limits.COORDINATE_MAX, "angle": 1.0e6,
+              "angular_velocity": limits.RATE_MAX, "kappa_rate": limits.RATE_MAX,
+              "chi_rate": limits.RATE_MAX, "kappa": 1.0e3, "chi": 1.0e3}
+    for key, bound in bounds.items():
+        value = values[key]
+        parts = [(f"initial.{key}[{j}]", c) for j, c in enumerate(value)] if isinstance(
+            value, tuple) else [(f"initial.{key}", value)]
+        for path, c in parts:
+            if c is not None:
+                _number(c, path, ge=-bound, le=bound)
+    for j, c in enumerate(values["relaxed_shape"]):
+        _number(c, f"initial.relaxed_shape[{j}]", ge=-limits.G_ENTRY_MAX,
+                le=limits.G_ENTRY_MAX)
+    if values["chi"] < 1.0e-3:
+        raise ConfigError(f"initial.chi must be >= 0.001, got {values['chi']:g}")
     conditions = InitialConditions(**values)
     try:
         state0 = initial_state(model, **values)
     except ValueError as err:
-        raise _reraise(err, {"initial state:": "initial:"}) from None
+        where = ("initial:" if values["clearance"] is None else
+                 f"initial.clearance {values['clearance']:g} m:")
+        raise _reraise(err, {"initial state:": where}) from None
+    limits.check_start(model, state0)
     data = {k: list(v) if isinstance(v, tuple) else v for k, v in values.items()
             if k != "relaxed_shape" or not (model.material.rigid or prescribed)}
     return data, conditions, state0
@@ -439,7 +545,8 @@ def _run(raw: Any) -> tuple[dict, RunSettings]:
         t_end=_number(r.get("t_end", d.t_end), "run.t_end", gt=0),
         output_interval=_number(r.get("output_interval", d.output_interval),
                                 "run.output_interval", gt=0),
-        tol=_number(r.get("tol", d.tol), "run.tol", gt=0, lt=1),
+        tol=_number(r.get("tol", d.tol), "run.tol", ge=limits.TOL_RANGE[0],
+                    le=limits.TOL_RANGE[1]),
         max_steps=checks.integer(r.get("max_steps", d.max_steps), "run.max_steps", ge=1,
                                  le=MAX_STEPS_LIMIT),
     )
@@ -452,7 +559,18 @@ def _run(raw: Any) -> tuple[dict, RunSettings]:
 
 
 def _check_ramp(ramp: DensityRamp | None, density: float, run: RunSettings) -> None:
-    if ramp is not None and ramp.rate < 0:
+    if ramp is None:
+        return
+    steps = max(run.t_end - ramp.start, 0.0) / ramp.interval
+    if steps > MAX_SAMPLES:
+        raise ConfigError(f"density_ramp.interval {ramp.interval:g} s makes {steps:.3g} density "
+                          f"steps before run.t_end (at most {MAX_SAMPLES})")
+    if ramp.rate > 0:
+        final = ramp.density(density, run.t_end)
+        if not final <= limits.DENSITY_RANGE[1]:
+            raise ConfigError(f"density_ramp.rate: the density would reach {final:g} kg/m^3 "
+                              f"(> {limits.DENSITY_RANGE[1]:g}) before run.t_end")
+    if ramp.rate < 0:
         final = ramp.density(density, run.t_end)
         if not final > 0:
             raise ConfigError(f"density_ramp.rate: the density would fall to {final:g} kg/m^3 "
@@ -466,24 +584,24 @@ def _plots(raw: Any) -> tuple[dict, PlotSettings]:
     if raw_points is not None:
         if not isinstance(raw_points, Mapping):
             raise ConfigError(f"plots.points must be a mapping of names to [x, y], got "
-                              f"{raw_points!r}")
+                              f"{show(raw_points)}")
         for name, value in raw_points.items():
             if not isinstance(name, str) or not _POINT_NAME.match(name):
                 raise ConfigError(f"plots.points: a point name must be a letter followed by "
-                                  f"up to 15 letters, digits or _, got {name!r}")
+                                  f"up to 15 letters, digits or _, got {show(name)}")
             points[name] = _vector(value, f"plots.points.{name}", 2)
     times = p.get("outline_times")
     if times is not None:
         if not isinstance(times, (list, tuple)) or not times:
             raise ConfigError(f"plots.outline_times must be a non-empty list of times (s), "
-                              f"got {times!r}")
+                              f"got {show(times)}")
         times = tuple(_number(v, f"plots.outline_times[{i}]", ge=0)
                       for i, v in enumerate(times))
     title = p.get("title", "")
     if title is None:
         title = ""
     if not isinstance(title, str) or "\n" in title:
-        raise ConfigError(f"plots.title must be a one-line string, got {title!r}")
+        raise ConfigError(f"plots.title must be a one-line string, got {show(title)}")
     settings = PlotSettings(points=points, outline_times=times, title=title)
     data = {"points": {k: list(v) for k, v in points.items()},
             "outline_times": None if times is None else list(times), "title": title}
@@ -494,11 +612,11 @@ def _drive_table(raw: Any) -> tuple[dict, DriveTable]:
     d = _section(raw, "drive_table", ("mode", "times", "values"))
     mode = d.get("mode")
     if mode not in ("couple", "contraction"):
-        raise ConfigError(f"drive_table.mode must be 'couple' or 'contraction', got {mode!r}")
+        raise ConfigError(f"drive_table.mode must be 'couple' or 'contraction', got {show(mode)}")
     times, values = d.get("times"), d.get("values")
     if not isinstance(times, list) or not times:
         raise ConfigError(f"drive_table.times must be a non-empty list of times (s), got "
-                          f"{times!r}")
+                          f"{show(times)}")
     if not isinstance(values, list) or len(values) != len(times):
         raise ConfigError("drive_table.values must be a list with one entry per time")
     ts = [_number(t, f"drive_table.times[{k}]", ge=0) for k, t in enumerate(times)]
@@ -508,7 +626,7 @@ def _drive_table(raw: Any) -> tuple[dict, DriveTable]:
     if mode == "contraction":
         for k, (gamma, _) in enumerate(vs):
             if not gamma > 0:
-                raise ConfigError(f"drive_table.values[{k}]: gamma must be > 0, got {gamma!r}")
+                raise ConfigError(f"drive_table.values[{k}]: gamma must be > 0, got {show(gamma)}")
     table = DriveTable(mode=mode, times=tuple(ts), values=tuple(vs))
     return {"mode": mode, "times": ts, "values": [list(v) for v in vs]}, table
 
@@ -540,7 +658,7 @@ def load_config(source: Mapping | str | Path | RunConfig) -> RunConfig:
         return source
     raw = read_yaml(source) if isinstance(source, (str, Path)) else source
     if not isinstance(raw, Mapping):
-        raise ConfigError(f"a config must be a mapping with at least 'body', got {raw!r}")
+        raise ConfigError(f"a config must be a mapping with at least 'body', got {show(raw)}")
     top = _section(raw, "", _TOP)
     gravity = _vector(top.get("gravity", [0.0, -9.81]), "gravity", 2)
     body, shape, material = parse_body(top.get("body"))

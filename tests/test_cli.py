@@ -349,6 +349,12 @@ def bad_inputs(tmp_path):
     (tmp_path / "max_steps.yaml").write_text(
         "body: {shape: disk}\ninitial: {clearance: 0.01}\n"
         "run: {t_end: 0.05, max_steps: 100000000000000000000}\n")
+    (tmp_path / "close.yaml").write_text("body: {shape: disk}\ninitial: {clearance: 1.0e-5}\n")
+    (tmp_path / "binary.yaml").write_bytes(bytes(range(256)) * 4)
+    nested = "".join(f"{n}: &{n} [{','.join([f'*{p}'] * 9)}]\n"
+                     for p, n in zip("abcdefgh", "bcdefghi", strict=True))
+    (tmp_path / "bomb.yaml").write_text("a: &a [x,x,x,x,x,x,x,x,x]\n" + nested
+                                        + "body: {shape: disk, size: *i}\n")
     (tmp_path / "afile").write_text("not a folder\n")
     (tmp_path / "elsewhere.npz").write_text("someone else's file\n")
     (tmp_path / "link.npz").symlink_to(tmp_path / "elsewhere.npz")
@@ -422,6 +428,10 @@ BAD = [
     (["simulate", "fig10_nothing"], 2, "'fig10_nothing'"),
     (["simulate", "{tmp}/max_steps.yaml"], 2, "run.max_steps must be an integer in [1, 92233720"),
     (["simulate", "fig4_frictionless", "--t-end", "1e9"], 2, "raise run.output_interval"),
+    (["simulate", "fig4_frictionless", "--tol", "1e-300"], 2, "run.tol must be >= 1e-12"),
+    (["simulate", "{tmp}/close.yaml"], 2, "deep inside the contact layer"),
+    (["simulate", "{tmp}/binary.yaml"], 2, "binary.yaml' is not UTF-8 text"),
+    (["simulate", "{tmp}/bomb.yaml"], 2, "once its aliases are expanded"),
     (["simulate", "fig4_frictionless", "--out", "{tmp}/link.npz"], 2, "is a symbolic link"),
     (["simulate", "fig4_frictionless", "--out", "{tmp}/linkdir"], 2, "symbolic link"),
     (["simulate", "fig4_frictionless", "--out", "{tmp}/afile"], 2, "is a file, not a folder"),

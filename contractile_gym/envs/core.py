@@ -40,6 +40,24 @@ def status_message(code: int) -> str:
     return STATUS_MESSAGES.get(int(code), "ok")
 
 
+def check_actions(action, shape: tuple[int, ...], name: str = "action") -> np.ndarray:
+    """``action`` as a float64 array of exactly ``shape``; real numbers only (float or
+    integer dtypes, as ``action_space.sample()`` or a float array gives): a bool,
+    complex, string or object array, or another shape, is a ValueError saying what is
+    expected.  NaN and inf are refused by :meth:`EnvCore.step`."""
+    expected = (f"a real (float or int) array of shape {shape} such as "
+                f"action_space.sample()")
+    try:
+        a = np.asarray(action)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be {expected}, got {type(action).__name__}") from None
+    if a.dtype.kind not in "fiu":
+        raise ValueError(f"{name} must be {expected}, got dtype {a.dtype}")
+    if a.shape != shape:
+        raise ValueError(f"{name} must be {expected}, got shape {a.shape}")
+    return a.astype(np.float64, copy=False)
+
+
 class EnvCore:
     """N bodies of one configuration and task, stepped together."""
 

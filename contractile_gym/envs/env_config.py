@@ -11,6 +11,7 @@ trained on as it is.  A wrong value raises a ``ValueError`` naming the key.
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,7 +21,7 @@ import numpy as np
 
 from contractile_gym.config import RunConfig, parse_body, parse_contact, read_yaml
 from contractile_gym.envs.task import Task
-from contractile_gym.physics import checks
+from contractile_gym.physics import checks, limits
 from contractile_gym.physics.batch import DEFAULT_TOL
 from contractile_gym.physics.params import BodyModel, Drive, Support
 
@@ -128,7 +129,8 @@ class EnvConfig:
         set_ = object.__setattr__
         mode = self.task.default_action_mode if self.action_mode is None else self.action_mode
         set_(self, "action_mode", checks.choice(mode, "action_mode", ACTION_MODES))
-        set_(self, "gravity", _positive("gravity", self.gravity))
+        set_(self, "gravity", checks.number(self.gravity, "gravity", gt=0,
+                                            le=limits.GRAVITY_MAX))
         for name in ("frame_dt", "max_rate"):
             set_(self, name, _positive(name, getattr(self, name)))
         set_(self, "reset_noise_scale",
@@ -148,9 +150,31 @@ class EnvConfig:
         exclude = bool(exclude) if isinstance(exclude, np.bool_) else exclude
         set_(self, "exclude_current_positions_from_observation",
              checks.boolean(exclude, "exclude_current_positions_from_observation"))
+        if mode == "contraction" and self.max_couple is not None:
+            raise checks.ParameterError(
+                f"max_couple applies to action_mode 'couple' only (contraction mode scales "
+                f"its actions by max_rate), got max_couple={checks.show(self.max_couple)}")
         self._resolve_body(mode)
         set_(self, "max_couple", self.max_rate * self.mu_v if self.max_couple is None
              else _positive("max_couple", self.max_couple))
+        self._check_cost()
+
+    def _check_cost(self) -> None:
+        """Refuse a body whose fastest elastic mode needs more integrator steps per
+        control step than limits.STEPS_MAX; warn above STEPS_WARN."""
+        steps = limits.steps_per_interval(self.model, self.dt, self.tol)
+        omega = limits.fastest_mode(self.model)
+        m = self.model
+        why = (f"c1={m.material.c1:g} Pa (with density={m.material.density:g} kg/m^3, "
+               f"size={m.shape.size:g} m) gives a fastest elastic mode of {omega:.3g} rad/s: "
+               f"at tol={self.tol:g} and dt={self.dt:g} s one env step takes about "
+               f"{steps:.3g} integrator steps (the standard body about 20)")
+        if steps > limits.STEPS_MAX:
+            raise checks.ParameterError(f"{why}, more than {limits.STEPS_MAX}, the most "
+                                        f"allowed: lower c1, frame_skip or frame_dt, or raise "
+                                        f"tol")
+        if steps > limits.STEPS_WARN:
+            warnings.warn(f"{why}, {steps / 20:.0f} times the standard cost", stacklevel=4)
 
     def _resolve_body(self, mode: str) -> None:
         """The body and contact sections (standard, or from ``body``), the flat keywords

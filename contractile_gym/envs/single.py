@@ -8,8 +8,9 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.error import ResetNeeded
 
-from contractile_gym.envs.core import EnvCore, status_message
+from contractile_gym.envs.core import EnvCore, check_actions, status_message
 from contractile_gym.envs.env_config import EnvConfig
 from contractile_gym.envs.features import observation_bounds
 from contractile_gym.envs.task import Task
@@ -47,6 +48,7 @@ class ContractileEnv(gym.Env):
         self._action = np.zeros((1, self.config.action_dim))
         self._trace: deque = deque(maxlen=max(self._trace_length, 1))
         self._renderer = None
+        self._needs_reset = True
 
     # --- properties ------------------------------------------------------------
     @property
@@ -76,6 +78,7 @@ class ContractileEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         self._core.reset([0], [self.np_random])
+        self._needs_reset = False
         t = self._core.terms[0]
         self._trace.clear()
         self._trace.append((float(t[layout.T_X]), float(t[layout.T_Y])))
@@ -88,13 +91,9 @@ class ContractileEnv(gym.Env):
         return self._core.obs[0].copy(), info
 
     def step(self, action):
-        a = np.asarray(action, dtype=np.float64)
-        if a.shape != (self.config.action_dim,):
-            a = a.reshape(-1)
-            if a.shape != (self.config.action_dim,):
-                raise ValueError(f"action must have shape ({self.config.action_dim},), got "
-                                 f"{np.shape(action)}")
-        self._action[0] = a
+        if self._needs_reset:
+            raise ResetNeeded("Cannot call env.step() before calling env.reset()")
+        self._action[0] = check_actions(action, (self.config.action_dim,))
         status = int(self._core.step(self._action)[0])
         failed = status != layout.STATUS_OK
         t = self._core.terms[0]

@@ -24,13 +24,15 @@ from __future__ import annotations
 
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.error import ResetNeeded
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from contractile_gym.envs.core import EnvCore
+from contractile_gym.envs.core import EnvCore, check_actions
 from contractile_gym.envs.env_config import EnvConfig
 from contractile_gym.envs.features import observation_bounds
 from contractile_gym.envs.task import Task
@@ -86,6 +88,7 @@ class ContractileVectorEnv(VectorEnv):
         self._actions = np.zeros((self.num_envs, self.config.action_dim))
         self._renderers: list | None = None
         self._traces = [[] for _ in range(self.num_envs)]
+        self._needs_reset = True
 
     # --- properties ----------------------------------------------------------------
     @property
@@ -117,13 +120,21 @@ class ContractileVectorEnv(VectorEnv):
         n = self.num_envs
         if seed is None:
             seeds: list[int | None] = [None] * n
-        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+        elif _is_seed(seed):
             seeds = [int(seed) + i for i in range(n)]
         else:
+            what = f"seed must be None, a non-negative int or a list of {n} such seeds (None " \
+                f"allowed), got {checks.show(seed)}"
+            if not isinstance(seed, (list, tuple, np.ndarray)):
+                raise ValueError(what)
             seeds = list(seed)
-            if len(seeds) != n:
-                raise ValueError(f"seed must be an int or a list of {n} seeds, got {seed!r}")
+            if len(seeds) != n or not all(s is None or _is_seed(s) for s in seeds):
+                raise ValueError(what)
+            seeds = [None if s is None else int(s) for s in seeds]
         mask = np.ones(n, dtype=np.bool_)
+        if self._needs_reset and options and "reset_mask" in options:
+            raise ResetNeeded("Cannot call reset(options={'reset_mask': ...}) before a full "
+                              "reset()")
         if options and "reset_mask" in options:
             mask = np.asarray(options["reset_mask"], dtype=np.bool_)
             if mask.shape != (n,):
@@ -134,6 +145,7 @@ class ContractileVectorEnv(VectorEnv):
                 self._rngs[i], _ = seeding.np_random(seeds[i])
         self._reset_bodies(idx)
         self._autoreset[idx] = False
+        self._needs_reset = False
         return self._core.obs.copy(), self._reset_info()
 
     def _reset_bodies(self, idx: np.ndarray) -> None:
@@ -147,9 +159,9 @@ class ContractileVectorEnv(VectorEnv):
 
     # --- step ------------------------------------------------------------------
     def step(self, actions):
-        a = np.asarray(actions, dtype=np.float64)
-        if a.shape != self._actions.shape:
-            raise ValueError(f"actions must have shape {self._actions.shape}, got {a.shape}")
+        if self._needs_reset:
+            raise ResetNeeded("Cannot call env.step() before calling env.reset()")
+        a = check_actions(actions, self._actions.shape, "actions")
         g = self._core
         n = self.num_envs
         resetting = self._autoreset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP \
@@ -210,6 +222,10 @@ class ContractileVectorEnv(VectorEnv):
     # --- rendering -------------------------------------------------------------
     def render(self):
         if self.render_mode is None:
+            gym.logger.warn("You are calling render method without specifying any render mode. "
+                            "You can specify the render_mode at initialization, e.g. "
+                            f'gym.make_vec("{self.task.env_id}", num_envs={self.num_envs}, '
+                            'vectorization_mode="vector_entry_point", render_mode="rgb_array")')
             return None
         from contractile_gym.rendering import Renderer, scene_from_state
 
@@ -235,6 +251,11 @@ class ContractileVectorEnv(VectorEnv):
             for r in self._renderers:
                 r.close()
             self._renderers = None
+
+
+def _is_seed(value: Any) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)) \
+        and value >= 0
 
 
 def _with_masks(info: dict[str, Any], n: int) -> dict[str, Any]:

@@ -9,11 +9,12 @@ material field, ``contact.nu_f``, ``support.normal``, ``drive.gamma0``), and
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from contractile_gym.physics import checks, layout
+from contractile_gym.physics import checks, layout, limits
 from contractile_gym.physics.shapes import Shape, calibrated_alpha_r, disk
 
 
@@ -28,11 +29,12 @@ class Material:
     mu_v: float = 1.0e6  # Pa s, resistance to contraction
 
     def __post_init__(self) -> None:
-        checks.number(self.density, "body.density", gt=0)
+        checks.number(self.density, "body.density", ge=limits.DENSITY_RANGE[0],
+                      le=limits.DENSITY_RANGE[1])
         checks.boolean(self.rigid, "body.rigid")
-        checks.number(self.c1, "body.c1", gt=0)
-        checks.number(self.mu, "body.mu", ge=0)
-        checks.number(self.mu_v, "body.mu_v", gt=0)
+        checks.number(self.c1, "body.c1", gt=0, le=limits.C1_MAX)
+        checks.number(self.mu, "body.mu", ge=0, le=limits.MU_MAX)
+        checks.number(self.mu_v, "body.mu_v", gt=0, le=limits.MU_V_MAX)
 
 
 @dataclass(frozen=True)
@@ -64,7 +66,8 @@ class Contact:
         if self.alpha_r is not None:
             checks.number(self.alpha_r, "contact.alpha_r", gt=0)
         if self.calibration_edge is not None:
-            checks.number(self.calibration_edge, "contact.calibration_edge", gt=0)
+            checks.number(self.calibration_edge, "contact.calibration_edge",
+                          ge=limits.SIZE_RANGE[0], le=limits.SIZE_RANGE[1])
         for name in ("beta_r", "beta_a", "beta_d", "beta_f"):
             checks.number(getattr(self, name), f"contact.{name}", ge=0)
         if self.beta_a > 0 and self.nu_a >= self.nu_r:
@@ -81,6 +84,9 @@ class Support:
 
     def __post_init__(self) -> None:
         n = np.array(checks.vector(self.normal, "support.normal", 2))
+        for i, c in enumerate(checks.vector(self.point, "support.point", 2)):
+            checks.number(c, f"support.point[{i}]", ge=-limits.COORDINATE_MAX,
+                          le=limits.COORDINATE_MAX)
         if not np.hypot(*n) > 0:
             raise checks.ParameterError(f"support.normal must be a non-zero 2-vector, got "
                                         f"{self.normal!r}")
@@ -129,11 +135,16 @@ class Drive:
         if self.kind not in DRIVE_KINDS:
             raise checks.ParameterError(f"drive.kind must be one of {sorted(DRIVE_KINDS)}, got "
                                         f"{self.kind!r}")
-        for name in ("qc_a", "qc_b", "qa_a", "qa_b", "omega", "phase", "axis0", "spin",
-                     "x11", "x12", "x21", "t0"):
-            checks.number(getattr(self, name), f"drive.{name}")
+        bounds = dict.fromkeys(("qc_a", "qc_b", "qa_a", "qa_b"), limits.COUPLE_MAX)
+        bounds.update(dict.fromkeys(("omega", "spin", "x11", "x12", "x21"),
+                                    limits.DRIVE_RATE_MAX))
+        bounds.update(dict.fromkeys(("phase", "axis0", "t0"), 1.0e6))
+        for name, bound in bounds.items():
+            checks.number(getattr(self, name), f"drive.{name}", ge=-bound, le=bound)
         checks.number(self.gamma0, "drive.gamma0", gt=0.0, lt=2.0)  # G stays positive
         g0 = checks.vector(self.g0, "drive.g0", 4)
+        for i, c in enumerate(g0):
+            checks.number(c, f"drive.g0[{i}]", ge=-limits.G_ENTRY_MAX, le=limits.G_ENTRY_MAX)
         if abs(g0[0] * g0[3] - g0[1] * g0[2] - 1.0) > 1e-9:
             raise checks.ParameterError(f"drive.g0 must be a 2x2 matrix (row-major) with det 1, "
                                         f"got {self.g0!r}")
@@ -170,7 +181,18 @@ class BodyModel:
     drive: Drive = field(default_factory=Drive)
 
     def __post_init__(self) -> None:
-        checks.vector(self.gravity, "gravity", 2)
+        g = checks.vector(self.gravity, "gravity", 2)
+        if not math.hypot(*g) <= limits.GRAVITY_MAX:
+            raise checks.ParameterError(f"gravity must have a magnitude <= "
+                                        f"{limits.GRAVITY_MAX:g} m/s^2, got {list(g)}")
+        size_key = "body.vertices (diameter)" if self.shape.kind == "polygon" else "body.size"
+        checks.number(self.shape.size, size_key, ge=limits.SIZE_RANGE[0],
+                      le=limits.SIZE_RANGE[1])
+        limits.check_d0(self.contact.d0, self.shape.size, size_key)
+        if self.contact.calibration_edge is not None:
+            limits.check_d0(self.contact.d0, self.contact.calibration_edge,
+                            "contact.calibration_edge")
+        limits.check_derived(self, self.alpha_r)
         if self.material.rigid and self.drive.kind != "passive":
             raise checks.ParameterError("a rigid body cannot contract: drive.kind must be "
                                         "'passive'")
