@@ -624,9 +624,17 @@ def _drive_table(raw: Any) -> tuple[dict, DriveTable]:
         raise ConfigError("drive_table.times must start at 0 and increase strictly")
     vs = [tuple(_vector(v, f"drive_table.values[{k}]", 2)) for k, v in enumerate(values)]
     if mode == "contraction":
-        for k, (gamma, _) in enumerate(vs):
-            if not gamma > 0:
-                raise ConfigError(f"drive_table.values[{k}]: gamma must be > 0, got {show(gamma)}")
+        g = limits.G_ENTRY_MAX
+        for k, (gamma, axis) in enumerate(vs):
+            if not 1.0 / g <= gamma <= g:
+                raise ConfigError(f"drive_table.values[{k}]: gamma must lie in [{1 / g:g}, "
+                                  f"{g:g}], got {show(gamma)}")
+            _number(axis, f"drive_table.values[{k}][1]", ge=-1.0e6, le=1.0e6)
+    else:
+        for k, v in enumerate(vs):
+            for j, q in enumerate(v):
+                _number(q, f"drive_table.values[{k}][{j}]", ge=-limits.COUPLE_MAX,
+                        le=limits.COUPLE_MAX)
     table = DriveTable(mode=mode, times=tuple(ts), values=tuple(vs))
     return {"mode": mode, "times": ts, "values": [list(v) for v in vs]}, table
 

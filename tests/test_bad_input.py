@@ -139,6 +139,12 @@ ROWS = [
     ("omega 1e300", lambda p: simulate({**BASE, "drive": {"kind": "rotating_contraction",
                                                           "gamma0": 1.2, "omega": 1e300}}),
      ParameterError, "drive.omega must be <= 10000"),
+    ("table gamma 1e300", lambda p: simulate({**BASE, "drive_table": {
+        "mode": "contraction", "times": [0.0, 0.1], "values": [[1.0, 0.0], [1e300, 0.0]]}}),
+     ParameterError, "drive_table.values[1]: gamma must lie in [0.01, 100]"),
+    ("table couple 1e300", lambda p: simulate({**BASE, "drive_table": {
+        "mode": "couple", "times": [0.0], "values": [[1e300, 0.0]]}}),
+     ParameterError, "drive_table.values[0][0] must be <= 1e+12"),
     ("ramp rate 1e300", lambda p: simulate({**BASE, "density_ramp": {"rate": 1e300}}),
      ParameterError, "density_ramp.rate: the density would reach"),
     ("ramp interval 1e-300", lambda p: simulate({**BASE, "density_ramp": {

@@ -348,7 +348,7 @@ def test_couple_table_holds_each_value():
     ({"mode": "couple", "times": [0.1], "values": [[1, 0]]}, "start at 0"),
     ({"mode": "couple", "times": [0, 0], "values": [[1, 0], [2, 0]]}, "increase strictly"),
     ({"mode": "couple", "times": [0, 1], "values": [[1, 0]]}, "one entry per time"),
-    ({"mode": "contraction", "times": [0], "values": [[-1, 0]]}, "gamma must be > 0"),
+    ({"mode": "contraction", "times": [0], "values": [[-1, 0]]}, r"gamma must lie in \[0.01,"),
     ({"mode": "couple", "times": [0], "values": [[1, 0]], "every": 1}, "drive_table.every"),
 ])
 def test_bad_drive_table_is_refused(table, match):
