@@ -127,8 +127,8 @@ REFUSED = [
     (with_("body.rigid", "yes"), "body.rigid"),
     (with_("gravity", [0, -9.81, 0]), "gravity"),
     (with_("support.point", "origin"), "support.point"),
-    (with_("body.density", -1), "body.density must be > 0, got -1"),
-    (with_("body.density", 0), "body.density must be > 0"),
+    (with_("body.density", -1), "body.density must be >= 0.001, got -1"),
+    (with_("body.density", 0), "body.density must be >= 0.001"),
     (with_("body.density", float("nan")), "body.density"),
     (with_("body.c1", 0), "body.c1"),
     (with_("body.mu", -1), "body.mu"),
@@ -348,7 +348,7 @@ def test_couple_table_holds_each_value():
     ({"mode": "couple", "times": [0.1], "values": [[1, 0]]}, "start at 0"),
     ({"mode": "couple", "times": [0, 0], "values": [[1, 0], [2, 0]]}, "increase strictly"),
     ({"mode": "couple", "times": [0, 1], "values": [[1, 0]]}, "one entry per time"),
-    ({"mode": "contraction", "times": [0], "values": [[-1, 0]]}, "gamma must be > 0"),
+    ({"mode": "contraction", "times": [0], "values": [[-1, 0]]}, r"gamma must lie in \[0.01,"),
     ({"mode": "couple", "times": [0], "values": [[1, 0]], "every": 1}, "drive_table.every"),
 ])
 def test_bad_drive_table_is_refused(table, match):
