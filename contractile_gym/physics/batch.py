@@ -16,7 +16,9 @@ from contractile_gym.physics.integrator import SMOOTH_REFRESH, advance_parallel,
 from contractile_gym.physics.observation import observe_parallel, observe_serial
 from contractile_gym.physics.params import BodyModel
 
-DEFAULT_TOL = 1e-3  # energy residual ~ 1-2 x tol of the energy scale; use 1e-4..1e-6 for physics
+# env episodes at 1e-3: energy residual within ~1e-3 of the mechanical energy for any action
+# pattern (benchmarks/energy_audit.py); use 1e-4..1e-6 for physics
+DEFAULT_TOL = 1e-3
 DEFAULT_MAX_STEPS = 10_000_000
 FIRST_TRIAL_STEP = 1e-4  # s; the controller adapts it within a few steps
 PARALLEL_MIN_BODIES = 8  # below this, thread start-up costs more than it saves

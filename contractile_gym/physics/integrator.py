@@ -11,9 +11,20 @@ smooth contact-free part by finite differences, refreshed every SMOOTH_REFRESH s
 Since qdot = v exactly, the linear systems reduce to ndof x ndof (see advance_body).
 
 A step is rejected and retried smaller when the error estimate exceeds the tolerance,
-when any stage would put a boundary point at d <= 0 (or chi <= 0), or when anything
-becomes non-finite.  A body that cannot go on gets a status code; it never returns
-garbage.
+when its energy balance does not close (below), when any stage would put a boundary
+point at d <= 0 (or chi <= 0), or when anything becomes non-finite.
+
+Error weights: the mechanical state relative to its size and to absolute scales
+(:func:`absolute_tolerances`); the two energy integrals relative to the step's own
+increment (never their running total, which grows without bound), and their difference
+work - dissipation, in which mu_v |X|^2 cancels, likewise.  The energy test: the step's
+defect  E(y1) - E(y0) - dW + dD  (E = K + U + Phi + W_contact) may be at most
+:func:`energy_rate_tolerance` x h if positive (energy created), LOSS_FACTOR x that if
+negative.  Without it the local errors, each within the tolerance, add up over the
+envs' many short steps to a systematic gain or loss (up to +6 % / -22 % of the
+mechanical energy per episode at tol 1e-3, benchmarks/energy_audit.py).
+
+A body that cannot go on gets a status code; it never returns garbage.
 """
 
 from __future__ import annotations
@@ -27,6 +38,7 @@ from contractile_gym.physics import layout
 from contractile_gym.physics.drives import MODE_COUPLE, drive_mode
 from contractile_gym.physics.dynamics import evaluate
 from contractile_gym.physics.jacobian import contact_free, contact_jacobian, smooth_jacobian
+from contractile_gym.physics.observation import stored_energy
 
 GAMMA = 0.435866521508459
 ALPHA = np.array((
@@ -51,6 +63,13 @@ SHRINK_MIN = 0.2
 INADMISSIBLE_SHRINK = 0.25
 H_MIN = 1e-14
 SMOOTH_REFRESH = 20  # accepted steps between refreshes of the smooth part of the Jacobian
+# step control by the energy balance (see energy_rate_tolerance): measured on the envs'
+# bang-bang and random actions (benchmarks/energy_audit.py), the weakest bound that keeps
+# their residual within 1e-3 of the mechanical energy
+ENERGY_RATE = 0.25
+LOSS_FACTOR = 2.0  # energy a step may lose, in units of what it may create
+ENERGY_MIN_STEP = 1e-6  # s; shorter steps are not refused by the energy test
+ROUNDOFF = 1e-14  # relative round-off allowed in a step's energy balance (~50 ulp)
 
 
 @njit(cache=True, error_model="numpy")
@@ -114,6 +133,26 @@ def absolute_tolerances(prm, iprm, tol, atol):
         atol[layout.G_TH + i] = tol * d0 / size
     atol[layout.Z_DISSIPATED] = tol * es
     atol[layout.Z_WORK] = tol * es
+
+
+@njit(cache=True, error_model="numpy")
+def energy_rate_tolerance(prm, tol):
+    """Power (W per m depth) a step may create: its balance defect must stay <= this x h.
+
+    ENERGY_RATE x sqrt(tol x 1e-3) x m |g| sqrt(|g| d0) (the weight times the contact
+    velocity scale); a step may lose LOSS_FACTOR x as much.  Against the time step, so a
+    run's residual is bounded by its duration, not by its step count: 0.11 W at tol 1e-3
+    for the envs' disk, 2 J over a 20 s episode holding ~300-7000 J of mechanical energy.
+    The square root: at tight tolerances the ordinary error test already holds the
+    balance (~tol^0.75), a bound linear in tol would only add steps there.
+    """
+    tol_e = math.sqrt(tol * 1e-3)
+    g = math.sqrt(prm[layout.P_GX] ** 2 + prm[layout.P_GY] ** 2)
+    d0 = prm[layout.P_D0]
+    if g > 0.0:
+        return ENERGY_RATE * tol_e * prm[layout.P_MASS] * g * math.sqrt(g * d0)
+    # no gravity: the velocity scale of absolute_tolerances (d0 per second)
+    return ENERGY_RATE * tol_e * prm[layout.P_MASS] * d0 * d0
 
 
 def global_error_estimate(prm, state, tol: float, duration: float) -> np.ndarray:
@@ -188,6 +227,10 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
     moments = evaluate(t, y, prm, iprm, verts, drv, f0)
     if not moments[0] > 0.0 or not _finite(f0, ny):
         return t, h, layout.STATUS_BAD_INPUT
+    e_cur = stored_energy(t, y, prm, iprm, verts, drv)
+    erate = energy_rate_tolerance(prm, tol)
+    # magnitude of the terms summed in the energy (2 c1 vol |F|^2 ~ 4 c1 vol): round-off
+    e_mag = 4.0 * prm[layout.P_C1] * prm[layout.P_VOL] if iprm[layout.I_RIGID] == 0 else 0.0
 
     steps = 0
     just_rejected = False  # no growth right after a rejection (avoids accept/reject cycles)
@@ -269,6 +312,7 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
         err = math.inf
         if ok:
             err = 0.0
+            e_net = 0.0
             for i in range(ny):
                 acc = y[i]
                 e = 0.0
@@ -278,13 +322,47 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
                 ynew[i] = acc
                 if i >= layout.G_TH and i <= layout.G_CH and not couple:
                     continue
+                if i == layout.Z_DISSIPATED or i == layout.Z_WORK:
+                    # the energy integrals: relative to this step's increment, never to
+                    # the running total (which would let their error grow with it)
+                    err = max(err, abs(e) / (atol[i] + tol * abs(acc - y[i])))
+                    e_net += e if i == layout.Z_WORK else -e
+                    continue
                 err = max(err, abs(e) / (atol[i] + tol * max(abs(y[i]), abs(acc))))
+            # work - dissipation, what the balance sees: mu_v |X|^2 is in both and
+            # cancels there, so it must not loosen this test
+            d_net = (ynew[layout.Z_WORK] - y[layout.Z_WORK]) - (
+                ynew[layout.Z_DISSIPATED] - y[layout.Z_DISSIPATED])
+            err = max(err, abs(e_net) / (atol[layout.Z_WORK] + tol * abs(d_net)))
             ok = math.isfinite(err)
         if ok and err <= 1.0:
             # the accepted state must be admissible too; its derivative starts the next step
             new_moments = evaluate(t + hh, ynew, prm, iprm, verts, drv, f)
-            if new_moments[0] > 0.0 and _finite(f, ny):
+            ok = new_moments[0] > 0.0 and _finite(f, ny)
+            e_new = e_cur
+            if ok:
+                e_new = stored_energy(t + hh, ynew, prm, iprm, verts, drv)
+                ok = math.isfinite(e_new)
+            if ok:
+                # the step's energy balance: what it created or lost, against a power
+                d_w = ynew[layout.Z_WORK] - y[layout.Z_WORK]
+                d_d = ynew[layout.Z_DISSIPATED] - y[layout.Z_DISSIPATED]
+                defect = e_new - e_cur - d_w + d_d
+                # round-off of the energy and of the running integrals (large in couple
+                # mode): without it a fast transient could drive h to underflow
+                floor = ROUNDOFF * (abs(e_new) + abs(e_cur) + e_mag + abs(ynew[layout.Z_WORK])
+                                    + abs(ynew[layout.Z_DISSIPATED]))
+                # energy created is held to erate; energy lost (the damping of stiff
+                # contact modes a large L-stable step does not resolve) to LOSS_FACTOR x
+                cap = erate * hh + floor
+                err_e = max(defect, -defect / LOSS_FACTOR) / cap
+                # below ENERGY_MIN_STEP the step resolves the contact's own relaxation;
+                # there the ordinary error test alone decides (no underflow spiral)
+                if hh > ENERGY_MIN_STEP or err_e <= 1.0:
+                    err = max(err, err_e)
+            if ok and err <= 1.0:
                 moments = new_moments
+                e_cur = e_new
                 fresh = False
                 smooth_age[0] += 1
                 t = t_end if last else t + hh
@@ -300,7 +378,6 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
                 if not last or fac < 1.0:
                     h = hh * max(SHRINK_MIN, fac)
                 continue
-            ok = False
         counters[1] += 1
         just_rejected = True
         if ok:

@@ -15,9 +15,34 @@ from numba import njit, prange
 
 from contractile_gym.physics import layout
 from contractile_gym.physics.contact import contact_potential, min_distance, support_frame
+from contractile_gym.physics.drives import MODE_PRESCRIBED, drive_mode, prescribed_contraction
 from contractile_gym.physics.dynamics import body_matrices, euler_tensor, relaxed_shape
+from contractile_gym.physics.kinematics import matrix_of
 from contractile_gym.physics.linalg2 import IDENTITY, ddot, inv, mm
 from contractile_gym.physics.material import strain_energy_density
+
+
+@njit(cache=True, error_model="numpy")
+def stored_energy(t, y, prm, iprm, verts, drv):
+    """K + U + Phi + W of a state row (the integrator's energy-balance test uses it).
+
+    The same arithmetic as the energy rows of :func:`observe`; inf at the support.
+    """
+    rigid = iprm[layout.I_RIGID] == 1
+    r, u, pm, pd = body_matrices(y, rigid)
+    p0 = (y[layout.Q_X], y[layout.Q_Y])
+    mass = prm[layout.P_MASS]
+    e = (0.5 * mass * (y[layout.V_X] ** 2 + y[layout.V_Y] ** 2)
+         + 0.5 * ddot(pd, mm(pd, euler_tensor(prm))))
+    e += -mass * (prm[layout.P_GX] * p0[0] + prm[layout.P_GY] * p0[1])
+    if not rigid:
+        kind = iprm[layout.I_DRIVE]
+        if drive_mode(kind) == MODE_PRESCRIBED:
+            g = prescribed_contraction(t, kind, drv)[0]
+        else:
+            g = matrix_of(y[layout.G_TH], y[layout.G_KA], y[layout.G_CH])
+        e += prm[layout.P_VOL] * strain_energy_density(mm(pm, inv(g)), prm[layout.P_C1])
+    return e + contact_potential(prm, iprm, verts, p0, pm)
 
 
 @njit(cache=True, error_model="numpy")
