@@ -66,7 +66,7 @@ SMOOTH_REFRESH = 20  # accepted steps between refreshes of the smooth part of th
 # step control by the energy balance (see energy_rate_tolerance): measured on the envs'
 # bang-bang and random actions (benchmarks/energy_audit.py), the weakest bound that keeps
 # their residual within 1e-3 of the mechanical energy
-ENERGY_RATE = 0.25
+ENERGY_RATE = 0.5
 LOSS_FACTOR = 2.0  # energy a step may lose, in units of what it may create
 ENERGY_MIN_STEP = 1e-6  # s; shorter steps are not refused by the energy test
 ROUNDOFF = 1e-14  # relative round-off allowed in a step's energy balance (~50 ulp)
@@ -141,8 +141,8 @@ def energy_rate_tolerance(prm, tol):
 
     ENERGY_RATE x sqrt(tol x 1e-3) x m |g| sqrt(|g| d0) (the weight times the contact
     velocity scale); a step may lose LOSS_FACTOR x as much.  Against the time step, so a
-    run's residual is bounded by its duration, not by its step count: 0.11 W at tol 1e-3
-    for the envs' disk, 2 J over a 20 s episode holding ~300-7000 J of mechanical energy.
+    run's residual is bounded by its duration, not by its step count: 0.22 W at tol 1e-3
+    for the envs' disk, 4.3 J over a 20 s episode holding ~300-7000 J of mechanical energy.
     The square root: at tight tolerances the ordinary error test already holds the
     balance (~tol^0.75), a bound linear in tol would only add steps there.
     """
