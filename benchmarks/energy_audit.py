@@ -148,7 +148,7 @@ def print_table(results: list[dict]) -> None:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--episodes", type=int, default=10,
-                    help="episodes per pattern (10, ~6 min on 2 cores; the full audit: 100)")
+                    help="episodes per pattern (10: 6-12 min on 2 cores; the full audit: 100)")
     ap.add_argument("--steps", type=int, default=None,
                     help="steps per episode (default: the env's, 1000 crawl / 500 jump)")
     ap.add_argument("--tol", type=float, default=None, help="integrator tolerance "

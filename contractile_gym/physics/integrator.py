@@ -63,9 +63,10 @@ SHRINK_MIN = 0.2
 INADMISSIBLE_SHRINK = 0.25
 H_MIN = 1e-14
 SMOOTH_REFRESH = 20  # accepted steps between refreshes of the smooth part of the Jacobian
-# step control by the energy balance (see energy_rate_tolerance): measured on the envs'
-# bang-bang and random actions (benchmarks/energy_audit.py), the weakest bound that keeps
-# their residual within 1e-3 of the mechanical energy
+# step control by the energy balance (see energy_rate_tolerance), set by the audit of the
+# envs' action patterns (benchmarks/energy_audit.py, tol 1e-3): at 0.5 every episode stays
+# within +2.8e-4 / -2.1e-3 of its mechanical energy (0.25: +1.1e-4 / -1.2e-3, 20 % more
+# steps); 2 with LOSS_FACTOR 1 let bang-bang actions create up to +1.2e-2
 ENERGY_RATE = 0.5
 LOSS_FACTOR = 2.0  # energy a step may lose, in units of what it may create
 ENERGY_MIN_STEP = 1e-6  # s; shorter steps are not refused by the energy test
