@@ -22,7 +22,7 @@ from contractile_gym.physics.batch import BodyBatch
 from contractile_gym.physics.energy_balance import balance, energy_scale, muv_dissipation
 from contractile_gym.scenarios import load_scenario
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
 from energy_audit import actions_of, run_pattern  # noqa: E402
 
 CREATED = 1e-3
@@ -75,7 +75,7 @@ def test_muv_part_is_exact_for_a_held_contraction_rate():
         rows.append(env.batch.observe())
     rows = np.stack(rows)
     prm = env.batch.prm
-    assert np.all(env._group.scale == 1.0)  # the stretch bound did not scale the rate
+    assert np.all(env.core.scale == 1.0)  # the stretch bound did not scale the rate
     m = muv_dissipation(rows, prm, env.batch.iprm, env.dt)
     rate = env.config.max_rate
     expected = prm[:, layout.P_VOL] * prm[:, layout.P_MUV] * rate**2 * steps * env.dt
