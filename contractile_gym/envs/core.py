@@ -10,6 +10,7 @@ run the same arithmetic (bit for bit).
 from __future__ import annotations
 
 import math
+import operator
 from typing import Any
 
 import numpy as np
@@ -40,6 +41,9 @@ COMMON_INFO = {
     "actuator_work": (layout.T_WORK, 1.0),
     "energy_scale": (layout.T_ENERGY_SCALE, 1.0),
 }
+_INFO_NAMES = tuple(COMMON_INFO)
+_INFO_COLUMNS = operator.itemgetter(*(col for col, _ in COMMON_INFO.values()))
+assert [k for k, (_, sign) in COMMON_INFO.items() if sign < 0] == ["reward_ctrl"]
 RESET_INFO = ("x_position", "y_position", "clearance", "energy", "energy_dissipated",
               "actuator_work", "energy_scale")
 
@@ -180,8 +184,8 @@ class EnvCore:
     # --- info --------------------------------------------------------------------
     def info_of(self, i: int) -> dict[str, float]:
         """The info keys of body ``i`` as floats (one env's step info)."""
-        t = self.terms[i].tolist()  # one conversion: Python floats, cheap to index
-        info = {k: sign * t[col] for k, (col, sign) in COMMON_INFO.items()}
+        info = dict(zip(_INFO_NAMES, _INFO_COLUMNS(self.terms[i].tolist()), strict=True))
+        info["reward_ctrl"] = -info["reward_ctrl"]  # the cost reported as a negative reward
         info.update(zip(self.task.term_names, self.task_terms[i].tolist(), strict=True))
         return info
 
