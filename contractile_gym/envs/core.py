@@ -57,17 +57,18 @@ def check_actions(action, shape: tuple[int, ...], name: str = "action") -> np.nd
     integer dtypes, as ``action_space.sample()`` or a float array gives): a bool,
     complex, string or object array, or another shape, is a ValueError saying what is
     expected.  NaN and inf are refused by :meth:`EnvCore.step`."""
-    expected = (f"a real (float or int) array of shape {shape} such as "
-                f"action_space.sample()")
     try:
         a = np.asarray(action)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be {expected}, got {type(action).__name__}") from None
+        a = None
+    if a is not None and a.shape == shape and a.dtype.kind in "fiu":  # the hot path
+        return a.astype(np.float64, copy=False)
+    expected = f"a real (float or int) array of shape {shape} such as action_space.sample()"
+    if a is None:
+        raise ValueError(f"{name} must be {expected}, got {type(action).__name__}")
     if a.dtype.kind not in "fiu":
         raise ValueError(f"{name} must be {expected}, got dtype {a.dtype}")
-    if a.shape != shape:
-        raise ValueError(f"{name} must be {expected}, got shape {a.shape}")
-    return a.astype(np.float64, copy=False)
+    raise ValueError(f"{name} must be {expected}, got shape {a.shape}")
 
 
 class EnvCore:
