@@ -52,10 +52,9 @@ def set_threads(n: int | None = None) -> int:
 
 
 def _threads_type(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    from contractile_gym.cli_args import integer
+
+    n = integer(text)
     try:
         return check_threads(n)
     except ValueError as err:  # argparse prefixes "argument --threads: "
