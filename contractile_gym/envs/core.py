@@ -10,7 +10,6 @@ run the same arithmetic (bit for bit).
 from __future__ import annotations
 
 import math
-import operator
 from typing import Any
 
 import numpy as np
@@ -22,28 +21,28 @@ from contractile_gym.physics.batch import STATUS_MESSAGES, BodyBatch
 from contractile_gym.physics.rest import rest_state
 from contractile_gym.physics.state import initial_state
 
-# info keys every task reports: name -> (step-terms column, sign)
+# info keys every task reports -> their step-terms column (the first NT_INFO, in order, so
+# one slice gives them all)
 COMMON_INFO = {
-    "x_position": (layout.T_X, 1.0),
-    "y_position": (layout.T_Y, 1.0),
-    "x_velocity": (layout.T_X_VELOCITY, 1.0),
-    "y_velocity": (layout.T_Y_VELOCITY, 1.0),
-    "clearance": (layout.T_CLEARANCE, 1.0),
-    "power": (layout.T_POWER, 1.0),
-    "energy": (layout.T_ENERGY, 1.0),
-    "reward_ctrl": (layout.T_R_CTRL, -1.0),
-    "drive_scale": (layout.T_DRIVE_SCALE, 1.0),
-    "couple_scale": (layout.T_COUPLE_SCALE, 1.0),
-    "power_scale": (layout.T_POWER_SCALE, 1.0),
+    "x_position": layout.T_X,
+    "y_position": layout.T_Y,
+    "x_velocity": layout.T_X_VELOCITY,
+    "y_velocity": layout.T_Y_VELOCITY,
+    "clearance": layout.T_CLEARANCE,
+    "power": layout.T_POWER,
+    "energy": layout.T_ENERGY,
+    "reward_ctrl": layout.T_REWARD_CTRL,
+    "drive_scale": layout.T_DRIVE_SCALE,
+    "couple_scale": layout.T_COUPLE_SCALE,
+    "power_scale": layout.T_POWER_SCALE,
     # the energy balance since the reset (J per m of depth): the integrator's residual is
     # energy - energy(reset) + energy_dissipated - actuator_work, against energy_scale
-    "energy_dissipated": (layout.T_DISSIPATED, 1.0),
-    "actuator_work": (layout.T_WORK, 1.0),
-    "energy_scale": (layout.T_ENERGY_SCALE, 1.0),
+    "energy_dissipated": layout.T_DISSIPATED,
+    "actuator_work": layout.T_WORK,
+    "energy_scale": layout.T_ENERGY_SCALE,
 }
 _INFO_NAMES = tuple(COMMON_INFO)
-_INFO_COLUMNS = operator.itemgetter(*(col for col, _ in COMMON_INFO.values()))
-assert [k for k, (_, sign) in COMMON_INFO.items() if sign < 0] == ["reward_ctrl"]
+assert list(COMMON_INFO.values()) == list(range(layout.NT_INFO))
 RESET_INFO = ("x_position", "y_position", "clearance", "energy", "energy_dissipated",
               "actuator_work", "energy_scale")
 
@@ -159,18 +158,18 @@ class EnvCore:
     def step(self, actions: np.ndarray, active: np.ndarray | None = None) -> np.ndarray:
         """Apply ``actions`` (N, A) float64 to the active bodies and advance them one
         control interval (inactive ones stay put).  Returns the status per body."""
-        if not actuation.commands_finite(actions):
-            raise ValueError("action contains NaN or inf; actions must be finite "
-                             "(values outside [-1, 1] are clipped)")
         b = self.batch
         if active is None:
             active = self.all_active
             duration = self.dt
         else:
             duration = np.where(active, self.dt, 0.0)
-        actuation.apply_commands(actions, active, self.command, b.t, b.state, b.prm, b.drive,
-                                 self.max_drive, self.frob2_max, self.dt, self.scale,
-                                 self.couple_max, self.power_max, self.factors)
+        if not actuation.apply_commands(actions, active, self.command, b.t, b.state, b.prm,
+                                        b.drive, self.max_drive, self.frob2_max, self.dt,
+                                        self.scale, self.couple_max, self.power_max,
+                                        self.factors):
+            raise ValueError("action contains NaN or inf; actions must be finite "
+                             "(values outside [-1, 1] are clipped)")
         status = b.advance(duration, raise_on_failure=False)
         self.rows = b.observe()
         self._measure(active)
@@ -185,8 +184,8 @@ class EnvCore:
     # --- info --------------------------------------------------------------------
     def info_of(self, i: int) -> dict[str, float]:
         """The info keys of body ``i`` as floats (one env's step info)."""
-        info = dict(zip(_INFO_NAMES, _INFO_COLUMNS(self.terms[i].tolist()), strict=True))
-        info["reward_ctrl"] = -info["reward_ctrl"]  # the cost reported as a negative reward
+        info = dict(zip(_INFO_NAMES, self.terms[i, :layout.NT_INFO].tolist(),
+                        strict=True))
         info.update(zip(self.task.term_names, self.task_terms[i].tolist(), strict=True))
         return info
 
@@ -195,10 +194,8 @@ class EnvCore:
         task's terms (or, after a reset, the reset keys)."""
         t = self.terms
         if reset:
-            return {k: t[:, COMMON_INFO[k][0]].copy() for k in RESET_INFO}
-        info: dict[str, Any] = {}
-        for k, (col, sign) in COMMON_INFO.items():
-            info[k] = sign * t[:, col] if sign < 0 else t[:, col].copy()
+            return {k: t[:, COMMON_INFO[k]].copy() for k in RESET_INFO}
+        info: dict[str, Any] = {k: t[:, col].copy() for k, col in COMMON_INFO.items()}
         for j, name in enumerate(self.task.term_names):
             info[name] = self.task_terms[:, j].copy()
         return info

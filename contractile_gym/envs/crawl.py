@@ -27,7 +27,7 @@ def crawl_reward(terms, active, params, task_terms):
         if not math.isfinite(r_fwd):
             r_fwd = 0.0
         task_terms[b, R_FORWARD] = r_fwd
-        terms[b, layout.T_REWARD] = r_fwd - terms[b, layout.T_R_CTRL]
+        terms[b, layout.T_REWARD] = r_fwd + terms[b, layout.T_REWARD_CTRL]
 
 
 def _direction(value: Any, name: str) -> float:

@@ -69,7 +69,7 @@ def features(rows, state, prev, reset_ref, active, include_x, w, scale, factors,
         t[layout.T_ENERGY] = (o[layout.O_KINETIC] + o[layout.O_GRAVITY] + o[layout.O_ELASTIC]
                               + o[layout.O_CONTACT])
         t[layout.T_REST_CLEARANCE] = rest_clearance[b]
-        t[layout.T_R_CTRL] = w[layout.W_CTRL] * cost_power / w[layout.W_WEIGHT]
+        t[layout.T_REWARD_CTRL] = -w[layout.W_CTRL] * cost_power / w[layout.W_WEIGHT]
         t[layout.T_REWARD] = 0.0
         t[layout.T_DRIVE_SCALE] = scale[b]
         t[layout.T_COUPLE_SCALE] = factors[b, actuation.FACTOR_COUPLE]

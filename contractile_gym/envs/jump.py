@@ -31,7 +31,7 @@ def jump_reward(terms, active, params, task_terms):
         task_terms[b, HEIGHT] = height
         task_terms[b, R_HEIGHT] = r_height
         task_terms[b, R_RISE] = r_rise
-        terms[b, layout.T_REWARD] = r_height + r_rise - terms[b, layout.T_R_CTRL]
+        terms[b, layout.T_REWARD] = r_height + r_rise + terms[b, layout.T_REWARD_CTRL]
 
 
 JUMP = Task(

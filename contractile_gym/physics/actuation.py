@@ -79,8 +79,8 @@ def stretch_bound_scale(g, b0, b1, b2, d0, d1, d2, dt, frob2_max):
     return lo
 
 
-@njit(cache=True, error_model="numpy")
-def commands_finite(commands):
+@njit(cache=True, error_model="numpy", inline="always")
+def _commands_finite(commands):
     for i in range(commands.shape[0]):
         for j in range(commands.shape[1]):
             if not math.isfinite(commands[i, j]):
@@ -156,7 +156,8 @@ def apply_commands(commands, active, kind, t, state, prm, drive, max_drive, frob
                    scale_out, couple_max=math.inf, power_max=math.inf, factors_out=None):
     """Write the drive rows of the ``active`` bodies for the next control interval.
 
-    ``commands`` (N, A) must be finite (see :func:`commands_finite`); entries are clipped
+    Returns False, writing nothing, when any command (active or not) is NaN or inf
+    (the caller raises; checked here so a step costs one compiled call).  Entries are clipped
     to [-1, 1] and multiplied by ``max_drive``: max_rate (1/s, ``COMMAND_CONTRACTION``,
     A = 3) or max_couple (Pa, ``COMMAND_COUPLE``, A = 2).  In couple mode the end-of-
     interval G is predicted with X ~ (2 c1 dev C + Q) / mu_v (eq. (24) without the small
@@ -171,6 +172,8 @@ def apply_commands(commands, active, kind, t, state, prm, drive, max_drive, frob
     """
     if not (couple_max > 0.0 and power_max > 0.0):
         raise ValueError("couple_max and power_max must be > 0 (inf: no bound)")
+    if not _commands_finite(commands):
+        return False
     limited = couple_max < math.inf or power_max < math.inf
     for b in range(commands.shape[0]):
         if not active[b]:
@@ -234,6 +237,7 @@ def apply_commands(commands, active, kind, t, state, prm, drive, max_drive, frob
             factors_out[b, FACTOR_STRETCH] = s_stretch
             factors_out[b, FACTOR_COUPLE] = s_couple
             factors_out[b, FACTOR_POWER] = s_power
+    return True
 
 
 @njit(cache=True, error_model="numpy")

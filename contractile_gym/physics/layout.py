@@ -99,20 +99,23 @@ STATUS_NONFINITE = 3  # the state became non-finite (never returned as a result)
 STATUS_BAD_INPUT = 4  # non-finite input state or drive
 
 # --- environment step terms (contractile_gym.envs fills one row per body and step) ------
-T_X, T_Y, T_VX, T_VY = 0, 1, 2, 3  # barycenter position and velocity (end of the step)
-T_X_VELOCITY, T_Y_VELOCITY = 4, 5  # (x - x_prev) / dt, (y - y_prev) / dt
-T_CLEARANCE = 6  # nearest distance of the boundary to the support (m)
-T_POWER = 7  # mean actuator power over the step, (work - work_prev) / dt (W per m depth)
-T_ENERGY = 8  # mechanical energy K + U + Phi + W (J per m depth)
-T_REST_CLEARANCE = 9  # the body's nearest distance to the support at rest (m)
-T_R_CTRL = 10  # ctrl_cost_weight * power+ (or |power|) / (m |g|)   (a cost, >= 0)
-T_REWARD = 11  # the reward (written by the task's reward kernel)
-T_DRIVE_SCALE = 12  # factor in [0, 1] the action was scaled by to respect the stretch bound
-T_DISSIPATED = 13  # energy dissipated since the reset (J per m depth)
-T_WORK = 14  # actuator work since the reset (J per m depth)
-T_ENERGY_SCALE = 15  # max since the reset of K + |U - U0| + Phi + |W - W0| (J per m depth)
-T_COUPLE_SCALE = 16  # the factor of the reactive-couple bound (contraction mode; 1: not hit)
-T_POWER_SCALE = 17  # the factor of the actuator-power bound (contraction mode; 1: not hit)
+# the first NT_INFO columns are the envs' common info keys, in order (envs/core.py)
+T_X, T_Y = 0, 1  # barycenter position (end of the step)
+T_X_VELOCITY, T_Y_VELOCITY = 2, 3  # (x - x_prev) / dt, (y - y_prev) / dt
+T_CLEARANCE = 4  # nearest distance of the boundary to the support (m)
+T_POWER = 5  # mean actuator power over the step, (work - work_prev) / dt (W per m depth)
+T_ENERGY = 6  # mechanical energy K + U + Phi + W (J per m depth)
+T_REWARD_CTRL = 7  # -ctrl_cost_weight * power+ (or |power|) / (m |g|)   (<= 0)
+T_DRIVE_SCALE = 8  # factor in [0, 1] the action was scaled by to respect the stretch bound
+T_COUPLE_SCALE = 9  # the factor of the reactive-couple bound (contraction mode; 1: not hit)
+T_POWER_SCALE = 10  # the factor of the actuator-power bound (contraction mode; 1: not hit)
+T_DISSIPATED = 11  # energy dissipated since the reset (J per m depth)
+T_WORK = 12  # actuator work since the reset (J per m depth)
+T_ENERGY_SCALE = 13  # max since the reset of K + |U - U0| + Phi + |W - W0| (J per m depth)
+NT_INFO = 14
+T_VX, T_VY = 14, 15  # barycenter velocity (end of the step)
+T_REST_CLEARANCE = 16  # the body's nearest distance to the support at rest (m)
+T_REWARD = 17  # the reward (written by the task's reward kernel)
 NT = 18
 
 # --- per-body values at the reset, kept by the environments (and the running scale) ---

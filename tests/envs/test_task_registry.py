@@ -22,7 +22,7 @@ def _stand_tall_reward(terms, active, params, task_terms):
         if active[b]:
             r = params[0] * terms[b, layout.T_Y_VELOCITY]
             task_terms[b, 0] = r
-            terms[b, layout.T_REWARD] = r - terms[b, layout.T_R_CTRL]
+            terms[b, layout.T_REWARD] = r + terms[b, layout.T_REWARD_CTRL]
 
 
 TOY = Task(name="toy", env_id="ContractileToyStandTall-v0", max_episode_steps=7,
