@@ -79,7 +79,7 @@ class EnvCore:
         self.n = int(n)
         model = config.model
         self.model = model
-        self.rest = rest_state(model)
+        self.rest = rest_state(config.rest_model)  # settled on a level support
         states = np.tile(self.rest, (self.n, 1))
         self.batch = BodyBatch([model] * self.n, states, tol=config.tol,
                                max_steps=config.max_substeps)
@@ -103,10 +103,18 @@ class EnvCore:
         self.task_params = self.task.params(config.task_values)
         self._reward = self.task.reward
         self.include_x = config.include_x
-        self.obs_dim = 17 if self.include_x else 16
+        self.obs_dim = (17 if self.include_x else 16) + len(self.task.observation_extras)
         self.obs = np.zeros((self.n, self.obs_dim), dtype=np.float32)
         self.terms = np.zeros((self.n, layout.NT))
         self.task_terms = np.zeros((self.n, len(self.task.term_names)))
+        self.task_state = np.zeros((self.n, len(self.task.state_names)))
+        self.terminated = np.zeros(self.n, dtype=np.bool_)
+        # the adhesion channel: the last action entry sets beta_a = level * adhesion_max
+        self.adhesion_channel = self.task.adhesion_channel
+        self.adhesion_max = config.adhesion_max
+        self.adhesion0 = 1.0 if self.adhesion_max > 0 else 0.0  # episodes start adhered
+        self.adhesion = np.full(self.n, self.adhesion0)
+        self._commands = np.zeros((self.n, config.command_dim))
         self.prev = np.zeros((self.n, 3))
         self.reset_ref = np.zeros((self.n, layout.NR))
         self.scale = np.ones(self.n)
@@ -145,6 +153,16 @@ class EnvCore:
             self.prev[i] = (y[layout.Q_X], y[layout.Q_Y], y[layout.Z_WORK])
             self.scale[i] = 1.0
             self.factors[i] = 1.0
+            self.terminated[i] = False
+            if self.task.reset_state is not None:
+                self.task_state[i] = self.task.reset_state(rng, self.config.task_values)
+        if self.adhesion_channel:
+            idx = np.asarray(list(indices), dtype=np.int64)
+            self.adhesion[idx] = self.adhesion0
+            b.set_adhesion(self.adhesion0 * self.adhesion_max, idx)
+            y = b.state
+            for i in idx:  # the reset's booked work is not the episode's
+                self.prev[i, 2] = y[i, layout.Z_WORK]
         self.rows = b.observe()
         for i in indices:
             o = self.rows[i]
@@ -164,22 +182,41 @@ class EnvCore:
             duration = self.dt
         else:
             duration = np.where(active, self.dt, 0.0)
-        if not actuation.apply_commands(actions, active, self.command, b.t, b.state, b.prm,
+        commands = actions
+        if self.adhesion_channel:
+            commands = self._commands
+            commands[:] = actions[:, :-1]
+        if not actuation.apply_commands(commands, active, self.command, b.t, b.state, b.prm,
                                         b.drive, self.max_drive, self.frob2_max, self.dt,
                                         self.scale, self.couple_max, self.power_max,
                                         self.factors):
             raise ValueError("action contains NaN or inf; actions must be finite "
                              "(values outside [-1, 1] are clipped)")
+        if self.adhesion_channel:
+            self._set_adhesion(actions[:, -1], active)
         status = b.advance(duration, raise_on_failure=False)
         self.rows = b.observe()
         self._measure(active)
         return status
 
+    def _set_adhesion(self, levels: np.ndarray, active: np.ndarray) -> None:
+        """The adhesion level of the active bodies, clipped to [0, 1]; the contact
+        potential's jump is booked as actuator work (BodyBatch.set_adhesion)."""
+        if not np.isfinite(levels).all():
+            raise ValueError("action contains NaN or inf; actions must be finite")
+        new = np.clip(levels, 0.0, 1.0)
+        changed = np.flatnonzero(active & (new != self.adhesion))
+        if changed.size:
+            self.adhesion[changed] = new[changed]
+            self.batch.set_adhesion(new[changed] * self.adhesion_max, changed)
+
     def _measure(self, active: np.ndarray) -> None:
         features(self.rows, self.batch.state, self.prev, self.reset_ref, active,
                  self.include_x, self.w, self.scale, self.factors, self.rest_clearances,
                  self.obs, self.terms)
-        self._reward(self.terms, active, self.task_params, self.task_terms)
+        self.terms[:, layout.T_ADHESION] = self.adhesion
+        self._reward(self.terms, active, self.task_params, self.task_state, self.task_terms,
+                     self.obs, self.terminated)
 
     # --- info --------------------------------------------------------------------
     def info_of(self, i: int) -> dict[str, float]:

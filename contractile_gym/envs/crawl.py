@@ -18,7 +18,7 @@ R_FORWARD = 0  # the task's terms
 
 
 @njit(cache=True, error_model="numpy")
-def crawl_reward(terms, active, params, task_terms):
+def crawl_reward(terms, active, params, task_state, task_terms, obs, terminated):
     """forward_reward_weight * direction * x_velocity - control cost."""
     for b in range(terms.shape[0]):
         if not active[b]:

@@ -11,6 +11,7 @@ trained on as it is.  A wrong value raises a ``ValueError`` naming the key.
 from __future__ import annotations
 
 import dataclasses
+import math
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -33,7 +34,8 @@ STANDARD_BODY = {"shape": "disk", "size": 1.0, "density": 400.0, "c1": 6.0e4, "m
 STANDARD_CONTACT = {"d0": 0.002, "nu_r": 8, "nu_f": 6, "beta_f_at_d0": 1.6e9, "nu_d": 2,
                     "beta_d_at_d0": 0.0}
 BODY_KEYS = ("shape", "size", "density", "c1", "mu", "mu_v")
-CONTACT_KEYS = ("d0", "nu_r", "alpha_r", "nu_f", "beta_f_at_d0", "nu_d", "beta_d_at_d0")
+CONTACT_KEYS = ("d0", "nu_r", "alpha_r", "nu_f", "beta_f_at_d0", "nu_d", "beta_d_at_d0",
+                "nu_a", "beta_r_over_alpha_r", "beta_a_over_alpha_r")
 
 # defaults that depend on the action mode (None in EnvConfig means "take these")
 ACTION_MODES = ("contraction", "couple")
@@ -42,6 +44,16 @@ ACTION_MODES = ("contraction", "couple")
 DEFAULT_MU_V = {"contraction": 1.0e2, "couple": 1.0e6}
 # the couple mode's power includes the large mu_v |X|^2 dissipation
 DEFAULT_CTRL_COST_WEIGHT = {"contraction": 0.02, "couple": 1.0e-4}
+
+
+def incline_gravity(g: float, incline_degrees: float) -> tuple[float, float]:
+    """Gravity in the support's frame (support y = 0, normal +y) for a support that rises
+    towards +x at ``incline_degrees``: |g| (-sin, -cos), exact at multiples of 90."""
+    exact = {0.0: (0.0, -1.0), 90.0: (-1.0, 0.0), 180.0: (0.0, 1.0), -90.0: (1.0, 0.0),
+             -180.0: (0.0, 1.0)}
+    a = math.radians(incline_degrees)
+    sx, sy = exact.get(float(incline_degrees), (-math.sin(a), -math.cos(a)))
+    return (sx * g, sy * g)
 
 
 def _positive(name: str, value: Any) -> float:
@@ -85,7 +97,10 @@ class EnvConfig:
     c1: float | None = None  # Pa, neo-Hookean modulus
     mu: float | None = None  # Pa s, viscosity
     mu_v: float | None = None  # Pa s; contraction: 1e2, couple: 1e6
-    gravity: float = 9.81  # m/s^2, downward, floor horizontal
+    gravity: float = 9.81  # m/s^2
+    # degrees: the support rises towards +x at this angle (90: a wall climbed along +x,
+    # 180: a ceiling); the physics runs in the support's frame (see incline_gravity)
+    incline: float = 0.0
     d0: float | None = None  # m, contact length (a flat face rests at d0)
     nu_r: int | None = None
     alpha_r: float | None = None  # None: calibrated on d0
@@ -93,6 +108,11 @@ class EnvConfig:
     beta_f_at_d0: float | None = None  # Pa s/m: beta_f = beta_f_at_d0 * d0**nu_f
     nu_d: int | None = None
     beta_d_at_d0: float | None = None  # Pa s/m: beta_d = beta_d_at_d0 * d0**nu_d
+    # adhesion (paper eq. (38)): the pair beta_r d^-nu_r - beta_a d^-nu_a, as multiples of
+    # alpha_r; with an adhesion channel beta_a is the level-1 value
+    nu_a: int | None = None
+    beta_r_over_alpha_r: float | None = None
+    beta_a_over_alpha_r: float | None = None  # 1/m^(nu_r - nu_a)
     # control
     frame_dt: float = 0.005  # s
     frame_skip: int = 4  # control interval dt = frame_dt * frame_skip
@@ -117,6 +137,7 @@ class EnvConfig:
         that no task reads is a TypeError, one of another task a ValueError."""
         from contractile_gym.envs.registry import TASKS
 
+        kwargs = {**task.defaults, **kwargs}  # the task's defaults of common keywords
         own = {k: kwargs.pop(k) for k in list(kwargs) if k in task.keywords}
         common = {f.name for f in dataclasses.fields(cls)} - {"task", "task_values"}
         for name in kwargs:
@@ -135,6 +156,7 @@ class EnvConfig:
         set_(self, "action_mode", checks.choice(mode, "action_mode", ACTION_MODES))
         set_(self, "gravity", checks.number(self.gravity, "gravity", gt=0,
                                             le=limits.GRAVITY_MAX))
+        set_(self, "incline", checks.number(self.incline, "incline", ge=-180.0, le=180.0))
         for name in ("frame_dt", "max_rate"):
             set_(self, name, _positive(name, getattr(self, name)))
         set_(self, "reset_noise_scale",
@@ -202,7 +224,7 @@ class EnvConfig:
         for name in CONTACT_KEYS:
             if getattr(self, name) is not None:
                 contact[name] = getattr(self, name)
-        gravity = (0.0, -self.gravity)
+        gravity = incline_gravity(self.gravity, self.incline)
         body_data, shape, material = parse_body(body)
         contact_data, contact_model, alpha_r = parse_contact(contact, shape, material.density,
                                                              gravity)
@@ -220,6 +242,8 @@ class EnvConfig:
         set_(self, "_model", BodyModel(shape=shape, material=material, contact=contact_model,
                                        support=Support(), gravity=gravity, drive=drive))
         set_(self, "_alpha_r", alpha_r)
+        set_(self, "_rest_model", self._model if self.incline == 0.0 else dataclasses.replace(
+            self._model, gravity=incline_gravity(self.gravity, 0.0)))
 
     # --- derived -------------------------------------------------------------------
     @property
@@ -232,13 +256,36 @@ class EnvConfig:
         return self._model  # type: ignore[attr-defined]
 
     @property
+    def rest_model(self) -> BodyModel:
+        """The model on a level support (incline 0): episodes start from its rest state."""
+        return self._rest_model  # type: ignore[attr-defined]
+
+    @property
+    def adhesion_max(self) -> float:
+        """beta_a (Pa m^nu_a) at adhesion level 1 (tasks with an adhesion channel)."""
+        return float(self.model.contact.beta_a)
+
+    @property
     def sections(self) -> dict[str, dict]:
         """The body and contact sections in the run configs' vocabulary (SI form)."""
         return self._sections  # type: ignore[attr-defined]
 
     @property
-    def action_dim(self) -> int:
+    def command_dim(self) -> int:
+        """Action entries that drive the shape: 3 (contraction) or 2 (couple)."""
         return 3 if self.action_mode == "contraction" else 2
+
+    @property
+    def action_dim(self) -> int:
+        """The shape commands, then the adhesion level if the task has that channel."""
+        return self.command_dim + (1 if self.task.adhesion_channel else 0)
+
+    def action_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(low, high) float32: [-1, 1] for the shape commands, [0, 1] for adhesion."""
+        lo = np.full(self.action_dim, -1.0, dtype=np.float32)
+        if self.task.adhesion_channel:
+            lo[-1] = 0.0
+        return lo, np.ones(self.action_dim, dtype=np.float32)
 
     @property
     def include_x(self) -> bool:

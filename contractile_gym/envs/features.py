@@ -101,8 +101,9 @@ def features(rows, state, prev, reset_ref, active, include_x, w, scale, factors,
         v[k + 15] = _clip(clearance, 0.0, BOUND_HEIGHT)
 
 
-def observation_bounds(include_x: bool) -> tuple[np.ndarray, np.ndarray]:
-    """(low, high) float32 arrays of the observation vector."""
+def observation_bounds(include_x: bool, extras=()) -> tuple[np.ndarray, np.ndarray]:
+    """(low, high) float32 arrays of the observation vector; ``extras`` are the task's
+    appended entries ``(name, low, high)``."""
     hi = ([BOUND_HEIGHT] + [BOUND_MATRIX] * 4 + [BOUND_RATE] * 4 + [BOUND_MATRIX] * 4
           + [BOUND_VELOCITY] * 2 + [BOUND_HEIGHT])
     lo = [-v for v in hi]
@@ -110,4 +111,6 @@ def observation_bounds(include_x: bool) -> tuple[np.ndarray, np.ndarray]:
     if include_x:
         hi = [BOUND_POSITION] + hi
         lo = [-BOUND_POSITION] + lo
+    lo = lo + [low for _, low, _ in extras]
+    hi = hi + [high for _, _, high in extras]
     return np.array(lo, dtype=np.float32), np.array(hi, dtype=np.float32)

@@ -17,7 +17,7 @@ HEIGHT, R_HEIGHT, R_RISE = 0, 1, 2  # the task's terms
 
 
 @njit(cache=True, error_model="numpy")
-def jump_reward(terms, active, params, task_terms):
+def jump_reward(terms, active, params, task_state, task_terms, obs, terminated):
     """height_reward_weight * max(d - d_rest, 0) + rise_reward_weight * y_velocity - cost."""
     for b in range(terms.shape[0]):
         if not active[b]:

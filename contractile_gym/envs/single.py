@@ -41,9 +41,8 @@ class ContractileEnv(gym.Env):
         fps = 1.0 / self.config.dt
         self.metadata = {**type(self).metadata,
                          "render_fps": int(round(fps)) if abs(fps - round(fps)) < 1e-9 else fps}
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(self.config.action_dim,),
-                                       dtype=np.float32)
-        lo, hi = observation_bounds(self.config.include_x)
+        self.action_space = spaces.Box(*self.config.action_bounds(), dtype=np.float32)
+        lo, hi = observation_bounds(self.config.include_x, self.task.observation_extras)
         self.observation_space = spaces.Box(lo, hi, dtype=np.float32)
         self._action = np.zeros((1, self.config.action_dim))
         self._trace: deque = deque(maxlen=max(self._trace_length, 1))
@@ -107,7 +106,8 @@ class ContractileEnv(gym.Env):
             info["integrator_message"] = status_message(status)
         if self.render_mode == "human":
             self.render()
-        return self._core.obs[0].copy(), float(t[layout.T_REWARD]), False, failed, info
+        terminated = bool(self._core.terminated[0])
+        return self._core.obs[0].copy(), float(t[layout.T_REWARD]), terminated, failed, info
 
     # --- rendering ---------------------------------------------------------------
     def render(self):

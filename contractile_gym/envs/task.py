@@ -34,11 +34,14 @@ class TaskKeyword:
 class Task:
     """One task: registered id, episode length, default action mode, reward.
 
-    ``reward`` is a compiled kernel ``reward(terms, active, params, task_terms)``: from
-    the common step terms (``terms``, (N, layout.NT)) of the ``active`` bodies and the
-    task's keyword values (``params``, in the order of ``keywords``) it writes
-    ``terms[:, layout.T_REWARD]`` and its own named terms ``task_terms`` (N, len(terms)),
-    which are reported in ``info`` under the names ``term_names``.
+    ``reward`` is a compiled kernel
+    ``reward(terms, active, params, task_state, task_terms, obs, terminated)``: from the
+    common step terms (``terms``, (N, layout.NT)) of the ``active`` bodies, the task's
+    keyword values (``params``, in the order of ``keywords``) and its per-body state
+    (``task_state``, (N, len(state_names)), drawn by ``reset_state``) it writes
+    ``terms[:, layout.T_REWARD]``, its own named terms ``task_terms`` (N, len(term_names)),
+    reported in ``info`` under the names ``term_names``, the last
+    ``len(observation_extras)`` columns of ``obs`` and ``terminated`` (N,) (bool).
     """
 
     name: str  # short name, e.g. "crawl"
@@ -49,6 +52,16 @@ class Task:
     term_names: tuple[str, ...] = ()
     keywords: Mapping[str, TaskKeyword] = field(default_factory=dict)
     reward_threshold: float | None = None
+    # defaults of common keywords for this task (e.g. Climb: incline 90 and an adhesion well)
+    defaults: Mapping[str, Any] = field(default_factory=dict)
+    adhesion_channel: bool = False  # a last action entry in [0, 1] sets the adhesion level
+    # extra observation entries appended after the common ones: (name, low, high); the
+    # reward kernel writes them
+    observation_extras: tuple[tuple[str, float, float], ...] = ()
+    # per-body task state (a target, ...): names, and its draw at reset
+    # reset_state(rng, values) -> row; values are the task's keyword values
+    state_names: tuple[str, ...] = ()
+    reset_state: Callable[[Any, Mapping[str, float]], Any] | None = None
     caption: Callable[[Mapping[str, float]], str] = lambda info: ""  # from a step's info
 
     def __reduce__(self):

@@ -76,9 +76,9 @@ class ContractileVectorEnv(VectorEnv):
         self.metadata = {**type(self).metadata, "autoreset_mode": self.autoreset_mode,
                          "render_fps": int(round(fps)) if abs(fps - round(fps)) < 1e-9
                          else fps}
-        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(self.config.action_dim,),
+        self.single_action_space = spaces.Box(*self.config.action_bounds(),
                                               dtype=np.float32)
-        lo, hi = observation_bounds(self.config.include_x)
+        lo, hi = observation_bounds(self.config.include_x, self.task.observation_extras)
         self.single_observation_space = spaces.Box(lo, hi, dtype=np.float32)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
@@ -178,7 +178,7 @@ class ContractileVectorEnv(VectorEnv):
         terms = g.terms
         self._elapsed += 1
         failed = status != 0
-        terminated = np.zeros(n, dtype=np.bool_)
+        terminated = g.terminated.copy()
         truncated = failed.copy()
         if self.max_episode_steps is not None:
             truncated |= self._elapsed >= self.max_episode_steps
@@ -186,6 +186,7 @@ class ContractileVectorEnv(VectorEnv):
         if any_reset:
             rewards[resetting] = 0.0
             truncated[resetting] = False
+            terminated[resetting] = False
             self._elapsed[resetting] = 0
         info = self._step_info(status)
         obs = g.obs.copy()

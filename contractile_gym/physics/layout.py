@@ -116,7 +116,8 @@ NT_INFO = 14
 T_VX, T_VY = 14, 15  # barycenter velocity (end of the step)
 T_REST_CLEARANCE = 16  # the body's nearest distance to the support at rest (m)
 T_REWARD = 17  # the reward (written by the task's reward kernel)
-NT = 18
+T_ADHESION = 18  # the adhesion level in [0, 1] (beta_a / its level-1 value; 0 without)
+NT = 19
 
 # --- per-body values at the reset, kept by the environments (and the running scale) ---
 R_GRAVITY, R_CONTACT, R_DISSIPATED, R_WORK, R_SCALE = 0, 1, 2, 3, 4

@@ -436,7 +436,7 @@ def test_observation_layout_matches_the_physics():
                              row[layout.O_G:layout.O_G + 4],
                              [y[5], y[6], row[layout.O_MIN_DISTANCE]]])
     np.testing.assert_array_equal(obs, expect.astype(np.float32))
-    assert layout.NT == 18 and info["clearance"] == row[layout.O_MIN_DISTANCE]
+    assert layout.NT == 19 and info["clearance"] == row[layout.O_MIN_DISTANCE]
 
 
 @pytest.mark.parametrize("env_id", IDS)

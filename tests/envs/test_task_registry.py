@@ -17,7 +17,7 @@ from contractile_gym.physics import layout
 
 
 @njit(cache=True)
-def _stand_tall_reward(terms, active, params, task_terms):
+def _stand_tall_reward(terms, active, params, task_state, task_terms, obs, terminated):
     for b in range(terms.shape[0]):
         if active[b]:
             r = params[0] * terms[b, layout.T_Y_VELOCITY]
