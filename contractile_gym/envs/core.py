@@ -146,6 +146,10 @@ class EnvCore:
     def reset(self, indices, rngs) -> None:
         """Reset the bodies ``indices`` (rngs[k] draws the noise of indices[k])."""
         b = self.batch
+        if self.adhesion_channel:  # back to level 1 first: the reset state replaces the
+            idx = np.asarray(list(indices), dtype=np.int64)  # work this books
+            self.adhesion[idx] = self.adhesion0
+            b.set_adhesion(self.adhesion0 * self.adhesion_max, idx)
         for i, rng in zip(indices, rngs, strict=True):
             y = self.initial_state(rng)
             b.reset_body(i, y)
@@ -156,13 +160,6 @@ class EnvCore:
             self.terminated[i] = False
             if self.task.reset_state is not None:
                 self.task_state[i] = self.task.reset_state(rng, self.config.task_values)
-        if self.adhesion_channel:
-            idx = np.asarray(list(indices), dtype=np.int64)
-            self.adhesion[idx] = self.adhesion0
-            b.set_adhesion(self.adhesion0 * self.adhesion_max, idx)
-            y = b.state
-            for i in idx:  # the reset's booked work is not the episode's
-                self.prev[i, 2] = y[i, layout.Z_WORK]
         self.rows = b.observe()
         for i in indices:
             o = self.rows[i]
@@ -193,22 +190,26 @@ class EnvCore:
             raise ValueError("action contains NaN or inf; actions must be finite "
                              "(values outside [-1, 1] are clipped)")
         if self.adhesion_channel:
-            self._set_adhesion(actions[:, -1], active)
-        status = b.advance(duration, raise_on_failure=False)
+            status = self._advance_with_adhesion(actions[:, -1], active, duration)
+        else:
+            status = b.advance(duration, raise_on_failure=False)
         self.rows = b.observe()
         self._measure(active)
         return status
 
-    def _set_adhesion(self, levels: np.ndarray, active: np.ndarray) -> None:
-        """The adhesion level of the active bodies, clipped to [0, 1]; the contact
-        potential's jump is booked as actuator work (BodyBatch.set_adhesion)."""
+    def _advance_with_adhesion(self, levels: np.ndarray, active: np.ndarray,
+                               duration) -> np.ndarray:
+        """Advance one control interval while the adhesion level of the active bodies moves
+        to ``levels`` (clipped to [0, 1]) over the interval (BodyBatch.ramp_adhesion)."""
         if not np.isfinite(levels).all():
-            raise ValueError("action contains NaN or inf; actions must be finite")
+            raise ValueError("action contains NaN or inf; actions must be finite "
+                             "(values outside the bounds are clipped)")
         new = np.clip(levels, 0.0, 1.0)
-        changed = np.flatnonzero(active & (new != self.adhesion))
-        if changed.size:
-            self.adhesion[changed] = new[changed]
-            self.batch.set_adhesion(new[changed] * self.adhesion_max, changed)
+        changed = active & (new != self.adhesion)
+        if not changed.any():
+            return self.batch.advance(duration, raise_on_failure=False)
+        self.adhesion[changed] = new[changed]
+        return self.batch.ramp_adhesion(self.adhesion * self.adhesion_max, changed, duration)
 
     def _measure(self, active: np.ndarray) -> None:
         features(self.rows, self.batch.state, self.prev, self.reset_ref, active,

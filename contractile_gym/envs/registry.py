@@ -11,7 +11,8 @@ from contractile_gym.envs.task import Task
 
 TASKS: dict[str, Task] = {}  # env id -> task
 
-BUILTIN_TASK_MODULES = ("contractile_gym.envs.crawl", "contractile_gym.envs.jump")
+BUILTIN_TASK_MODULES = ("contractile_gym.envs.crawl", "contractile_gym.envs.jump",
+                        "contractile_gym.envs.climb", "contractile_gym.envs.reach")
 
 
 def register_task(task: Task, entry_point: str | Callable, vector_entry_point: str | Callable

@@ -117,7 +117,8 @@ class ContractileEnv(gym.Env):
                             f'gym.make("{self.spec.id if self.spec else "..."}", '
                             'render_mode="rgb_array")')
             return None
-        from contractile_gym.rendering import Renderer, scene_from_state
+        from contractile_gym.envs.view import body_scene
+        from contractile_gym.rendering import Renderer
 
         if self._renderer is None:
             w, h = self._render_size
@@ -126,13 +127,10 @@ class ContractileEnv(gym.Env):
                                       fps=float(self.metadata["render_fps"]), follow=True,
                                       window_title=type(self).__name__)
         core = self._core
-        b = core.batch
         trace = np.array(self._trace) if self._trace_length and len(self._trace) > 1 else None
         caption = self.task.caption(core.info_of(0))
-        scene = scene_from_state(
-            self.model, b.state[0], core.rows[0], trace=trace, time=float(b.t[0]),
-            caption=f"{self.task.name} ({self.config.action_mode})  {caption}",
-            packed=(b.prm[0], b.iprm[0], b.verts[0]))
+        scene = body_scene(core, 0, trace,
+                           f"{self.task.name} ({self.config.action_mode})  {caption}")
         return self._renderer.render(scene)
 
     def close(self) -> None:

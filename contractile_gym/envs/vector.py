@@ -228,7 +228,8 @@ class ContractileVectorEnv(VectorEnv):
                             f'gym.make_vec("{self.task.env_id}", num_envs={self.num_envs}, '
                             'vectorization_mode="vector_entry_point", render_mode="rgb_array")')
             return None
-        from contractile_gym.rendering import Renderer, scene_from_state
+        from contractile_gym.envs.view import body_scene
+        from contractile_gym.rendering import Renderer
 
         if self._renderers is None:
             w, h, ppm = self._render_args
@@ -237,13 +238,10 @@ class ContractileVectorEnv(VectorEnv):
                                         fps=float(self.metadata["render_fps"]), follow=True)
                                for _ in range(self.num_envs)]
         g = self._core
-        b = g.batch
         frames = []
         for i, r in enumerate(self._renderers):
             tr = np.array(self._traces[i]) if len(self._traces[i]) > 1 else None
-            scene = scene_from_state(g.model, b.state[i], g.rows[i], trace=tr,
-                                     time=float(b.t[i]), caption=f"{self.task.name} env {i}",
-                                     packed=(b.prm[i], b.iprm[i], b.verts[i]))
+            scene = body_scene(g, i, tr, f"{self.task.name} env {i}")
             frames.append(r.render(scene))
         return tuple(frames)
 

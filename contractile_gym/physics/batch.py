@@ -21,6 +21,7 @@ from contractile_gym.physics.params import BodyModel
 DEFAULT_TOL = 1e-3
 DEFAULT_MAX_STEPS = 10_000_000
 FIRST_TRIAL_STEP = 1e-4  # s; the controller adapts it within a few steps
+ADHESION_RAMP_PIECES = 10  # steps in which ramp_adhesion spreads a change of beta_a
 PARALLEL_MIN_BODIES = 8  # below this, thread start-up costs more than it saves
 
 STATUS_MESSAGES = {
@@ -163,6 +164,23 @@ class BodyBatch:
         # so unlike set_density there is nothing to refresh: a run in which beta_a does
         # not change stays bit for bit the same.
         return dw
+
+    def ramp_adhesion(self, beta_a: np.ndarray, bodies: np.ndarray, duration,
+                      pieces: int = ADHESION_RAMP_PIECES) -> np.ndarray:
+        """Advance every body by ``duration`` while beta_a of the ``bodies`` (a mask) moves
+        linearly to ``beta_a`` (N,), in ``pieces`` equal steps (each booked as work by
+        :meth:`set_adhesion`) at the starts of equal sub-intervals.  Spread out, the
+        release of a deep well lets the body follow its equilibrium; a single jump frees
+        the repulsion the well compresses at once and throws the body off (docs/physics.md).
+        Returns the status per body; a body that failed in one piece stays put after it."""
+        idx = np.flatnonzero(bodies)
+        old = self.prm[idx, layout.P_BETA_A].copy()
+        target = np.asarray(beta_a, dtype=float)[idx]
+        part = np.asarray(duration, dtype=float) / pieces
+        for j in range(1, pieces + 1):
+            self.set_adhesion(old + (target - old) * (j / pieces), idx)
+            self.advance(part if part.ndim else float(part), raise_on_failure=False)
+        return self.status
 
     def _contact_potential(self, idx: np.ndarray) -> np.ndarray:
         """W of the bodies ``idx`` (the same kernel as observe's O_CONTACT)."""

@@ -36,6 +36,8 @@ RELAXED = (40, 40, 48)
 CENTRE = (25, 25, 30)
 TRACE = (52, 92, 168)
 FORCE = (22, 128, 62)
+TARGET = (212, 150, 20)
+ADHESION = (240, 170, 40)  # the contact region, blended in by the adhesion level
 TEXT = (28, 28, 34)
 TEXT_BOX = (246, 248, 251)
 TEXT_BOX_EDGE = (190, 198, 208)
@@ -48,6 +50,8 @@ SUPPORT_ANCHOR = 0.3  # support at this fraction of the view size from the centr
 CAMERA_TAU = 0.25  # s, time constant of the following camera
 BODY_MARGIN = 0.08  # fraction of the view kept free around the body
 MAX_TRACE_POINTS = 2000
+ADHESION_HALF_WIDTH = 0.25  # m of support tinted each side of the contact point
+TARGET_HEIGHT = 0.35  # m, the target's flag pole
 
 
 class Renderer:
@@ -204,6 +208,8 @@ class Renderer:
             self._sky = _gradient(self.width, self.height, SKY_TOP, SKY_BOTTOM)
         surf.blit(self._sky, (0, 0))
         self._draw_support(surf, scene)
+        self._draw_adhesion(surf, scene)
+        self._draw_target(surf, scene)
         self._draw_trace(surf, scene)
         self._draw_body(surf, scene)
         self._draw_force(surf, scene)
@@ -266,6 +272,35 @@ class Renderer:
         pygame.draw.line(surf, SUPPORT_LINE, b - tpx * reach, b + tpx * reach, 4)
         if not (0 <= a[0] <= w and 0 <= a[1] <= h):
             self._draw_support_pointer(surf, scene, a, font)
+
+    def _draw_adhesion(self, surf: pygame.Surface, scene: Scene) -> None:
+        """The support under the contact tinted by the adhesion level (none at 0)."""
+        level, p = scene.adhesion, scene.contact_point
+        if level is None or p is None or not level > 0:
+            return
+        n = np.asarray(scene.support_normal, dtype=float)
+        o = np.asarray(scene.support_point, dtype=float)
+        t = _tangent(n)
+        foot = np.asarray(p, dtype=float) - np.dot(np.asarray(p) - o, n) * n  # on the support
+        ends = self._to_px(np.array([foot - ADHESION_HALF_WIDTH * t,
+                                     foot + ADHESION_HALF_WIDTH * t]))
+        k = min(1.0, float(level))
+        colour = tuple(int(round((1 - k) * a + k * b)) for a, b in zip(SUPPORT_LINE, ADHESION,
+                                                                       strict=True))
+        pygame.draw.line(surf, colour, ends[0], ends[1], 3 + int(round(5 * k)))
+
+    def _draw_target(self, surf: pygame.Surface, scene: Scene) -> None:
+        """A flag on the support at the target."""
+        if scene.target is None:
+            return
+        n = np.asarray(scene.support_normal, dtype=float)
+        t = _tangent(n)
+        base = np.asarray(scene.target, dtype=float)
+        top = base + TARGET_HEIGHT * n
+        flag = [top, top - 0.1 * n + 0.15 * t, top - 0.2 * n]
+        px = self._to_px(np.array([base, top]))
+        pygame.draw.line(surf, TARGET, px[0], px[1], 2)
+        pygame.draw.polygon(surf, TARGET, self._to_px(np.array(flag)).tolist())
 
     def _draw_support_pointer(self, surf, scene, a, font) -> None:
         """The support is out of view: a small arrow at the border towards it, with the gap."""

@@ -6,6 +6,7 @@ renderer only draws what a scene holds, so it never touches the physics.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -30,6 +31,26 @@ class Scene:
     weight: float  # m |g| (N per unit depth), scales the force arrow; 0 if no gravity
     time: float = 0.0
     caption: str = ""
+    target: np.ndarray | None = None  # (2,) a target point on the support, if the task has one
+    adhesion: float | None = None  # adhesion level in [0, 1] (tints the contact region)
+
+    def rotated(self, angle: float) -> Scene:
+        """The scene turned by ``angle`` (rad, counter-clockwise) about the origin: a task
+        computed in its support's frame shown with the support at its incline."""
+        if angle == 0.0:
+            return self
+        c, s = math.cos(angle), math.sin(angle)
+        rot = np.array([[c, -s], [s, c]])
+
+        def turn(a):
+            return None if a is None else np.asarray(a, dtype=float) @ rot.T
+
+        return dataclasses.replace(
+            self, outline=turn(self.outline), relaxed_outline=turn(self.relaxed_outline),
+            centre=turn(self.centre), trace=turn(self.trace),
+            contact_point=turn(self.contact_point), contact_force=turn(self.contact_force),
+            support_point=turn(self.support_point), support_normal=turn(self.support_normal),
+            target=turn(self.target))
 
 
 def _nearest_boundary_point(kind: str, ref: np.ndarray, p0: np.ndarray, pm: np.ndarray,

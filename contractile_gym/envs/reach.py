@@ -1,0 +1,132 @@
+"""ContractileReach-v0: crawl to a target drawn on either side of the start, and stop there."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+from numba import njit
+
+from contractile_gym.envs.registry import register_task
+from contractile_gym.envs.single import ContractileEnv
+from contractile_gym.envs.task import Task, TaskKeyword
+from contractile_gym.envs.vector import ContractileVectorEnv
+from contractile_gym.physics import checks, layout
+
+# the reward's params row (the order of the keywords)
+APPROACH_WEIGHT, REST_REWARD, REST_RADIUS, REST_SPEED, TARGET_MIN, TARGET_MAX = range(6)
+TARGET = 0  # the task's state: the target's x (m, along the support)
+DISTANCE, R_APPROACH, R_REST, TARGET_X = 0, 1, 2, 3  # the task's terms
+TARGET_BOUND = 1.0e4  # m, the observation's bound on target - x
+
+
+@njit(cache=True, error_model="numpy")
+def reach_reward(terms, active, params, task_state, task_terms, obs, terminated):
+    """approach_reward_weight * speed towards the target + rest_reward while within
+    rest_radius of it and slower than rest_speed - control cost."""
+    last = obs.shape[1] - 1
+    for b in range(terms.shape[0]):
+        if not active[b]:
+            continue
+        offset = task_state[b, TARGET] - terms[b, layout.T_X]
+        towards = 1.0 if offset > 0.0 else -1.0
+        r_approach = params[APPROACH_WEIGHT] * towards * terms[b, layout.T_X_VELOCITY]
+        at_rest = (abs(offset) <= params[REST_RADIUS]
+                   and abs(terms[b, layout.T_X_VELOCITY]) <= params[REST_SPEED])
+        r_rest = params[REST_REWARD] if at_rest else 0.0
+        if not math.isfinite(r_approach):
+            r_approach = 0.0
+        task_terms[b, DISTANCE] = abs(offset)
+        task_terms[b, R_APPROACH] = r_approach
+        task_terms[b, R_REST] = r_rest
+        task_terms[b, TARGET_X] = task_state[b, TARGET]
+        obs[b, last] = min(TARGET_BOUND, max(-TARGET_BOUND, offset))
+        terms[b, layout.T_REWARD] = r_approach + r_rest + terms[b, layout.T_REWARD_CTRL]
+        terminated[b] = False
+
+
+def draw_target(rng: np.random.Generator, values: Mapping[str, float]) -> np.ndarray:
+    """The target's x: a distance uniform in [target_min, target_max] on a side drawn
+    with equal odds (the body starts at x = 0)."""
+    lo, hi = values["target_min"], values["target_max"]
+    if lo > hi:
+        raise checks.ParameterError(f"target_min ({lo:g}) must be <= target_max ({hi:g})")
+    side = 1.0 if rng.uniform() < 0.5 else -1.0
+    return np.array([side * rng.uniform(lo, hi)])
+
+
+def _length(value: Any, name: str) -> float:
+    return checks.number(value, name, ge=0.0, le=100.0)
+
+
+REACH = Task(
+    name="reach",
+    env_id="ContractileReach-v0",
+    max_episode_steps=1000,  # 20 s: a gait of 0.1 m/s covers 1 m in 10 s and stops
+    default_action_mode="contraction",
+    reward=reach_reward,
+    term_names=("distance_to_target", "reward_approach", "reward_rest", "target"),
+    keywords={
+        "approach_reward_weight": TaskKeyword(1.0, "the reward is the speed towards the "
+                                              "target (m/s)"),
+        "rest_reward": TaskKeyword(0.1, "per step at rest at the target: 0.1 is the "
+                                   "approach reward of a 0.1 m/s gait, so stopping pays as "
+                                   "much as crawling on"),
+        "rest_radius": TaskKeyword(0.05, "m: a tenth of the body's radius", _length),
+        "rest_speed": TaskKeyword(0.02, "m/s: a fifth of a crawling gait's speed", _length),
+        "target_min": TaskKeyword(0.3, "m: nearest target (more than half a diameter)",
+                                  _length),
+        "target_max": TaskKeyword(1.0, "m: farthest target (10 s of a 0.1 m/s gait)",
+                                  _length),
+    },
+    observation_extras=(("target_offset", -TARGET_BOUND, TARGET_BOUND),),
+    state_names=("target",),
+    reset_state=draw_target,
+    caption=lambda info: (f"x = {info['x_position']:+.3f} m, target "
+                          f"{info['target']:+.3f} m"),
+)
+
+
+class ReachEnv(ContractileEnv):
+    r"""Crawl to a target on the support and stay there at rest.
+
+    ContractileCrawl-v0's body, support and actions; at every reset a target is drawn
+    at a distance uniform in [``target_min``, ``target_max``] = [0.3, 1] m from the start,
+    on either side with equal odds, so a policy must find the direction, turn around
+    when it overshoots, and stop.
+
+    ## Action space  ``Box(-1, 1, (3,), float32)`` (contraction) / ``(2,)`` (couple)
+
+    As ContractileCrawl-v0.
+
+    ## Observation space  ``Box(17,)`` float32 (18 with the x position)
+
+    ContractileCrawl-v0's 16 entries, then ``target - x`` (m, clipped to +-1e4).
+
+    ## Reward
+
+    ``approach_reward_weight * sign(target - x) * (x(t + dt) - x(t)) / dt`` (the speed
+    towards the target) ``+ rest_reward`` (0.1) on every step that ends within
+    ``rest_radius`` (0.05 m) of the target at a speed below ``rest_speed`` (0.02 m/s),
+    minus the control cost as in Crawl.
+
+    ## Episode
+
+    As ContractileCrawl-v0: no termination, truncated at 1000 steps (20 s).  ``info``:
+    the common keys (docs/envs.md), ``distance_to_target``, ``reward_approach``,
+    ``reward_rest`` and ``target`` (its x).
+    """
+
+    task = REACH
+
+
+class ReachVectorEnv(ContractileVectorEnv):
+    """Native vector version of ContractileReach-v0."""
+
+    task = REACH
+
+
+register_task(REACH, "contractile_gym.envs.reach:ReachEnv",
+              "contractile_gym.envs.reach:ReachVectorEnv")
