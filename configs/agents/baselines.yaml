@@ -26,3 +26,16 @@ fig8-paper:
 fig8-tuned:
   env_id: ContractileJump-v0
   params: {period: 1.5, ratio: 2.0}
+# climb-shear: a shear of the relaxed shape parallel to the wall at full adhesion
+#   (ShearClimb). Chosen over period {0.4, 0.6} s x rate {0.6, 0.8, 1.0} x the swing's
+#   adhesion level {1.0, 0.9, 0.8, 0.7, 0.5, 0.3, 0} (scored by height climbed in 10 s):
+#   a lower level in the swing only slid the body down and paid the release work.
+climb-shear:
+  env_id: ContractileClimb-v0
+  params: {period: 0.6, rate: 1.0, adhesion: 1.0}
+# reach-fig9: fig9-tuned towards the target, the side chosen once a period, frozen
+#   (no drive) within 3 cm, set off again beyond 6 cm (ReachCrawl).
+reach-fig9:
+  env_id: ContractileReach-v0
+  params: {period: 1.15, gamma0: 1.28, spin_ratio: 0.2, stop_radius: 0.03,
+           restart_radius: 0.06}

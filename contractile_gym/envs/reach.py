@@ -16,7 +16,7 @@ from contractile_gym.envs.vector import ContractileVectorEnv
 from contractile_gym.physics import checks, layout
 
 # the reward's params row (the order of the keywords)
-APPROACH_WEIGHT, REST_REWARD, REST_RADIUS, REST_SPEED, TARGET_MIN, TARGET_MAX = range(6)
+APPROACH_WEIGHT, REST_REWARD, REST_RADIUS, TARGET_MIN, TARGET_MAX = range(5)
 TARGET = 0  # the task's state: the target's x (m, along the support)
 DISTANCE, R_APPROACH, R_REST, TARGET_X = 0, 1, 2, 3  # the task's terms
 TARGET_BOUND = 1.0e4  # m, the observation's bound on target - x
@@ -24,8 +24,8 @@ TARGET_BOUND = 1.0e4  # m, the observation's bound on target - x
 
 @njit(cache=True, error_model="numpy")
 def reach_reward(terms, active, params, task_state, task_terms, obs, terminated):
-    """approach_reward_weight * speed towards the target + rest_reward while within
-    rest_radius of it and slower than rest_speed - control cost."""
+    """approach_reward_weight * speed towards the target + rest_reward on a step that
+    ends within rest_radius of it - control cost."""
     last = obs.shape[1] - 1
     for b in range(terms.shape[0]):
         if not active[b]:
@@ -33,9 +33,7 @@ def reach_reward(terms, active, params, task_state, task_terms, obs, terminated)
         offset = task_state[b, TARGET] - terms[b, layout.T_X]
         towards = 1.0 if offset > 0.0 else -1.0
         r_approach = params[APPROACH_WEIGHT] * towards * terms[b, layout.T_X_VELOCITY]
-        at_rest = (abs(offset) <= params[REST_RADIUS]
-                   and abs(terms[b, layout.T_X_VELOCITY]) <= params[REST_SPEED])
-        r_rest = params[REST_REWARD] if at_rest else 0.0
+        r_rest = params[REST_REWARD] if abs(offset) <= params[REST_RADIUS] else 0.0
         if not math.isfinite(r_approach):
             r_approach = 0.0
         task_terms[b, DISTANCE] = abs(offset)
@@ -71,11 +69,11 @@ REACH = Task(
     keywords={
         "approach_reward_weight": TaskKeyword(1.0, "the reward is the speed towards the "
                                               "target (m/s)"),
-        "rest_reward": TaskKeyword(0.1, "per step at rest at the target: 0.1 is the "
-                                   "approach reward of a 0.1 m/s gait, so stopping pays as "
-                                   "much as crawling on"),
-        "rest_radius": TaskKeyword(0.05, "m: a tenth of the body's radius", _length),
-        "rest_speed": TaskKeyword(0.02, "m/s: a fifth of a crawling gait's speed", _length),
+        "rest_reward": TaskKeyword(0.1, "per step at the target: 0.1 is the approach "
+                                   "reward of a 0.1 m/s gait, so staying pays as much as "
+                                   "crawling on"),
+        "rest_radius": TaskKeyword(0.05, "m: a tenth of the body's radius; a body that "
+                                   "stays this close has stopped", _length),
         "target_min": TaskKeyword(0.3, "m: nearest target (more than half a diameter)",
                                   _length),
         "target_max": TaskKeyword(1.0, "m: farthest target (10 s of a 0.1 m/s gait)",
@@ -109,8 +107,8 @@ class ReachEnv(ContractileEnv):
 
     ``approach_reward_weight * sign(target - x) * (x(t + dt) - x(t)) / dt`` (the speed
     towards the target) ``+ rest_reward`` (0.1) on every step that ends within
-    ``rest_radius`` (0.05 m) of the target at a speed below ``rest_speed`` (0.02 m/s),
-    minus the control cost as in Crawl.
+    ``rest_radius`` (0.05 m) of the target (staying there means having stopped), minus
+    the control cost as in Crawl.
 
     ## Episode
 
