@@ -16,6 +16,7 @@ import numpy as np
 
 from contractile_gym.envs.env_config import EnvConfig
 from contractile_gym.envs.features import features
+from contractile_gym.envs.randomize import Randomizer
 from contractile_gym.physics import actuation, layout
 from contractile_gym.physics.batch import STATUS_MESSAGES, BodyBatch
 from contractile_gym.physics.rest import rest_state
@@ -100,6 +101,17 @@ class EnvCore:
         w[layout.W_ABS_POWER] = 1.0 if config.power_cost == "absolute" else 0.0
         w[layout.W_DT] = self.dt
         self.w = w
+        # randomized bodies (envs/randomize.py): each lane's model and what follows from it
+        ranges = config.ranges
+        self.randomizer = (Randomizer(ranges, config.drawn_model, config.level_model,
+                                      config.gravity) if ranges else None)
+        self.draw_names = tuple(f"randomized_{r.name}" for r in ranges)
+        self.draws = np.full((self.n, len(ranges)), np.nan)  # set by each lane's reset
+        self.models = [model] * self.n
+        self.rests = np.tile(self.rest, (self.n, 1))
+        self.weights = np.full(self.n, config.weight)
+        if ranges:
+            w[layout.W_WEIGHT] = 1.0  # the cost is divided by each lane's weight in _measure
         self.task_params = self.task.params(config.task_values)
         self._reward = self.task.reward
         self.include_x = config.include_x
@@ -111,8 +123,8 @@ class EnvCore:
         self.terminated = np.zeros(self.n, dtype=np.bool_)
         # the adhesion channel: the last action entry sets beta_a = level * adhesion_max
         self.adhesion_channel = self.task.adhesion_channel
-        self.adhesion_max = config.adhesion_max
-        self.adhesion0 = 1.0 if self.adhesion_max > 0 else 0.0  # episodes start adhered
+        self.adhesion_max = np.full(self.n, config.adhesion_max)  # per lane: it may be drawn
+        self.adhesion0 = 1.0 if config.adhesion_max > 0 else 0.0  # episodes start adhered
         self.adhesion = np.full(self.n, self.adhesion0)
         self._commands = np.zeros((self.n, config.command_dim))
         self.prev = np.zeros((self.n, 3))
@@ -121,33 +133,36 @@ class EnvCore:
         self.rest_clearances = np.full(self.n, self.rest_clearance)
         self.all_active = np.ones(self.n, dtype=np.bool_)
         self.rows = self.batch.observe()
-        self._radius = float(model.shape.radius)
-        self._vref = math.sqrt(config.gravity * config.d0)  # m/s, velocity noise scale
 
     # --- reset -------------------------------------------------------------------
-    def initial_state(self, rng: np.random.Generator) -> np.ndarray:
-        """The resting state with uniform noise of half-width reset_noise_scale on
+    def initial_state(self, rng: np.random.Generator, i: int = 0) -> np.ndarray:
+        """Body ``i``'s resting state with uniform noise of half-width reset_noise_scale on
         the angle (rad), the shear kappa, the velocities (in units of sqrt(g d0)) and the
         rotation / stretch rates (in units of sqrt(g d0) / R); the body is then placed
         with its nearest point at the resting clearance."""
         s = self.config.reset_noise_scale
         u = rng.uniform(-s, s, size=7)
+        r = self.rests[i]
         if s == 0.0:
-            return self.rest.copy()
-        r = self.rest
-        v, w = self._vref, self._vref / self._radius
+            return r.copy()
+        model = self.models[i]
+        v = math.sqrt(self.config.gravity * model.contact.d0)  # m/s, velocity noise scale
+        w = v / float(model.shape.radius)
         return initial_state(
-            self.model, position=(0.0, float(r[layout.Q_Y])), clearance=self.rest_clearance,
+            model, position=(0.0, float(r[layout.Q_Y])), clearance=self.rest_clearances[i],
             angle=float(r[layout.Q_TH] + u[0]), kappa=float(r[layout.Q_KA] + u[1]),
             chi=float(r[layout.Q_CH]), velocity=(float(u[2] * v), float(u[3] * v)),
             angular_velocity=float(u[4] * w), kappa_rate=float(u[5] * w),
             chi_rate=float(u[6] * w))
 
     def reset(self, indices, rngs) -> None:
-        """Reset the bodies ``indices`` (rngs[k] draws the noise of indices[k])."""
+        """Reset the bodies ``indices`` (rngs[k] draws the body, if randomized, then the
+        noise of indices[k])."""
         b = self.batch
         for i, rng in zip(indices, rngs, strict=True):
-            y = self.initial_state(rng)
+            if self.randomizer is not None:
+                self._draw_body(i, rng)
+            y = self.initial_state(rng, i)
             b.reset_body(i, y)
             b.drive[i] = self.drive0
             self.prev[i] = (y[layout.Q_X], y[layout.Q_Y], y[layout.Z_WORK])
@@ -159,7 +174,7 @@ class EnvCore:
         if self.adhesion_channel:
             idx = np.asarray(list(indices), dtype=np.int64)
             self.adhesion[idx] = self.adhesion0
-            b.set_adhesion(self.adhesion0 * self.adhesion_max, idx)
+            b.set_adhesion(self.adhesion0 * self.adhesion_max[idx], idx)
             y = b.state
             for i in idx:  # the reset's booked work is not the episode's
                 self.prev[i, 2] = y[i, layout.Z_WORK]
@@ -171,6 +186,16 @@ class EnvCore:
         active = np.zeros(self.n, dtype=np.bool_)
         active[list(indices)] = True
         self._measure(active)
+
+    def _draw_body(self, i: int, rng: np.random.Generator) -> None:
+        d = self.randomizer.draw(rng)
+        self.batch.set_model(i, d.model, d.packed)
+        self.models[i] = d.model
+        self.rests[i] = d.rest
+        self.rest_clearances[i] = d.rest_clearance
+        self.weights[i] = d.weight
+        self.adhesion_max[i] = d.adhesion_max
+        self.draws[i] = d.values
 
     # --- step --------------------------------------------------------------------
     def step(self, actions: np.ndarray, active: np.ndarray | None = None) -> np.ndarray:
@@ -208,12 +233,14 @@ class EnvCore:
         changed = np.flatnonzero(active & (new != self.adhesion))
         if changed.size:
             self.adhesion[changed] = new[changed]
-            self.batch.set_adhesion(new[changed] * self.adhesion_max, changed)
+            self.batch.set_adhesion(new[changed] * self.adhesion_max[changed], changed)
 
     def _measure(self, active: np.ndarray) -> None:
         features(self.rows, self.batch.state, self.prev, self.reset_ref, active,
                  self.include_x, self.w, self.scale, self.factors, self.rest_clearances,
                  self.obs, self.terms)
+        if self.randomizer is not None:  # w holds weight 1: the lane's own weight here
+            self.terms[active, layout.T_REWARD_CTRL] /= self.weights[active]
         self.terms[:, layout.T_ADHESION] = self.adhesion
         self._reward(self.terms, active, self.task_params, self.task_state, self.task_terms,
                      self.obs, self.terminated)
@@ -224,15 +251,18 @@ class EnvCore:
         info = dict(zip(_INFO_NAMES, self.terms[i, :layout.NT_INFO].tolist(),
                         strict=True))
         info.update(zip(self.task.term_names, self.task_terms[i].tolist(), strict=True))
+        info.update(zip(self.draw_names, self.draws[i].tolist(), strict=True))
         return info
 
     def info_arrays(self, reset: bool = False) -> dict[str, np.ndarray]:
         """The info keys of every body as arrays (copies): the common ones, then the
-        task's terms (or, after a reset, the reset keys)."""
+        task's terms (or, after a reset, the reset keys), then the randomized draws."""
         t = self.terms
+        draws = {name: self.draws[:, j].copy() for j, name in enumerate(self.draw_names)}
         if reset:
-            return {k: t[:, COMMON_INFO[k]].copy() for k in RESET_INFO}
+            return {**{k: t[:, COMMON_INFO[k]].copy() for k in RESET_INFO}, **draws}
         info: dict[str, Any] = {k: t[:, col].copy() for k, col in COMMON_INFO.items()}
         for j, name in enumerate(self.task.term_names):
             info[name] = self.task_terms[:, j].copy()
+        info.update(draws)
         return info

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from contractile_gym.config import RunConfig, parse_body, parse_contact, read_yaml
+from contractile_gym.envs.randomize import Range, check_ranges, parse_ranges
 from contractile_gym.envs.task import Task
 from contractile_gym.physics import checks, limits
 from contractile_gym.physics.batch import DEFAULT_TOL
@@ -113,6 +114,9 @@ class EnvConfig:
     nu_a: int | None = None
     beta_r_over_alpha_r: float | None = None
     beta_a_over_alpha_r: float | None = None  # 1/m^(nu_r - nu_a)
+    # {keyword: [low, high] or {low, high, log}}: body/contact keywords drawn per episode
+    # (envs/randomize.py); the keywords above are the values of the keys not drawn
+    randomize: Mapping[str, Any] | None = None
     # control
     frame_dt: float = 0.005  # s
     frame_skip: int = 4  # control interval dt = frame_dt * frame_skip
@@ -190,14 +194,16 @@ class EnvConfig:
         self._resolve_body(mode)
         set_(self, "max_couple", self.max_rate * self.mu_v if self.max_couple is None
              else _positive("max_couple", self.max_couple))
-        self._check_cost()
+        self._check_cost(self.model)
+        ranges = parse_ranges(self.randomize)
+        check_ranges(ranges, self.drawn_model)
+        set_(self, "_ranges", ranges)
 
-    def _check_cost(self) -> None:
+    def _check_cost(self, m: BodyModel, warn: bool = True) -> None:
         """Refuse a body whose fastest elastic mode needs more integrator steps per
         control step than limits.STEPS_MAX; warn above STEPS_WARN."""
-        steps = limits.steps_per_interval(self.model, self.dt, self.tol)
-        omega = limits.fastest_mode(self.model)
-        m = self.model
+        steps = limits.steps_per_interval(m, self.dt, self.tol)
+        omega = limits.fastest_mode(m)
         why = (f"c1={m.material.c1:g} Pa (with density={m.material.density:g} kg/m^3, "
                f"size={m.shape.size:g} m) gives a fastest elastic mode of {omega:.3g} rad/s: "
                f"at tol={self.tol:g} and dt={self.dt:g} s one env step takes about "
@@ -206,7 +212,7 @@ class EnvConfig:
             raise checks.ParameterError(f"{why}, more than {limits.STEPS_MAX}, the most "
                                         f"allowed: lower c1, frame_skip or frame_dt, or raise "
                                         f"tol")
-        if steps > limits.STEPS_WARN:
+        if warn and steps > limits.STEPS_WARN:
             warnings.warn(f"{why}, {steps / 20:.0f} times the standard cost", stacklevel=4)
 
     def _resolve_body(self, mode: str) -> None:
@@ -224,26 +230,50 @@ class EnvConfig:
         for name in CONTACT_KEYS:
             if getattr(self, name) is not None:
                 contact[name] = getattr(self, name)
-        gravity = incline_gravity(self.gravity, self.incline)
-        body_data, shape, material = parse_body(body)
-        contact_data, contact_model, alpha_r = parse_contact(contact, shape, material.density,
-                                                             gravity)
+        set_(self, "_raw_sections", (dict(body), dict(contact)))  # what draws start from
+        body_data, contact_data, model, alpha_r = self._build(body, contact, mode)
+        c = model.contact
         for name in BODY_KEYS:
             if name in body_data:
                 set_(self, name, body_data[name])
-        set_(self, "mu_v", material.mu_v)
-        c = contact_model
+        set_(self, "mu_v", model.material.mu_v)
         for name, value in (("d0", c.d0), ("nu_r", c.nu_r), ("nu_f", c.nu_f), ("nu_d", c.nu_d),
                             ("beta_f_at_d0", c.beta_f / c.d0**c.nu_f),
                             ("beta_d_at_d0", c.beta_d / c.d0**c.nu_d)):
             set_(self, name, value)
-        drive = Drive(kind="contraction_rate" if mode == "contraction" else "couple")
         set_(self, "_sections", {"body": body_data, "contact": contact_data})
-        set_(self, "_model", BodyModel(shape=shape, material=material, contact=contact_model,
-                                       support=Support(), gravity=gravity, drive=drive))
+        set_(self, "_model", model)
         set_(self, "_alpha_r", alpha_r)
-        set_(self, "_rest_model", self._model if self.incline == 0.0 else dataclasses.replace(
-            self._model, gravity=incline_gravity(self.gravity, 0.0)))
+        set_(self, "_rest_model", self.level_model(model))
+
+    def level_model(self, model: BodyModel) -> BodyModel:
+        """``model`` on a level support (incline 0): episodes start from its rest state."""
+        return model if self.incline == 0.0 else dataclasses.replace(
+            model, gravity=incline_gravity(self.gravity, 0.0))
+
+    def _build(self, body: dict, contact: dict, mode: str
+               ) -> tuple[dict, dict, BodyModel, float]:
+        """The raw body and contact sections parsed and checked: (body data, contact data,
+        model, alpha_r used)."""
+        gravity = incline_gravity(self.gravity, self.incline)
+        body_data, shape, material = parse_body(body)
+        contact_data, contact_model, alpha_r = parse_contact(contact, shape, material.density,
+                                                             gravity)
+        drive = Drive(kind="contraction_rate" if mode == "contraction" else "couple")
+        model = BodyModel(shape=shape, material=material, contact=contact_model,
+                          support=Support(), gravity=gravity, drive=drive)
+        return body_data, contact_data, model, alpha_r
+
+    def drawn_model(self, values: Mapping[str, Any], warn: bool = True) -> BodyModel:
+        """The model with ``values`` (randomizable keywords) in place of this config's,
+        through every check those keywords get here (the cost check included)."""
+        body, contact = self._raw_sections  # type: ignore[attr-defined]
+        body, contact = dict(body), dict(contact)
+        for name, value in values.items():
+            (body if name in BODY_KEYS else contact)[name] = value
+        model = self._build(body, contact, self.action_mode)[2]
+        self._check_cost(model, warn)
+        return model
 
     # --- derived -------------------------------------------------------------------
     @property
@@ -269,6 +299,11 @@ class EnvConfig:
     def sections(self) -> dict[str, dict]:
         """The body and contact sections in the run configs' vocabulary (SI form)."""
         return self._sections  # type: ignore[attr-defined]
+
+    @property
+    def ranges(self) -> tuple[Range, ...]:
+        """The ``randomize`` ranges, checked (empty: no randomization)."""
+        return self._ranges  # type: ignore[attr-defined]
 
     @property
     def command_dim(self) -> int:

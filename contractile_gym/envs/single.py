@@ -57,7 +57,8 @@ class ContractileEnv(gym.Env):
 
     @property
     def model(self) -> BodyModel:
-        return self.config.model
+        """The body of this episode (the keywords' body, or this reset's draw)."""
+        return self._core.models[0]
 
     @property
     def batch(self) -> BodyBatch:
@@ -71,7 +72,8 @@ class ContractileEnv(gym.Env):
 
     @property
     def rest_clearance(self) -> float:
-        return self._core.rest_clearance
+        """m, the nearest distance to the support at rest (of this episode's body)."""
+        return float(self._core.rest_clearances[0])
 
     # --- gym API -----------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):

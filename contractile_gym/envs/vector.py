@@ -241,7 +241,7 @@ class ContractileVectorEnv(VectorEnv):
         frames = []
         for i, r in enumerate(self._renderers):
             tr = np.array(self._traces[i]) if len(self._traces[i]) > 1 else None
-            scene = scene_from_state(g.model, b.state[i], g.rows[i], trace=tr,
+            scene = scene_from_state(g.models[i], b.state[i], g.rows[i], trace=tr,
                                      time=float(b.t[i]), caption=f"{self.task.name} env {i}",
                                      packed=(b.prm[i], b.iprm[i], b.verts[i]))
             frames.append(r.render(scene))

@@ -106,6 +106,19 @@ class BodyBatch:
         self.counters[body] = 0
         self.jac_age[body] = SMOOTH_REFRESH
 
+    def set_model(self, body: int, model: BodyModel,
+                  packed: tuple[np.ndarray, ...] | None = None) -> None:
+        """Give one body another model (its prm, iprm, verts and drive rows; ``packed`` is
+        ``model.pack()`` when the caller has it); follow with :meth:`reset_body`, since
+        the state of the old body need not suit the new one."""
+        prm, iprm, verts, drive = model.pack() if packed is None else packed
+        self.models[body] = model
+        self.prm[body] = prm
+        self.iprm[body] = iprm
+        self.verts[body] = verts
+        self.drive[body] = drive
+        self.jac_age[body] = SMOOTH_REFRESH  # the mass and stiffness changed
+
     def observe(self) -> np.ndarray:
         """Observation rows (N, layout.NO): energies, P, dP/dt, G, Q, power, contact force
         (columns ``layout.O_*``; by name: :meth:`observe_named`)."""

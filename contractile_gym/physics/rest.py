@@ -37,13 +37,18 @@ def rest_state(model: BodyModel) -> np.ndarray:
     divided by the radius), then zeroing the rates and the energy integrals.  A soft
     body settles slowly (its slowest mode's time scale grows as c1 falls); one not at
     rest within SETTLE_MAX_SECONDS raises :class:`~checks.ParameterError`.  Cached per
-    parameter set.
+    parameter set (without bound: for a few fixed bodies; :func:`settle` does not cache).
     """
     prm, iprm, verts, _ = model.pack()
     key = prm.tobytes() + iprm.tobytes() + verts.tobytes()
     hit = _REST_CACHE.get(key)
-    if hit is not None:
-        return hit.copy()
+    if hit is None:
+        hit = _REST_CACHE[key] = settle(model)
+    return hit.copy()
+
+
+def settle(model: BodyModel) -> np.ndarray:
+    """:func:`rest_state` without its cache (randomized bodies keep their own, bounded)."""
     c = model.contact
     settle = dataclasses.replace(
         model, drive=Drive(kind="passive"),
@@ -90,5 +95,4 @@ def rest_state(model: BodyModel) -> np.ndarray:
     y[layout.Q_X] = 0.0
     y[layout.Z_DISSIPATED] = 0.0
     y[layout.Z_WORK] = 0.0
-    _REST_CACHE[key] = y
-    return y.copy()
+    return y
