@@ -160,6 +160,12 @@ def test_same_step_final_info_has_the_ended_episodes_draws():
     assert trunc.all()
     np.testing.assert_array_equal(info["final_info"]["randomized_c1"], info0["randomized_c1"])
     assert not np.array_equal(venv.unwrapped.core.draws[:, 1], info0["randomized_c1"])
+    from contractile_gym.envs.sb3 import ContractileSB3VecEnv
+
+    sb3 = ContractileSB3VecEnv(CRAWL, num_envs=2, randomize=SPEC)  # flat keys for Monitor
+    sb3.reset()
+    infos = sb3.step(np.zeros((2, 3)))[3]
+    assert infos[1]["randomized_c1"] == sb3.venv.core.draws[1, 1]
 
 
 def test_the_cache_serves_reruns_and_is_bounded(monkeypatch):
