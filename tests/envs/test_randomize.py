@@ -7,11 +7,14 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
+from numba import njit
 
 import contractile_gym  # noqa: F401
 from contractile_gym.config import parse_yaml
+from contractile_gym.envs import ContractileEnv, ContractileVectorEnv, Task
 from contractile_gym.envs import randomize as rz
 from contractile_gym.envs.env_config import BODY_KEYS, CONTACT_KEYS
+from contractile_gym.envs.registry import register_task
 from contractile_gym.physics import layout
 from contractile_gym.physics.checks import ParameterError
 
@@ -71,18 +74,21 @@ def test_scales_uniform_log_uniform_and_integer():
     assert edge.draw(rng) == 1e12
 
 
-def test_a_draw_is_the_body_of_the_same_keywords_bit_for_bit():
+@pytest.mark.parametrize("incline", [0.0, 20.0])
+def test_a_draw_is_the_body_of_the_same_keywords_bit_for_bit(incline):
     """Every quantity derived from the model (mass and weight in the cost, calibrated
-    alpha_r, rest state and clearance, noise scales) follows the draw: an episode of a
-    drawn body is that of an env made with the drawn values as keywords."""
-    rnd = gym.make(CRAWL, randomize={**SPEC, "size": [0.8, 1.2], "d0": [1.5e-3, 3e-3]})
+    alpha_r, rest state, settled on the level support, and clearance, noise scales)
+    follows the draw: an episode of a drawn body is that of an env made with the drawn
+    values as keywords."""
+    rnd = gym.make(CRAWL, incline=incline,
+                   randomize={**SPEC, "size": [0.8, 1.2], "d0": [1.5e-3, 3e-3]})
     acts = np.random.default_rng(3).uniform(-1, 1, (6, 3))
     runs, costs = [], []
     for seed in (0, 1):
         obs, info = rnd.reset(seed=seed)
         values = {k.removeprefix("randomized_"): v for k, v in info.items()
                   if k.startswith("randomized_")}
-        fixed = gym.make(CRAWL, **values)
+        fixed = gym.make(CRAWL, incline=incline, **values)
         # the same noise: the drawn env draws the body first, then the noise
         rng = np.random.default_rng(seed)
         for r in rnd.unwrapped.config.ranges:
@@ -251,3 +257,51 @@ def test_both_env_checkers_pass_with_randomize(env_id, mode):
     check_env(env.unwrapped, skip_render_check=True)
     sb3_check_env(gym.make(env_id, action_mode=mode, randomize=SPEC), warn=True)
     assert env.observation_space == gym.make(env_id, action_mode=mode).observation_space
+
+
+# --- a task with the adhesion channel: the level-1 adhesion follows the drawn body -------
+@njit(cache=True)
+def _hold_reward(terms, active, params, task_state, task_terms, obs, terminated):
+    for b in range(terms.shape[0]):
+        if active[b]:
+            terms[b, layout.T_REWARD] = terms[b, layout.T_REWARD_CTRL]
+
+
+HOLD = Task(name="hold", env_id="ContractileToyHold-v0", max_episode_steps=5,
+            default_action_mode="contraction", reward=_hold_reward, adhesion_channel=True,
+            defaults={"nu_a": 6, "beta_a_over_alpha_r": 1.0e5})
+
+
+class _HoldEnv(ContractileEnv):
+    task = HOLD
+
+
+class _HoldVectorEnv(ContractileVectorEnv):
+    task = HOLD
+
+
+register_task(HOLD, _HoldEnv, _HoldVectorEnv)
+ADHESION = {"beta_a_over_alpha_r": [5.0e4, 1.5e5], "density": [300.0, 500.0]}
+
+
+def test_the_adhesion_level_scales_the_drawn_adhesion():
+    env = gym.make(HOLD.env_id, randomize=ADHESION)
+    for seed in (0, 1):
+        _, info = env.reset(seed=seed)
+        u = env.unwrapped
+        full = u.model.contact.beta_a  # beta_a_over_alpha_r x the drawn alpha_r
+        assert full == pytest.approx(info["randomized_beta_a_over_alpha_r"] * u.model.alpha_r,
+                                     rel=1e-12)
+        assert u.core.adhesion_max[0] == full == u.batch.prm[0, layout.P_BETA_A]  # starts at 1
+        env.step(np.array([0.0, 0.0, 0.0, 0.5]))
+        assert u.batch.prm[0, layout.P_BETA_A] == 0.5 * full
+    venv = gym.make_vec(HOLD.env_id, num_envs=3, vectorization_mode="vector_entry_point",
+                        randomize=ADHESION)
+    vo, _ = venv.reset(seed=7)
+    acts = np.random.default_rng(2).uniform(0, 1, (4, 3, 4))  # < 5: no autoreset
+    vs = [venv.step(a)[0] for a in acts]
+    single = gym.make(HOLD.env_id, randomize=ADHESION)
+    so, _ = single.reset(seed=8)
+    np.testing.assert_array_equal(so, vo[1])
+    for a, v in zip(acts, vs, strict=True):
+        np.testing.assert_array_equal(single.step(a[1])[0], v[1])
