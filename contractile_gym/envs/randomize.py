@@ -51,8 +51,7 @@ class Range:
     scale: str  # UNIFORM, LOG or INTEGER
 
     def draw(self, rng: np.random.Generator) -> float | int:
-        """One value in [low, high] (exactly one draw from ``rng``, even if low == high,
-        so that the noise drawn after it does not depend on the ranges' widths)."""
+        """One value in [low, high], from ``rng``."""
         if self.scale == INTEGER:
             return int(rng.integers(int(self.low), int(self.high) + 1))
         if self.scale == LOG:
