@@ -14,7 +14,7 @@ from contractile_gym.rendering.scene import Scene, scene_from_state
 
 def body_scene(core: EnvCore, i: int, trace: np.ndarray | None, caption: str) -> Scene:
     b = core.batch
-    scene = scene_from_state(core.model, b.state[i], core.rows[i], trace=trace,
+    scene = scene_from_state(core.models[i], b.state[i], core.rows[i], trace=trace,
                              time=float(b.t[i]), caption=caption,
                              packed=(b.prm[i], b.iprm[i], b.verts[i]))
     if "target" in core.task.state_names:
