@@ -62,7 +62,7 @@ class ShearClimb:
             raise ValueError(f"period {self.period} s must be an even number (>= 2) of env "
                              f"steps of {env.dt} s")
         shear = self.rate if step % n < n // 2 else -self.rate
-        return np.array([0.0, shear, 0.0, self.adhesion])
+        return np.array([0.0, shear, 0.0, 2.0 * self.adhesion - 1.0])  # level -> action
 
 
 @dataclass

@@ -85,13 +85,15 @@ class ClimbEnv(ContractileEnv):
     up the wall.  Body as ContractileCrawl-v0's (a soft disk, 1 m), with an adhesion
     well (``beta_r d^-nu_r - beta_a d^-nu_a``) whose depth the policy sets.
 
-    ## Action space  ``Box((-1, -1, -1, 0), (1, 1, 1, 1), (4,), float32)``
+    ## Action space  ``Box(-1, 1, (4,), float32)``
 
     The contraction rate as in ContractileCrawl-v0 (or the couple, 2 entries, with
-    ``action_mode="couple"``), then the adhesion level ``l`` in [0, 1]: ``beta_a = l *
-    beta_a_over_alpha_r * alpha_r`` from this step on.  Changing ``beta_a`` changes the
-    contact potential at fixed shape; that jump is booked as actuator work (releasing a
-    held body costs energy, as a cell pays to break its adhesions).
+    ``action_mode="couple"``), then the adhesion entry ``a``: the level ``l = (a + 1) / 2``
+    in [0, 1] sets ``beta_a = l * beta_a_over_alpha_r * alpha_r``, reached by the end of
+    the step (the change is spread over it: ``BodyBatch.ramp_adhesion``).  Changing
+    ``beta_a`` changes the contact potential at fixed shape; that jump is booked as
+    actuator work (releasing a held body costs energy, as a cell pays to break its
+    adhesions).
 
     ## Observation space  ``Box(17,)`` float32 (18 with the position along the wall)
 

@@ -121,7 +121,8 @@ class EnvCore:
         self.task_terms = np.zeros((self.n, len(self.task.term_names)))
         self.task_state = np.zeros((self.n, len(self.task.state_names)))
         self.terminated = np.zeros(self.n, dtype=np.bool_)
-        # the adhesion channel: the last action entry sets beta_a = level * adhesion_max
+        # the adhesion channel: the last action entry a sets beta_a = level * adhesion_max,
+        # level = (a + 1) / 2
         self.adhesion_channel = self.task.adhesion_channel
         self.adhesion_max = np.full(self.n, config.adhesion_max)  # per lane: it may be drawn
         self.adhesion0 = 1.0 if config.adhesion_max > 0 else 0.0  # episodes start adhered
@@ -225,11 +226,12 @@ class EnvCore:
     def _advance_with_adhesion(self, levels: np.ndarray, active: np.ndarray,
                                duration) -> np.ndarray:
         """Advance one control interval while the adhesion level of the active bodies moves
-        to ``levels`` (clipped to [0, 1]) over the interval (BodyBatch.ramp_adhesion)."""
+        to (a + 1) / 2 of their adhesion entries ``a`` (clipped to [-1, 1]) over the
+        interval (BodyBatch.ramp_adhesion)."""
         if not np.isfinite(levels).all():
             raise ValueError("action contains NaN or inf; actions must be finite "
                              "(values outside the bounds are clipped)")
-        new = np.clip(levels, 0.0, 1.0)
+        new = 0.5 * (np.clip(levels, -1.0, 1.0) + 1.0)
         changed = active & (new != self.adhesion)
         if not changed.any():
             return self.batch.advance(duration, raise_on_failure=False)

@@ -312,15 +312,9 @@ class EnvConfig:
 
     @property
     def action_dim(self) -> int:
-        """The shape commands, then the adhesion level if the task has that channel."""
+        """The shape commands, then the adhesion channel if the task has one (every entry
+        in [-1, 1], as SB3 recommends; the adhesion level is (a + 1) / 2)."""
         return self.command_dim + (1 if self.task.adhesion_channel else 0)
-
-    def action_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """(low, high) float32: [-1, 1] for the shape commands, [0, 1] for adhesion."""
-        lo = np.full(self.action_dim, -1.0, dtype=np.float32)
-        if self.task.adhesion_channel:
-            lo[-1] = 0.0
-        return lo, np.ones(self.action_dim, dtype=np.float32)
 
     @property
     def include_x(self) -> bool:

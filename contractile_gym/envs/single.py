@@ -41,7 +41,8 @@ class ContractileEnv(gym.Env):
         fps = 1.0 / self.config.dt
         self.metadata = {**type(self).metadata,
                          "render_fps": int(round(fps)) if abs(fps - round(fps)) < 1e-9 else fps}
-        self.action_space = spaces.Box(*self.config.action_bounds(), dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(self.config.action_dim,),
+                                       dtype=np.float32)
         lo, hi = observation_bounds(self.config.include_x, self.task.observation_extras)
         self.observation_space = spaces.Box(lo, hi, dtype=np.float32)
         self._action = np.zeros((1, self.config.action_dim))

@@ -76,7 +76,7 @@ class ContractileVectorEnv(VectorEnv):
         self.metadata = {**type(self).metadata, "autoreset_mode": self.autoreset_mode,
                          "render_fps": int(round(fps)) if abs(fps - round(fps)) < 1e-9
                          else fps}
-        self.single_action_space = spaces.Box(*self.config.action_bounds(),
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(self.config.action_dim,),
                                               dtype=np.float32)
         lo, hi = observation_bounds(self.config.include_x, self.task.observation_extras)
         self.single_observation_space = spaces.Box(lo, hi, dtype=np.float32)
