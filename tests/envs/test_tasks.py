@@ -223,3 +223,24 @@ def test_reach_rewards_the_speed_towards_the_target_and_staying_there():
         approaches.append((np.sign(infos[-1]["target"]), got))
     assert {side for side, _ in approaches} == {-1.0, 1.0}
     assert min(g for _, g in approaches) < 0 < max(g for _, g in approaches)
+
+
+# --- solvable: the scripted gait beats random actions -------------------------------------
+@pytest.mark.slow
+@pytest.mark.parametrize(("env_id", "gait", "margin"), [
+    (CRAWL, "fig9-tuned", 20.0), (CLIMB, "climb-shear", 50.0), (REACH, "reach-fig9", 50.0)])
+def test_the_scripted_gait_beats_random_actions(env_id, gait, margin):
+    """Over 300 steps and 3 seeds the scripted gait's mean return beats random actions'
+    by ``margin`` (docs/envs.md "Task scores" has the full-episode numbers)."""
+    from contractile_gym.config import read_yaml
+    from contractile_gym.resources import agent_config
+
+    params = read_yaml(agent_config("baselines"))[gait]["params"]
+    scripted, random = [], []
+    for seed in range(3):
+        env = gym.make(env_id)
+        scripted.append(_run(env, _gait(gait, env, **params), 300, seed=seed)[0])
+        draws = np.random.default_rng(seed).uniform(-1, 1, (300, *env.action_space.shape))
+        actions = iter(draws.astype(np.float32))
+        random.append(_run(env, lambda obs, a=actions: next(a), 300, seed=seed)[0])
+    assert np.mean(scripted) > np.mean(random) + margin
