@@ -49,6 +49,9 @@ CRAWL = Task(
         "forward_direction": TaskKeyword(1.0, "+1 rewards crawling to +x, -1 to -x",
                                          _direction),
     },
+    # the best mean return of random, zero and scripted actions (docs/envs.md "Task
+    # scores": fig9-tuned's 904), rounded up: a policy past it beats every baseline
+    reward_threshold=910.0,
     caption=lambda info: f"x = {info['x_position']:+.3f} m",
 )
 

@@ -47,6 +47,9 @@ JUMP = Task(
         "rise_reward_weight": TaskKeyword(1.0, "s/m: potential-based shaping on the centre's "
                                           "height (credits the push-off at once)"),
     },
+    # the best mean return of random, zero and scripted actions (docs/envs.md "Task
+    # scores": random actions' 231), rounded up: a policy past it beats every baseline
+    reward_threshold=240.0,
     caption=lambda info: f"lowest point {1e3 * info['clearance']:.1f} mm",
 )
 
