@@ -13,6 +13,11 @@ seed: 0
 checkpoint_every: 100000    # timesteps between checkpoints (0: none)
 eval_episodes: 5            # episodes of the final evaluation
 ```
+
+``algo`` (default ``ppo``) picks the algorithm: ``ppo``, ``sac`` or ``td3``, whose
+keyword arguments are the section of the same name (``sac: {learning_starts: 1000,
+...}``); a config holds only its own algorithm's section.  TD3 (and SAC) take Gaussian
+exploration noise as the zoo writes it: ``noise_type: normal``, ``noise_std: 0.1``.
 """
 
 from __future__ import annotations
@@ -26,9 +31,10 @@ from typing import Any
 
 from contractile_gym.config import ConfigError, read_yaml
 
+ALGOS = ("ppo", "sac", "td3")
 KEYS = {
-    "env_id", "env_kwargs", "n_envs", "normalize", "policy", "policy_kwargs", "ppo",
-    "total_timesteps", "seed", "checkpoint_every", "eval_episodes",
+    "env_id", "env_kwargs", "n_envs", "normalize", "policy", "policy_kwargs", "algo",
+    *ALGOS, "total_timesteps", "seed", "checkpoint_every", "eval_episodes",
 }
 PPO_KEYS = {
     "learning_rate", "n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range",
@@ -44,6 +50,22 @@ PPO_VALUES = {
     "n_steps": ("integer", 1), "batch_size": ("integer", 1), "n_epochs": ("integer", 1),
     "sde_sample_freq": ("integer", -1), "normalize_advantage": ("bool", None),
     "use_sde": ("bool", None),
+}
+# the off-policy algorithms' values, checked the same way
+_OFF_POLICY = {
+    "learning_rate": ("number", 0.0), "buffer_size": ("integer", 1),
+    "learning_starts": ("integer", 0), "batch_size": ("integer", 1), "tau": ("number", 0.0),
+    "gamma": ("number", 0.0), "train_freq": ("integer", 1), "gradient_steps": ("integer", -1),
+    "noise_type": ("choice", ("normal",)), "noise_std": ("number", 0.0),
+}
+ALGO_VALUES = {
+    "ppo": PPO_VALUES,
+    "sac": {**_OFF_POLICY, "ent_coef": ("ent_coef", None),
+            "target_update_interval": ("integer", 1), "target_entropy": ("ent_coef", None),
+            "use_sde": ("bool", None), "sde_sample_freq": ("integer", -1),
+            "use_sde_at_warmup": ("bool", None)},
+    "td3": {**_OFF_POLICY, "policy_delay": ("integer", 1),
+            "target_policy_noise": ("number", 0.0), "target_noise_clip": ("number", 0.0)},
 }
 NORMALIZE_KEYS = {"norm_obs", "norm_reward", "clip_obs", "clip_reward", "gamma", "epsilon"}
 
@@ -62,13 +84,29 @@ class AgentConfig:
     policy: str = "MlpPolicy"
     policy_kwargs: dict[str, Any] = field(default_factory=dict)
     ppo: dict[str, Any] = field(default_factory=dict)
+    algo: str = "ppo"
+    sac: dict[str, Any] = field(default_factory=dict)
+    td3: dict[str, Any] = field(default_factory=dict)
     total_timesteps: int = 100_000
     seed: int = 0
     checkpoint_every: int = 0
     eval_episodes: int = 5
 
+    @property
+    def hyperparams(self) -> dict[str, Any]:
+        """The keyword arguments of the config's algorithm (its section)."""
+        return getattr(self, self.algo)
+
     def to_dict(self) -> dict[str, Any]:
-        return copy.deepcopy(self.__dict__)
+        """The config as a mapping; the sections of the other algorithms are left out
+        (``algo`` too when it is ``ppo``, so older configs read back unchanged)."""
+        data = copy.deepcopy(self.__dict__)
+        for name in ALGOS:
+            if name != self.algo:
+                data.pop(name)
+        if self.algo == "ppo":
+            data.pop("algo")
+        return data
 
     def with_overrides(self, **overrides: Any) -> AgentConfig:
         """A copy with the given fields replaced (None values are ignored).
@@ -78,7 +116,7 @@ class AgentConfig:
         """
         data = self.to_dict()
         data.update({k: v for k, v in overrides.items() if v is not None})
-        ppo = data["ppo"]
+        ppo = data.get("ppo", {})
         if "batch_size" in ppo and "n_steps" in ppo:
             rollout = data["n_envs"] * ppo["n_steps"]
             size = min(ppo["batch_size"], rollout)
@@ -109,6 +147,38 @@ def _mapping(data: Mapping, key: str, allowed: set[str] | None = None) -> dict[s
     return dict(v)
 
 
+def _check_value(name: str, value: Any, kind: str, low: Any) -> None:
+    """One hyperparameter of kind ``kind`` (see ``PPO_VALUES``); the error names it."""
+    if value is None and name.split(".")[1] in ("clip_range_vf", "target_kl"):  # None: off
+        return
+    if kind == "bool":
+        ok = isinstance(value, bool)
+    elif kind == "integer":
+        ok = isinstance(value, int) and not isinstance(value, bool) and value >= low
+    elif kind == "choice":
+        ok = value in low
+    elif kind == "ent_coef" and isinstance(value, str):  # "auto" or "auto_0.1", as SB3's
+        head, _, tail = value.partition("_")
+        ok = head == "auto" and (not tail or _is_number(tail))
+    else:
+        minimum = low if kind == "number" else -math.inf  # ent_coef, target_entropy: any
+        ok = (isinstance(value, (int, float)) and not isinstance(value, bool)
+              and math.isfinite(value) and value >= minimum)
+    if not ok:
+        want = {"bool": "true or false", "integer": f"an integer >= {low}",
+                "number": f"a number >= {low:g}" if kind == "number" else "",
+                "choice": f"one of {low}",
+                "ent_coef": "a number, 'auto' or 'auto_<initial value>'"}[kind]
+        raise AgentConfigError(f"{name} must be {want}, got {value!r}")
+
+
+def _is_number(text: str) -> bool:
+    try:
+        return math.isfinite(float(text))
+    except ValueError:
+        return False
+
+
 def parse_agent_config(data: Mapping[str, Any]) -> AgentConfig:
     """Validate a config mapping; every error names the offending key."""
     if not isinstance(data, Mapping):
@@ -124,7 +194,16 @@ def parse_agent_config(data: Mapping[str, Any]) -> AgentConfig:
         if key in data:
             out[key] = _int(data, key, 1 if key in ("n_envs", "total_timesteps",
                                                     "eval_episodes") else 0)
-    for key, allowed in (("env_kwargs", None), ("policy_kwargs", None), ("ppo", PPO_KEYS)):
+    algo = data.get("algo", "ppo")
+    if algo not in ALGOS:
+        raise AgentConfigError(f"algo must be one of {', '.join(ALGOS)}, got {algo!r}")
+    out["algo"] = algo
+    others = sorted((set(ALGOS) - {algo}) & set(data))
+    if others:
+        raise AgentConfigError(f"section '{others[0]}' does not belong to algo {algo!r} "
+                               f"(the {algo} keyword arguments go under '{algo}')")
+    for key, allowed in (("env_kwargs", None), ("policy_kwargs", None),
+                         (algo, set(ALGO_VALUES[algo]))):
         if key in data:
             out[key] = _mapping(data, key, allowed)
     if "normalize" in data:
@@ -139,22 +218,9 @@ def parse_agent_config(data: Mapping[str, Any]) -> AgentConfig:
         if data["policy"] not in ("MlpPolicy",):
             raise AgentConfigError(f"policy must be 'MlpPolicy', got {data['policy']!r}")
         out["policy"] = data["policy"]
+    for key, value in out.get(algo, {}).items():
+        _check_value(f"{algo}.{key}", value, *ALGO_VALUES[algo][key])
     ppo = out.get("ppo", {})
-    for key, value in ppo.items():
-        kind, low = PPO_VALUES[key]
-        if value is None and key in ("clip_range_vf", "target_kl"):  # None: off
-            continue
-        if kind == "bool":
-            ok = isinstance(value, bool)
-        elif kind == "integer":
-            ok = isinstance(value, int) and not isinstance(value, bool) and value >= low
-        else:
-            ok = (isinstance(value, (int, float)) and not isinstance(value, bool)
-                  and math.isfinite(value) and value >= low)
-        if not ok:
-            want = {"bool": "true or false", "integer": f"an integer >= {low}",
-                    "number": f"a number >= {low:g}"}[kind]
-            raise AgentConfigError(f"ppo.{key} must be {want}, got {value!r}")
     n_envs = out.get("n_envs", defaults.n_envs)
     # PPO needs two transitions per rollout (it would fail after the run folder exists)
     if "n_steps" in ppo and n_envs * ppo["n_steps"] < 2:

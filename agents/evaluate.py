@@ -43,7 +43,7 @@ from contractile_gym.threads import add_threads_argument, set_threads
 
 if TYPE_CHECKING:
     from contractile_gym.agents.config import AgentConfig
-    from stable_baselines3.common.policies import ActorCriticPolicy
+    from stable_baselines3.common.policies import BasePolicy
     from stable_baselines3.common.vec_env import VecNormalize
 
 METRICS = ("episode_return", "distance", "peak_clearance", "mean_speed", "energy",
@@ -265,7 +265,7 @@ def load_policy_weights(model_path: str | Path, cfg: AgentConfig) -> dict[str, A
         with zipfile.ZipFile(model_path) as archive:
             names = set(archive.namelist())
             if "policy.pth" not in names:
-                raise ValueError(f"{model_path}: no policy.pth (not an SB3 PPO model)")
+                raise ValueError(f"{model_path}: no policy.pth (not an SB3 model)")
             data = json.loads(archive.read("data")) if "data" in names else {}
             weights_bytes = archive.read("policy.pth")
     except zipfile.BadZipFile as err:
@@ -291,19 +291,21 @@ def load_policy_weights(model_path: str | Path, cfg: AgentConfig) -> dict[str, A
 
 
 def build_policy(weights: dict[str, Any], cfg: AgentConfig, observation_space: Any,
-                 action_space: Any, source: str | Path = "model") -> ActorCriticPolicy:
-    """The config's SB3 policy for these spaces, with ``weights`` loaded (CPU, eval mode)."""
-    from stable_baselines3 import PPO
+                 action_space: Any, source: str | Path = "model") -> BasePolicy:
+    """The config's SB3 policy (its ``algo``'s) for these spaces, with ``weights`` loaded
+    (CPU, eval mode)."""
+    from contractile_gym.agents.algos import algo_class
     from stable_baselines3.common.utils import FloatSchedule
 
     unknown = sorted(set(cfg.policy_kwargs) - PLAIN_POLICY_KWARGS)
     if unknown:
         raise ValueError(f"{source}: policy_kwargs.{unknown[0]} is not supported when loading "
                          f"(allowed: {', '.join(sorted(PLAIN_POLICY_KWARGS))})")
-    policy_class = PPO.policy_aliases[cfg.policy]
-    lr = FloatSchedule(float(cfg.ppo.get("learning_rate", 3e-4)))  # only sizes the optimiser
-    policy = policy_class(observation_space, action_space, lr, use_sde=False,
-                          **cfg.policy_kwargs)
+    policy_class = algo_class(cfg.algo).policy_aliases[cfg.policy]
+    # the learning rate only sizes the optimiser
+    lr = FloatSchedule(float(cfg.hyperparams.get("learning_rate", 3e-4)))
+    sde = {} if cfg.algo == "td3" else {"use_sde": False}  # TD3's policy has no such switch
+    policy = policy_class(observation_space, action_space, lr, **sde, **cfg.policy_kwargs)
     try:
         policy.load_state_dict(weights, strict=True)
     except RuntimeError as err:

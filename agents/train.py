@@ -1,10 +1,10 @@
-"""Train PPO on a contractile_gym task from a YAML config.
+"""Train PPO (or SAC, TD3: the config's ``algo``) on a contractile_gym task from a YAML config.
 
     python -m contractile_gym.agents.train configs/agents/ppo_crawl.yaml [--timesteps N] [--seed S]
                                                           [--n-envs N] [--out DIR]
 
 All bodies of the run step in one compiled call (the native vector env behind an SB3
-VecEnv adapter).  The run folder (``runs/ppo_<env>_<mode>_<YYYYmmdd-HHMMSS>`` unless
+VecEnv adapter).  The run folder (``runs/<algo>_<env>_<mode>_<YYYYmmdd-HHMMSS>`` unless
 ``--out``) receives config.yaml, progress.csv and TensorBoard events, monitor.csv,
 checkpoints/, model.zip, vecnormalize.npz (the normalisation statistics as plain arrays,
 what evaluation reads) and summary.json; vecnormalize.pkl is SB3's own pickle of them,
@@ -18,12 +18,14 @@ import json
 import shutil
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from datetime import datetime
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import yaml
+from contractile_gym.agents.algos import build_model
 from contractile_gym.agents.config import AgentConfig, check_env_kwargs, load_agent_config
 from contractile_gym.agents.envs import make_vec_env
 from contractile_gym.agents.evaluate import NORMALIZATION_FILE, save_normalization
@@ -38,6 +40,9 @@ from contractile_gym.cli_args import (
 )
 from contractile_gym.threads import add_threads_argument, set_threads
 
+if TYPE_CHECKING:
+    from stable_baselines3.common.callbacks import BaseCallback
+
 # files that mark a folder as a run folder (what --overwrite may replace)
 RUN_FILES = ("config.yaml", "model.zip", "summary.json", "progress.csv", "monitor.csv")
 
@@ -45,12 +50,15 @@ RUN_FILES = ("config.yaml", "model.zip", "summary.json", "progress.csv", "monito
 def default_run_dir(cfg: AgentConfig) -> Path:
     mode = cfg.env_kwargs.get("action_mode", "default")
     stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
-    return Path("runs") / f"ppo_{cfg.env_id.split('-')[0]}_{mode}_{stamp}"
+    return Path("runs") / f"{cfg.algo}_{cfg.env_id.split('-')[0]}_{mode}_{stamp}"
 
 
-def train(cfg: AgentConfig, out: str | Path | None = None, progress: bool = True) -> Path:
-    """Train, save and return the run folder."""
-    from stable_baselines3 import PPO
+def train(cfg: AgentConfig, out: str | Path | None = None, progress: bool = True,
+          callbacks: Sequence[BaseCallback] = ()) -> Path:
+    """Train, save and return the run folder.
+
+    ``callbacks`` (SB3 callbacks) run beside the checkpoints, e.g. a sweep's reporter.
+    """
     from stable_baselines3.common.callbacks import CheckpointCallback
     from stable_baselines3.common.logger import configure
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
@@ -62,8 +70,7 @@ def train(cfg: AgentConfig, out: str | Path | None = None, progress: bool = True
                       filename=str(run_dir / "monitor.csv"))
     if cfg.normalize is not None:
         venv = VecNormalize(venv, **cfg.normalize)
-    model = PPO(cfg.policy, venv, seed=cfg.seed, policy_kwargs=cfg.policy_kwargs or None,
-                device="cpu", verbose=0, **cfg.ppo)
+    model = build_model(cfg, venv)
     model.set_logger(configure(str(run_dir), ["csv", "tensorboard"]))
 
     class Checkpoints(CheckpointCallback):
@@ -76,11 +83,11 @@ def train(cfg: AgentConfig, out: str | Path | None = None, progress: bool = True
                 save_normalization(normalizer, self._checkpoint_path("vecnormalize_", "npz"))
             return True
 
-    callbacks = []
+    callbacks = list(callbacks)
     if cfg.checkpoint_every:
         callbacks.append(Checkpoints(
             save_freq=max(cfg.checkpoint_every // cfg.n_envs, 1),
-            save_path=str(run_dir / "checkpoints"), name_prefix="ppo",
+            save_path=str(run_dir / "checkpoints"), name_prefix=cfg.algo,
             save_vecnormalize=False))
     start = time.perf_counter()
     model.learn(total_timesteps=cfg.total_timesteps, callback=callbacks, progress_bar=progress)
@@ -92,7 +99,7 @@ def train(cfg: AgentConfig, out: str | Path | None = None, progress: bool = True
     venv.close()
     summary = {"env_id": cfg.env_id, "timesteps": int(model.num_timesteps),
                "wall_time_s": wall, "timesteps_per_s": model.num_timesteps / wall,
-               "seed": cfg.seed, "n_envs": cfg.n_envs}
+               "seed": cfg.seed, "n_envs": cfg.n_envs, "algo": cfg.algo}
     (run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
     return run_dir
 
@@ -152,7 +159,7 @@ def add_run_folder_arguments(parser: argparse.ArgumentParser, default: str | Non
     """--out, --overwrite, --threads and --no-progress (shared with quickstart)."""
     parser.add_argument("--out", metavar="DIR", default=default, type=path_arg,
                         help="run folder; must be empty or new unless --overwrite"
-                        + ("" if default else " (default: runs/ppo_<env>_<mode>_<time>)"))
+                        + ("" if default else " (default: runs/<algo>_<env>_<mode>_<time>)"))
     parser.add_argument("--overwrite", action="store_true",
                         help="replace the run in a non-empty --out folder (the old run is "
                         "deleted once the new one is complete)")

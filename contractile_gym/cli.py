@@ -165,9 +165,9 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
 # agents' subcommands: (help, description); each contractile_gym.agents.NAME module
 # has build_parser/run
 _AGENT_COMMANDS = {
-    "train": ("train PPO from an agent config (configs/agents/*.yaml)",
-              "Train a controller with PPO on the native vector environment; the run folder "
-              "gets the model, normalisation statistics, logs and checkpoints."),
+    "train": ("train PPO, SAC or TD3 from an agent config (configs/agents/*.yaml)",
+              "Train a controller (PPO, SAC or TD3) on the native vector environment; the run "
+              "folder gets the model, normalisation statistics, logs and checkpoints."),
     "evaluate": ("evaluate a run, a model or a paper gait (baseline:fig9-paper, ...)",
                  "Deterministic episodes with distance, peak clearance, speed, energy and "
                  "cost of transport; optional video and learning curve."),
