@@ -68,6 +68,7 @@ class EvalResult:
     env_id: str
     episodes: list[EpisodeMetrics]
     dt: float | None = None  # the control interval (s): the video's frame time
+    task_metric: list[float] | None = None  # per episode, when a task metric was given
 
     def summary(self) -> dict[str, dict[str, float]]:
         out = {}
@@ -88,12 +89,15 @@ def evaluate_policy(make_policy: Callable[[Any], Any], env_id: str, env_kwargs: 
                     episodes: int = 5, seed: int = 0, max_steps: int | None = None,
                     normalizer: Any = None, video: str | Path | None = None,
                     label: str = "policy", frames: list[np.ndarray] | None = None,
-                    progress: bool = False) -> EvalResult:
+                    progress: bool = False,
+                    task_metric: Callable[[Any, dict, list[dict]], float] | None = None
+                    ) -> EvalResult:
     """Run deterministic episodes of ``make_policy(env.unwrapped)`` and measure them.
 
     ``video`` writes the first episode; ``frames`` (a list) collects its frames instead, for
     a caller that writes the video only after reporting the metrics.  ``progress`` shows a
-    bar of the steps on stderr.
+    bar of the steps on stderr.  ``task_metric(env, reset_info, step_infos)`` (see
+    ``contractile_gym.agents.task_metrics``) is measured on every episode too.
     """
     import gymnasium as gym
     from tqdm import tqdm
@@ -110,6 +114,7 @@ def evaluate_policy(make_policy: Callable[[Any], Any], env_id: str, env_kwargs: 
     direction = float(base.config.task_values.get("forward_direction", 1.0))
     frames = [] if frames is None else frames
     results = []
+    metric_values: list[float] = []
     per_episode = max_steps or (env.spec.max_episode_steps if env.spec else None)
     bar = tqdm(total=episodes * per_episode if per_episode else None, desc=label,
                unit="step", file=sys.stderr, disable=not progress, leave=False)
@@ -119,6 +124,7 @@ def evaluate_policy(make_policy: Callable[[Any], Any], env_id: str, env_kwargs: 
             if hasattr(policy, "reset"):
                 policy.reset()
             x0, total, energy, peak, steps, start = info["x_position"], 0.0, 0.0, 0.0, 0, True
+            first_info, infos = info, []
             done = False
             while not done:
                 o = normalizer.normalize_obs(obs) if normalizer is not None else obs
@@ -132,6 +138,8 @@ def evaluate_policy(make_policy: Callable[[Any], Any], env_id: str, env_kwargs: 
                 steps += 1
                 bar.update()
                 done = terminated or truncated
+                if task_metric is not None:
+                    infos.append(info)
                 if record and ep == 0:
                     frames.append(env.render())
             if per_episode:  # an episode that ended early: the bar jumps to the next one
@@ -141,6 +149,8 @@ def evaluate_policy(make_policy: Callable[[Any], Any], env_id: str, env_kwargs: 
             cot = energy / (base.config.weight * abs(distance)) if distance != 0 else np.inf
             results.append(EpisodeMetrics(total, distance, peak, distance / duration, energy,
                                           cot, steps))
+            if task_metric is not None:
+                metric_values.append(float(task_metric(base, first_info, infos)))
     finally:
         bar.close()
         env.close()
@@ -148,7 +158,8 @@ def evaluate_policy(make_policy: Callable[[Any], Any], env_id: str, env_kwargs: 
         from contractile_gym.rendering import write_video
 
         write_video(frames, video, fps=1.0 / base.dt)
-    return EvalResult(label, env_id, results, dt=base.dt)
+    return EvalResult(label, env_id, results, dt=base.dt,
+                      task_metric=metric_values if task_metric is not None else None)
 
 
 def _baseline_settings(name: str) -> dict[str, Any]:
@@ -243,7 +254,8 @@ def _model_policy_kwargs(data: dict[str, Any], model_path: Path) -> dict[str, An
     if not isinstance(kwargs, dict) or ":serialized:" in kwargs:
         raise ValueError(f"{model_path}: policy_kwargs is a pickled object, which is not "
                          "loaded (only plain JSON is read from a model)")
-    kwargs = {k: v for k, v in kwargs.items() if k != "device"}
+    # SB3 adds these itself (SAC records use_sde, which the model's data says anyway)
+    kwargs = {k: v for k, v in kwargs.items() if k not in ("device", "use_sde")}
     arch = kwargs.get("net_arch")
     if isinstance(arch, list) and arch and isinstance(arch[0], dict):  # as SB3's load does
         kwargs["net_arch"] = arch[0]

@@ -171,6 +171,11 @@ _AGENT_COMMANDS = {
     "evaluate": ("evaluate a run, a model or a paper gait (baseline:fig9-paper, ...)",
                  "Deterministic episodes with distance, peak clearance, speed, energy and "
                  "cost of transport; optional video and learning curve."),
+    "benchmark": ("train PPO, SAC and TD3 over seeds on every task, beside baselines",
+                  "The learning benchmark: every registered task, PPO with several seeds and "
+                  "SAC and TD3 on crawl, jump and climb at fixed budgets, each seed evaluated "
+                  "on seeded episodes beside random, zero-action and scripted baselines; "
+                  "writes JSON, a markdown table and learning curves."),
     "quickstart": ("train a crawler briefly and compare it with the Fig. 9 gait",
                    "Train PPO for a short budget, evaluate it beside the paper's Fig. 9 gait, "
                    "and write a video and the learning curve."),

@@ -1,0 +1,51 @@
+"""Each task's own measure of success, read from an episode's infos.
+
+The return mixes a task's goal with its control cost and shaping; the benchmark reports
+beside it the quantity the task is about.  A metric is a function of the environment
+(unwrapped, for its settings), the info of ``reset`` and the infos of every step.  To
+give a new task its metric, add an entry to ``TASK_METRICS`` under the task's name
+(``Task.name``); a task without one is benchmarked on its return alone.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+Infos = Sequence[Mapping[str, Any]]
+
+
+@dataclass(frozen=True)
+class TaskMetric:
+    """A task's measure of success (``higher_is_better=False``: smaller is better)."""
+
+    name: str  # e.g. "distance"
+    unit: str  # e.g. "m"
+    what: str  # one line for the tables
+    value: Callable[[Any, Mapping[str, Any], Infos], float]  # (env, reset info, step infos)
+    higher_is_better: bool = True
+
+
+def _distance(env: Any, first: Mapping[str, Any], infos: Infos) -> float:
+    # the crawl task rewards motion along its forward direction (+1 or -1 along x)
+    direction = float(env.config.task_values.get("forward_direction", 1.0))
+    return direction * (float(infos[-1]["x_position"]) - float(first["x_position"]))
+
+
+def _peak_clearance(env: Any, first: Mapping[str, Any], infos: Infos) -> float:
+    return max(float(info["clearance"]) for info in infos)
+
+
+# task name -> its metric; add new tasks here (e.g. "climb": height climbed, "reach":
+# final distance to the target, with higher_is_better=False)
+TASK_METRICS: dict[str, TaskMetric] = {
+    "crawl": TaskMetric("distance", "m", "distance crawled forward", _distance),
+    "jump": TaskMetric("peak_clearance", "m", "highest clearance of the lowest point",
+                       _peak_clearance),
+}
+
+
+def task_metric(task_name: str) -> TaskMetric | None:
+    """The metric of the task named ``task_name`` (None: it has none yet)."""
+    return TASK_METRICS.get(task_name)
