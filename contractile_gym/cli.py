@@ -176,6 +176,12 @@ _AGENT_COMMANDS = {
                   "SAC and TD3 on crawl, jump and climb at fixed budgets, each seed evaluated "
                   "on seeded episodes beside random, zero-action and scripted baselines; "
                   "writes JSON, a markdown table and learning curves."),
+    "sweep": ("search hyperparameters with Ray Tune (configs/sweeps/*.yaml)",
+              "A Ray Tune search (ASHA scheduler, Optuna or random searcher) of one "
+              "algorithm's hyperparameters on one task, on this machine or a Ray cluster "
+              "(--address); every trial trains with contractile-gym's trainer and is scored "
+              "on evaluation episodes; the best config is written as an agent config and "
+              "in rl-baselines3-zoo's format.  Needs the sweep extra."),
     "quickstart": ("train a crawler briefly and compare it with the Fig. 9 gait",
                    "Train PPO for a short budget, evaluate it beside the paper's Fig. 9 gait, "
                    "and write a video and the learning curve."),
