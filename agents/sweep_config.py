@@ -99,8 +99,8 @@ class SweepConfig:
         from contractile_gym.agents.zoo import load_zoo_config
 
         cfg = load_zoo_config(self.algo, self.env_id, self.seed, self.base)
-        return parse_agent_config({**cfg.to_dict(), **self.overrides,
-                                   "total_timesteps": self.timesteps})
+        # with_overrides keeps PPO's batch size a divisor of a rollout of the new n_envs
+        return cfg.with_overrides(**self.overrides, total_timesteps=self.timesteps)
 
     def trial_config(self, values: Mapping[str, Any]) -> AgentConfig:
         """The agent config of one trial: the base with ``values`` (key -> value) set.

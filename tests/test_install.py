@@ -81,6 +81,9 @@ def test_the_wheel_ships_the_configs_and_the_pretrained_controllers(wheel):
     for name in ("baselines", "ppo_crawl"):
         assert f"contractile_gym/configs/agents/{name}.yaml" in names
     assert "contractile_gym/agents/pretrained/crawl_contraction/model.zip" in names
+    for algo in ("ppo", "sac", "td3"):  # the benchmark and the sweeps read them
+        assert f"contractile_gym/configs/zoo/{algo}.yml" in names
+    assert "contractile_gym/configs/sweeps/ppo_crawl.yaml" in names
     assert not any(n.startswith(("tests/", "configs/", "agents/")) for n in names)
 
 
