@@ -10,8 +10,9 @@ lanes; which path collects those transitions fastest?
 
 Every path trains SAC (MlpPolicy 256x256, SB3 defaults) with one gradient step per
 transition (``gradient_steps = n_envs``), so each learns the same amount per env step; the
-figure is env steps per wall second over ``--steps`` steps after ``learning_starts``.
-The env alone (random actions, no learning) is timed too.
+figure is env steps per wall second over ``--steps`` steps after ``learning_starts``, the
+best of ``--repeats`` runs (the paths interleaved).  The env alone (random actions, no
+learning) is timed too.  One thread (``--threads``) unless told otherwise.
 
     python benchmarks/bench_offpolicy.py [--steps 2000] [--env ContractileCrawl-v0] [--json]
 """
@@ -80,21 +81,25 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--env", default="ContractileCrawl-v0")
     p.add_argument("--steps", type=int, default=2000, help="timed SAC steps per path")
     p.add_argument("--paths", default="single,subproc2,adapter1,adapter2,adapter4")
+    p.add_argument("--repeats", type=int, default=2, help="timed runs per path (best kept)")
     p.add_argument("--json", action="store_true", help="only a JSON object on stdout")
     add_threads_argument(p)
     args = p.parse_args(argv)
     set_threads(args.threads if args.threads is not None else 1)
-    results = {}
-    for name in args.paths.split(","):
-        venv = make_path(name, args.env)
-        try:
-            env_only = env_rate(venv, 2000)
-            sac = sac_rate(venv, args.steps, warmup=500)
-        finally:
-            venv.close()
-        results[name] = {"env_steps_per_s": env_only, "sac_steps_per_s": sac}
-        print(f"{name:<10} env alone {env_only:8.0f} steps/s   SAC {sac:6.0f} steps/s",
-              file=sys.stderr, flush=True)
+    results: dict[str, dict[str, float]] = {}
+    for rep in range(args.repeats):  # paths interleaved: a load spike hits one repeat
+        for name in args.paths.split(","):
+            venv = make_path(name, args.env)
+            try:
+                env_only = env_rate(venv, 2000)
+                sac = sac_rate(venv, args.steps, warmup=500)
+            finally:
+                venv.close()
+            best = results.setdefault(name, {"env_steps_per_s": 0.0, "sac_steps_per_s": 0.0})
+            best["env_steps_per_s"] = max(best["env_steps_per_s"], env_only)
+            best["sac_steps_per_s"] = max(best["sac_steps_per_s"], sac)
+            print(f"[{rep + 1}/{args.repeats}] {name:<10} env alone {env_only:8.0f} steps/s"
+                  f"   SAC {sac:6.0f} steps/s", file=sys.stderr, flush=True)
     if args.json:
         print(json.dumps({"env_id": args.env, "steps": args.steps, "paths": results},
                          indent=2))

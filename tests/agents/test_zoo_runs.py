@@ -13,13 +13,14 @@ from contractile_gym import resources
 @pytest.mark.slow
 @pytest.mark.parametrize("algo,params", [
     ("ppo", ["n_envs:2", "n_steps:64", "batch_size:64"]),
-    ("sac", ["learning_starts:50"]),
+    ("sac", ["learning_starts:100"]),
 ])
 def test_rl_zoo3_trains_and_enjoys_a_task(tmp_path, algo, params):
     pytest.importorskip("rl_zoo3")
     conf = resources.configs_dir("zoo") / f"{algo}.yml"
     common = ["--algo", algo, "--env", "ContractileCrawl-v0", "--gym-packages",
-              "contractile_gym", "-f", str(tmp_path), "--device", "cpu"]
+              "contractile_gym", "-f", str(tmp_path), "--device", "cpu",
+              "--num-threads", "1"]  # small networks: threads only contend for cores
     train = subprocess.run(
         [sys.executable, "-m", "rl_zoo3.train", *common, "--conf-file", str(conf), "-n", "128",
          "--eval-freq", "-1", "--seed", "0", "-params", *params],
