@@ -153,7 +153,7 @@ def _finite_mean(values: Sequence[float]) -> float | None:
     return float(np.mean(finite)) if finite else None
 
 
-def _evaluate(make_policy: Callable[[Any], Any], env_id: str, env_kwargs: dict[str, Any],
+def evaluate_agent(make_policy: Callable[[Any], Any], env_id: str, env_kwargs: dict[str, Any],
               episodes: int, max_steps: int | None, normalizer: Any, label: str
               ) -> dict[str, Any]:
     """Per-episode returns, task metric and cost of transport of one policy."""
@@ -185,7 +185,7 @@ def run_job(job: Job) -> dict[str, Any]:
     run_dir = train(cfg, job.run_dir, progress=False)
     summary = json.loads((run_dir / "summary.json").read_text())
     make_policy, env_id, env_kwargs, normalizer, label = load_agent(str(run_dir))
-    ev = _evaluate(make_policy, env_id, env_kwargs, job.eval_episodes, job.eval_max_steps,
+    ev = evaluate_agent(make_policy, env_id, env_kwargs, job.eval_episodes, job.eval_max_steps,
                    normalizer, label)
     return {**asdict(job), **ev, "timesteps_trained": summary["timesteps"],
             "wall_time_s": summary["wall_time_s"], "steps_per_s": summary["timesteps_per_s"],
@@ -206,11 +206,11 @@ def run_baselines(env_id: str, episodes: int, max_steps: int | None) -> dict[str
     """Random, zero-action and scripted baselines of one task, on the evaluation seeds."""
     from contractile_gym.agents.evaluate import load_agent
 
-    out = {"random": _evaluate(RandomPolicy, env_id, {}, episodes, max_steps, None, "random"),
-           "zero": _evaluate(ZeroPolicy, env_id, {}, episodes, max_steps, None, "zero")}
+    out = {"random": evaluate_agent(RandomPolicy, env_id, {}, episodes, max_steps, None, "random"),
+           "zero": evaluate_agent(ZeroPolicy, env_id, {}, episodes, max_steps, None, "zero")}
     for spec in scripted_baselines(env_id):
         make_policy, _, env_kwargs, _, label = load_agent(spec, env_id)
-        out[spec.split(":", 1)[1]] = _evaluate(make_policy, env_id, env_kwargs, episodes,
+        out[spec.split(":", 1)[1]] = evaluate_agent(make_policy, env_id, env_kwargs, episodes,
                                                max_steps, None, label)
     return out
 

@@ -108,7 +108,7 @@ def _report_callback(every: int, total: int):
 
 def run_trial(params: dict[str, Any], cfg: SweepConfig) -> None:
     """One Tune trial (runs in a Ray worker): train, report, evaluate."""
-    from contractile_gym.agents.benchmark import _evaluate
+    from contractile_gym.agents.benchmark import evaluate_agent
     from contractile_gym.agents.evaluate import load_agent
     from contractile_gym.agents.train import train
     from ray import tune
@@ -121,7 +121,7 @@ def run_trial(params: dict[str, Any], cfg: SweepConfig) -> None:
     every = max(cfg.timesteps // cfg.reports, 1)
     train(agent, run_dir, progress=False, callbacks=[_report_callback(every, cfg.timesteps)])
     make_policy, env_id, env_kwargs, normalizer, label = load_agent(str(run_dir))
-    ev = _evaluate(make_policy, env_id, env_kwargs, cfg.eval_episodes, None, normalizer, label)
+    ev = evaluate_agent(make_policy, env_id, env_kwargs, cfg.eval_episodes, None, normalizer, label)
     score = ev["return_mean"] if cfg.metric == "return" else ev["metric_mean"]
     tune.report({SCORE: score, "eval_return": ev["return_mean"],
                  "task_metric": ev["metric_mean"], "timesteps": cfg.timesteps,

@@ -21,6 +21,7 @@ from contractile_gym.threads import available_threads, check_threads, set_thread
 ROOT = Path(__file__).resolve().parent.parent
 FIG9 = ["evaluate", "baseline:fig9-tuned"]  # the tuned Fig. 9 gait, the quickest agent
 CRAWL_YAML = "configs/agents/ppo_crawl.yaml"
+SWEEP_YAML = str(ROOT / "configs" / "sweeps" / "ppo_crawl.yaml")
 PRETRAINED = "agents/pretrained/crawl_contraction"
 _SCRIPT = Path(sys.executable).parent / "contractile-gym"
 CLI = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "contractile_gym.cli"]
@@ -439,6 +440,19 @@ BAD = [
     (["simulate", "fig4_frictionless", "--out", "{tmp}/linkdir"], 2, "symbolic link"),
     (["simulate", "fig4_frictionless", "--out", "{tmp}/afile"], 2, "is a file, not a folder"),
     (["simulate", "fig4_frictionless", "--out", "{tmp}/afile/x.npz"], 2, "is not a folder"),
+    # benchmark
+    (["benchmark", "--tasks", "ContractileFly-v0"], 2, "is not a registered task"),
+    (["benchmark", "--algos", "ppo,a2c"], 2, "--algos: unknown algorithm 'a2c'"),
+    (["benchmark", "--ppo-steps", "0"], 2, "argument --ppo-steps: must be >= 1"),
+    (["benchmark", "--sac-steps", "1000000000"], 2, "--sac-steps 1000000000: more than"),
+    (["benchmark", "--out", "{tmp}/afile"], 2, "is not a folder"),
+    # sweep
+    (["sweep", "{tmp}/missing.yaml"], 2, "missing.yaml"),
+    (["sweep", CRAWL_YAML], 2, "unknown key 'checkpoint_every'"),
+    (["sweep", SWEEP_YAML, "--trials", "0"], 2, "argument --trials: must be >= 1"),
+    (["sweep", SWEEP_YAML, "--timesteps", "1000000000"], 2, "--timesteps 1000000000: more"),
+    (["sweep", SWEEP_YAML, "--trials", "1000", "--timesteps", "100000000"], 2,
+     "trials x timesteps"),
     # quickstart
     (["quickstart", "--timesteps", "0"], 2, "argument --timesteps: must be >= 1"),
     (["quickstart", "--episodes", "0"], 2, "argument --episodes: must be >= 1"),

@@ -106,7 +106,11 @@ def test_off_policy_run_trains_and_evaluate_loads_the_same_policy(tmp_path, algo
     from contractile_gym.agents.train import train
     from stable_baselines3 import SAC, TD3
 
-    cfg = fit_budget(load_zoo_config(algo, CRAWL), 200)
+    from contractile_gym.threads import set_threads
+
+    set_threads(1)  # small networks: more threads only contend for the cores
+    cfg = fit_budget(load_zoo_config(algo, CRAWL), 200).with_overrides(
+        policy_kwargs={"net_arch": [32, 32]})
     run_dir = train(cfg, tmp_path / "run", progress=False)
     make_policy, env_id, env_kwargs, normalizer, _ = load_agent(str(run_dir))
     env = gym.make(env_id, **env_kwargs)
