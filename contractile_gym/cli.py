@@ -165,12 +165,23 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
 # agents' subcommands: (help, description); each contractile_gym.agents.NAME module
 # has build_parser/run
 _AGENT_COMMANDS = {
-    "train": ("train PPO from an agent config (configs/agents/*.yaml)",
-              "Train a controller with PPO on the native vector environment; the run folder "
-              "gets the model, normalisation statistics, logs and checkpoints."),
+    "train": ("train PPO, SAC or TD3 from an agent config (configs/agents/*.yaml)",
+              "Train a controller (PPO, SAC or TD3) on the native vector environment; the run "
+              "folder gets the model, normalisation statistics, logs and checkpoints."),
     "evaluate": ("evaluate a run, a model or a paper gait (baseline:fig9-paper, ...)",
                  "Deterministic episodes with distance, peak clearance, speed, energy and "
                  "cost of transport; optional video and learning curve."),
+    "benchmark": ("train PPO, SAC and TD3 over seeds on every task, beside baselines",
+                  "The learning benchmark: every registered task, PPO with several seeds and "
+                  "SAC and TD3 on crawl, jump and climb at fixed budgets, each seed evaluated "
+                  "on seeded episodes beside random, zero-action and scripted baselines; "
+                  "writes JSON, a markdown table and learning curves."),
+    "sweep": ("search hyperparameters with Ray Tune (configs/sweeps/*.yaml)",
+              "A Ray Tune search (ASHA scheduler, Optuna or random searcher) of one "
+              "algorithm's hyperparameters on one task, on this machine or a Ray cluster "
+              "(--address); every trial trains with contractile-gym's trainer and is scored "
+              "on evaluation episodes; the best config is written as an agent config and "
+              "in rl-baselines3-zoo's format.  Needs the sweep extra."),
     "quickstart": ("train a crawler briefly and compare it with the Fig. 9 gait",
                    "Train PPO for a short budget, evaluate it beside the paper's Fig. 9 gait, "
                    "and write a video and the learning curve."),
