@@ -193,11 +193,12 @@ def run_job(job: Job) -> dict[str, Any]:
 
 
 def scripted_baselines(env_id: str) -> list[str]:
-    """The paper's gaits tuned on ``env_id`` (``baseline:NAME`` specs)."""
+    """The scripted gaits of ``env_id`` (``baseline:NAME`` specs): the paper's tuned on
+    it, and the gaits written for one task (no -paper / -tuned pair)."""
     from contractile_gym.agents import baselines
     from contractile_gym.agents.evaluate import _baseline_settings
 
-    return [f"baseline:{name}" for name in baselines.GAITS if name.endswith("-tuned")
+    return [f"baseline:{name}" for name in baselines.GAITS if not name.endswith("-paper")
             and (_baseline_settings(name).get("env_id") or baselines.DEFAULT_ENV[name])
             == env_id]
 

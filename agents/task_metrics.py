@@ -37,12 +37,24 @@ def _peak_clearance(env: Any, first: Mapping[str, Any], infos: Infos) -> float:
     return max(float(info["clearance"]) for info in infos)
 
 
-# task name -> its metric; add new tasks here (e.g. "climb": height climbed, "reach":
-# final distance to the target, with higher_is_better=False)
+def _height_climbed(env: Any, first: Mapping[str, Any], infos: Infos) -> float:
+    # the climb task runs in the support's frame: x is the position up the wall
+    return float(infos[-1]["x_position"]) - float(first["x_position"])
+
+
+def _final_distance(env: Any, first: Mapping[str, Any], infos: Infos) -> float:
+    return float(infos[-1]["distance_to_target"])
+
+
+# task name -> its metric; add new tasks here
 TASK_METRICS: dict[str, TaskMetric] = {
     "crawl": TaskMetric("distance", "m", "distance crawled forward", _distance),
     "jump": TaskMetric("peak_clearance", "m", "highest clearance of the lowest point",
                        _peak_clearance),
+    "climb": TaskMetric("height_climbed", "m", "height climbed along the support",
+                        _height_climbed),
+    "reach": TaskMetric("final_distance", "m", "distance to the target at the end",
+                        _final_distance, higher_is_better=False),
 }
 
 
