@@ -293,7 +293,7 @@ def test_the_adhesion_level_scales_the_drawn_adhesion():
         assert full == pytest.approx(info["randomized_beta_a_over_alpha_r"] * u.model.alpha_r,
                                      rel=1e-12)
         assert u.core.adhesion_max[0] == full == u.batch.prm[0, layout.P_BETA_A]  # starts at 1
-        env.step(np.array([0.0, 0.0, 0.0, 0.5]))
+        env.step(np.array([0.0, 0.0, 0.0, 0.0]))  # level (a + 1) / 2 = 0.5
         assert u.batch.prm[0, layout.P_BETA_A] == 0.5 * full
     venv = gym.make_vec(HOLD.env_id, num_envs=3, vectorization_mode="vector_entry_point",
                         randomize=ADHESION)
