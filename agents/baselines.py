@@ -81,7 +81,7 @@ class ReachCrawl:
     spin_ratio: float = 0.2
     stop_radius: float = 0.03  # m
     restart_radius: float = 0.06  # m: a frozen body sets off again beyond this
-    max_speed: float = 0.3  # m/s: faster, the drive pauses until the body slows to half
+    max_speed: float = 0.15  # m/s: faster, the drive pauses until the body slows to half
     action_mode: str = field(default="contraction", init=False)
     _start: int | None = field(default=None, init=False, repr=False)  # step the period began
     _forward: bool = field(default=True, init=False, repr=False)

@@ -220,3 +220,46 @@ def test_strong_adhesion_holds_a_disk_on_the_wall_and_without_it_it_falls():
     drop_off = y_off[layout.Q_Y] - off.state[0, layout.Q_Y]
     assert drop_off > 1.0 and drop_off > 1e3 * drop_on, (drop_off, drop_on)
     assert off.observe()[0, layout.O_MIN_DISTANCE] > 2e-3  # m: let go of the wall
+
+
+def _held_on_wall(beta_a_over_alpha_r=4e8, beta_r_over_alpha_r=40.0):
+    """The deep-well disk of the Climb task, settled against the wall for 0.3 s."""
+    model, ba = wall_disk(beta_a_over_alpha_r, beta_r_over_alpha_r, beta_d_at_d0=0.0)
+    batch = BodyBatch([model], initial_state(model, clearance=0.4e-3)[None], tol=1e-6)
+    batch.advance(0.3)
+    return batch, ba
+
+
+def test_a_ramped_release_lets_the_body_follow_and_a_jump_throws_it_off():
+    # release 70 % of a deep well (Climb's 4e8 alpha_r) over one 0.02 s control step:
+    # in one jump, the freed repulsion throws the body off the wall; spread over ten
+    # pieces it stays within a millimetre (measured in the Climb env: 0.64 m against
+    # 0.33-0.54 mm for a release to level 0.3)
+    jump, ba = _held_on_wall()
+    ramp, _ = _held_on_wall()
+    jump.set_adhesion(0.3 * ba)
+    jump.advance(0.02)
+    ramp.ramp_adhesion(np.array([0.3 * ba]), np.array([True]), 0.02)
+    assert ramp.status[0] == layout.STATUS_OK and jump.status[0] == layout.STATUS_OK
+    assert ramp.t[0] == pytest.approx(jump.t[0], abs=1e-12)
+    assert ramp.prm[0, layout.P_BETA_A] == pytest.approx(0.3 * ba, rel=1e-12)
+    d_jump = jump.observe()[0, layout.O_MIN_DISTANCE]
+    d_ramp = ramp.observe()[0, layout.O_MIN_DISTANCE]
+    assert d_ramp < 1e-3 < 10 * d_ramp < d_jump, (d_ramp, d_jump)
+
+
+def test_a_ramp_books_each_piece_and_keeps_the_balance():
+    batch, ba = _held_on_wall()
+    o0 = batch.observe()
+    for level in (0.3, 1.0, 0.6, 1.0):
+        batch.ramp_adhesion(np.array([level * ba]), np.array([True]), 0.02)
+    rows = np.concatenate([o0, batch.observe()])
+    mech, work, diss = energy_rows(rows)
+    residual = (mech[1] - mech[0]) - (work[1] - work[0]) + (diss[1] - diss[0])
+    assert abs(work[1] - work[0]) > 1e3  # J/m: the releases did real work
+    assert abs(residual) < 1e-5 * np.abs(mech).max(), residual
+    # a body outside the mask keeps its beta_a and is only advanced
+    two = BodyBatch([batch.models[0]] * 2, np.repeat(batch.state[:1], 2, axis=0), tol=1e-6)
+    two.ramp_adhesion(np.array([0.5 * ba, 0.5 * ba]), np.array([True, False]), 0.02)
+    assert two.prm[1, layout.P_BETA_A] == batch.prm[0, layout.P_BETA_A]
+    assert two.prm[0, layout.P_BETA_A] == pytest.approx(0.5 * ba, rel=1e-12)
