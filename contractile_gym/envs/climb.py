@@ -51,6 +51,11 @@ CLIMB_DEFAULTS = {
     "beta_r_over_alpha_r": 40.0,
     "beta_a_over_alpha_r": 4.0e8,
     "beta_f_at_d0": 1.6e10,
+    # impact damping (d^-2): it absorbs the energy a release sets free, so the body stays
+    # at the wall instead of bouncing off, and it makes a step with random actions ~20x
+    # cheaper (docs/envs.md "Climb")
+    "nu_d": 2,
+    "beta_d_at_d0": 2.5e7,
 }
 
 CLIMB = Task(
@@ -67,8 +72,9 @@ CLIMB = Task(
         "hold_reward": TaskKeyword(0.05, "per step still held (Hopper's healthy reward): "
                                    "letting go ends the episode"),
         "detach_distance": TaskKeyword(
-            0.05, "m: 25 d0, well outside the contact fields' reach (they fall as d^-6), "
-            "so a body this far has let go", _distance),
+            0.0025, "m: past d0 (2 mm, where the repulsion alone rests a flat face) the "
+            "adhesion no longer holds the body: it has let go and rolls down the wall "
+            "(released, it drifts out to ~3 mm)", _distance),
     },
     defaults=CLIMB_DEFAULTS,
     adhesion_channel=True,
@@ -114,7 +120,7 @@ class ClimbEnv(ContractileEnv):
 
     Starts at rest against the support, held at adhesion level 1 (the rest state on a
     level support, then gravity turns to the incline).  Terminated when the nearest
-    distance to the support exceeds ``detach_distance`` (0.05 m): the body has let go.
+    distance to the support exceeds ``detach_distance`` (2.5 mm): the body has let go.
     Truncated at 1000 steps (20 s).
 
     ``info``: the common keys (docs/envs.md), ``reward_climb`` and ``adhesion``.

@@ -48,6 +48,12 @@ RESET_INFO = ("x_position", "y_position", "clearance", "energy", "energy_dissipa
               "actuator_work", "energy_scale")
 
 
+# increments in which a step spreads a change of the adhesion level: with Climb's impact
+# damping 3 keep a release as gentle as 10 (nearest point 0.54 mm either way, releasing
+# 70 % of the well) at half the cost of random actions
+ADHESION_PIECES = 3
+
+
 def status_message(code: int) -> str:
     return STATUS_MESSAGES.get(int(code), "ok")
 
@@ -236,7 +242,8 @@ class EnvCore:
         if not changed.any():
             return self.batch.advance(duration, raise_on_failure=False)
         self.adhesion[changed] = new[changed]
-        return self.batch.ramp_adhesion(self.adhesion * self.adhesion_max, changed, duration)
+        return self.batch.ramp_adhesion(self.adhesion * self.adhesion_max, changed, duration,
+                                        pieces=ADHESION_PIECES)
 
     def _measure(self, active: np.ndarray) -> None:
         features(self.rows, self.batch.state, self.prev, self.reset_ref, active,

@@ -146,9 +146,10 @@ def test_the_climbing_gait_climbs_and_falls_without_adhesion():
     climbed = infos[-1]["x_position"] - infos[0]["x_position"]
     assert not term and climbed > 0.08  # measured +0.13 m in 6 s (docs/envs.md)
     assert max(i["clearance"] for i in infos) < 1e-3  # held all the way
-    # the same gait with the adhesion off lets go: terminated, then falling along the wall
+    # the same gait with the adhesion off lets go: falling along the wall, then terminated
     _, infos, term = _run(env, _gait("climb-shear", env, adhesion=0.0), 300)
-    assert term and infos[-1]["clearance"] > 0.05
+    assert term and infos[-1]["clearance"] > 2.5e-3
+    assert infos[-1]["x_position"] - infos[0]["x_position"] < -0.02
     assert infos[-1]["x_velocity"] < 0.0
 
 
@@ -156,8 +157,8 @@ def test_holding_still_slides_slowly_and_letting_go_terminates():
     env = gym.make(CLIMB, reset_noise_scale=0.0)
     _, infos, term = _run(env, lambda obs: np.array([0, 0, 0, 1], np.float32), 100)  # level 1
     assert not term and -0.05 < infos[-1]["x_position"] - infos[0]["x_position"] < 0.0
-    ret, infos, term = _run(env, lambda obs: np.array([0, 0, 0, -1], np.float32), 100)
-    assert term and len(infos) < 20 and infos[-1]["reward_climb"] != 0.0
+    ret, infos, term = _run(env, lambda obs: np.array([0, 0, 0, -1], np.float32), 200)
+    assert term and infos[-1]["reward_climb"] < 0.0  # released: it drifts out, falling
 
 
 @pytest.mark.slow
