@@ -80,8 +80,8 @@ CLIMB = Task(
     adhesion_channel=True,
     observation_extras=(("adhesion", 0.0, 1.0),),
     # the best mean return of random, zero and scripted actions (docs/envs.md "Task
-    # scores": climb-shear's 186), rounded up: a policy past it beats every baseline
-    reward_threshold=190.0,
+    # scores": climb-shear's 178), rounded up: a policy past it beats every baseline
+    reward_threshold=180.0,
     caption=lambda info: f"height {info['x_position']:+.3f} m, adhesion {info['adhesion']:.2f}",
 )
 
