@@ -83,7 +83,7 @@ def test_default_modes_and_fps():
 
 
 # --- checkers ----------------------------------------------------------------------
-@pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.parametrize("env_id", IDS + ["ContractileClimb-v0", "ContractileReach-v0"])
 @pytest.mark.parametrize("mode", MODES)
 def test_gymnasium_and_sb3_checkers_pass_without_warnings(env_id, mode):
     from gymnasium.utils.env_checker import check_env

@@ -1,11 +1,10 @@
-"""The task suite: every registered task through the checkers and the native vector env;
+"""The task suite (its checkers: tests/envs/test_envs.py): the native vector env;
 the incline; Climb (held by adhesion, climbs with its gait, falls without); Reach (a
 target on either side, rewarded for approaching and for staying)."""
 
 from __future__ import annotations
 
 import math
-import warnings
 
 import gymnasium as gym
 import numpy as np
@@ -19,7 +18,6 @@ from contractile_gym.physics import layout
 
 CLIMB, REACH, CRAWL = "ContractileClimb-v0", "ContractileReach-v0", "ContractileCrawl-v0"
 NEW = [CLIMB, REACH]
-MODES = ["contraction", "couple"]
 
 
 def _run(env, policy, steps, seed=0):
@@ -49,21 +47,6 @@ def test_every_task_is_registered_with_a_threshold_and_a_vector_entry_point():
         assert spec.vector_entry_point is not None
         if env_id in (CRAWL, "ContractileJump-v0", CLIMB, REACH):
             assert spec.reward_threshold is not None and math.isfinite(spec.reward_threshold)
-
-
-@pytest.mark.parametrize("env_id", NEW)
-@pytest.mark.parametrize("mode", MODES)
-def test_checkers_pass_without_warnings(env_id, mode):
-    from gymnasium.utils.env_checker import check_env
-    from stable_baselines3.common.env_checker import check_env as sb3_check_env
-
-    env = gym.make(env_id, action_mode=mode)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        check_env(env.unwrapped)
-        sb3_check_env(env.unwrapped)
-        sb3_check_env(gym.make(env_id, action_mode=mode))
-    assert [str(w.message) for w in caught] == []
 
 
 @pytest.mark.parametrize("env_id", NEW)
