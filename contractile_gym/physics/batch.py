@@ -12,7 +12,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from contractile_gym.physics import layout
-from contractile_gym.physics.integrator import SMOOTH_REFRESH, advance_parallel, advance_serial
+from contractile_gym.physics.integrator import SMOOTH_FORCE, advance_parallel, advance_serial
 from contractile_gym.physics.observation import observe_parallel, observe_serial
 from contractile_gym.physics.params import BodyModel
 
@@ -68,7 +68,7 @@ class BodyBatch:
         self.counters = np.zeros((n, 2), dtype=np.int64)  # accepted, rejected steps
         # the stepper's cache: the smooth part of each body's Jacobian and its age (steps)
         self.jac_smooth = np.zeros((n, layout.NQ, 2 * layout.NQ))
-        self.jac_age = np.full(n, SMOOTH_REFRESH, dtype=np.int64)
+        self.jac_age = np.full(n, SMOOTH_FORCE, dtype=np.int64)
         self._t_end = np.empty(n)
 
     def __len__(self) -> int:
@@ -104,7 +104,7 @@ class BodyBatch:
         self.h[body] = FIRST_TRIAL_STEP
         self.status[body] = layout.STATUS_OK
         self.counters[body] = 0
-        self.jac_age[body] = SMOOTH_REFRESH
+        self.jac_age[body] = SMOOTH_FORCE
 
     def observe(self) -> np.ndarray:
         """Observation rows (N, layout.NO): energies, P, dP/dt, G, Q, power, contact force
@@ -129,7 +129,7 @@ class BodyBatch:
         ratio = density / self.prm[body, layout.P_RHO]
         for idx in (layout.P_RHO, layout.P_MASS, layout.P_E11, layout.P_E12, layout.P_E22):
             self.prm[body, idx] *= ratio
-        self.jac_age[body] = SMOOTH_REFRESH  # the mass changed
+        self.jac_age[body] = SMOOTH_FORCE  # the mass changed
         after = self.observe()[body]
         self.state[body, layout.Z_WORK] += (after[layout.O_KINETIC] + after[layout.O_GRAVITY]
                                        - before[layout.O_KINETIC] - before[layout.O_GRAVITY])

@@ -62,7 +62,18 @@ GROW_MAX = 5.0
 SHRINK_MIN = 0.2
 INADMISSIBLE_SHRINK = 0.25
 H_MIN = 1e-14
-SMOOTH_REFRESH = 20  # accepted steps between refreshes of the smooth part of the Jacobian
+# The step matrix S = I - hg Jv - hg^2 Jq (see advance_body) needs a Jacobian part only where
+# it is not negligible there: a part whose entries add at most MATRIX_NEGLIGIBLE to any row
+# of S changes the step by about that much, and a W-method keeps its order with any matrix.
+# At the envs' steps (~1e-4 s, ~80 per control step since the energy test) the contact part
+# is negligible in flight and the smooth part in the short steps of an impact.
+MATRIX_NEGLIGIBLE = 1e-3
+SMOOTH_REFRESH = 20  # accepted steps between refreshes of the smooth part of the Jacobian...
+SMOOTH_REFRESH_MAX = 400  # ... where it matters at the step size; and at the latest
+SMOOTH_FORCE = SMOOTH_REFRESH_MAX  # a jac_age that forces a refresh (new body, changed mass)
+# the contact part's bound (contact_weight) against its true row sums: within 0.1-0.2x on
+# the envs' disk over 300 random steps, from the inertia of the shape coordinates (~m R^2 / 4)
+CONTACT_WEIGHT_FACTOR = 16.0
 # step control by the energy balance (see energy_rate_tolerance), set by the audit of the
 # envs' action patterns (benchmarks/energy_audit.py, tol 1e-3): at 0.5 every episode stays
 # within +2.8e-4 / -2.1e-3 of its mechanical energy (0.25: +1.1e-4 / -1.2e-3, 20 % more
@@ -180,6 +191,47 @@ def _finite(v, n):
 
 
 @njit(cache=True, error_model="numpy")
+def matrix_weight(jac, hg, ndof):
+    """Largest row sum of |hg Jv| + |hg^2 Jq|: what a Jacobian part adds to the step matrix."""
+    big = 0.0
+    for i in range(ndof):
+        acc = 0.0
+        for j in range(ndof):
+            acc += hg * hg * abs(jac[i, j]) + hg * abs(jac[i, ndof + j])
+        big = max(big, acc)
+    return big
+
+
+@njit(cache=True, error_model="numpy")
+def contact_weight(y, prm, iprm, moments, hg):
+    """Upper estimate of :func:`matrix_weight` of the contact part, from y's moments.
+
+    Every field is a power d^-nu of the distance, so its position derivative is at most
+    nu / dmin times the field (repulsion, adhesion; damping and friction times the boundary
+    velocity), and its velocity derivative is the damping and friction coefficient itself.
+    A few multiply-adds instead of the moment derivatives of :func:`contact_jacobian`.
+    """
+    dmin, m_rep, m_adh, m_damp, m_fric = moments
+    stiff = ((prm[layout.P_ALPHA_R] + prm[layout.P_BETA_R]) * iprm[layout.I_NU_R] * m_rep[0]
+             + prm[layout.P_BETA_A] * iprm[layout.I_NU_A] * m_adh[0]) / dmin
+    damp_d = prm[layout.P_BETA_D] * m_damp[0]
+    damp_f = prm[layout.P_BETA_F] * m_fric[0]
+    # boundary speed: translation plus the shape rates times the body size
+    speed = (abs(y[layout.V_X]) + abs(y[layout.V_Y]) + prm[layout.P_LENGTH] * (
+        abs(y[layout.V_TH]) + abs(y[layout.V_KA]) + abs(y[layout.V_CH])))
+    slope = (iprm[layout.I_NU_D] * damp_d + iprm[layout.I_NU_F] * damp_f) * speed / dmin
+    return CONTACT_WEIGHT_FACTOR * (hg * hg * (stiff + slope) + hg * (damp_d + damp_f)) / (
+        prm[layout.P_MASS])
+
+
+@njit(cache=True, error_model="numpy")
+def _zero(jac, ndof):
+    for i in range(ndof):
+        for j in range(2 * ndof):
+            jac[i, j] = 0.0
+
+
+@njit(cache=True, error_model="numpy")
 def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters,
                  jac_smooth, smooth_age):
     """Advance one body's state row ``y`` in place from t to t_end.
@@ -188,7 +240,7 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
     Returns ``(t_reached, h_next, status)``; counters[0] += accepted steps,
     counters[1] += rejected steps.  ``jac_smooth`` (NQ, 2 NQ) carries the smooth part
     of the Jacobian from call to call; ``smooth_age[0]`` counts the accepted steps since
-    it was computed (set it to SMOOTH_REFRESH or more to force a refresh).
+    it was computed (set it to SMOOTH_FORCE to force a refresh).
 
     With J = [[0, I], [Jq, Jv]] (qdot = v exactly), each stage's linear system
     (I - h gamma J) k = r reduces to the ndof x ndof Schur complement
@@ -248,13 +300,19 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
         hg = hh * GAMMA
         ok = True
         if not fresh:
-            if smooth_age[0] >= SMOOTH_REFRESH:
+            age = smooth_age[0]
+            if age >= SMOOTH_REFRESH_MAX or (
+                    age >= SMOOTH_REFRESH
+                    and matrix_weight(jac_smooth, hg, ndof) >= MATRIX_NEGLIGIBLE):
                 contact_free(prm, prm_free)
                 if evaluate(t, y, prm_free, iprm, verts, drv, fs0)[0] > 0.0:
                     smooth_jacobian(t, y, fs0, prm_free, iprm, verts, drv, ndof, yst, fs,
                                     jac_smooth)
                 smooth_age[0] = 0
-            ok = contact_jacobian(y, prm, iprm, verts, moments, ndof, jac_contact)
+            if contact_weight(y, prm, iprm, moments, hg) < MATRIX_NEGLIGIBLE:
+                _zero(jac_contact, ndof)  # in flight: the fields are too weak to matter
+            else:
+                ok = contact_jacobian(y, prm, iprm, verts, moments, ndof, jac_contact)
             for i in range(ndof):
                 for j in range(2 * ndof):
                     jac[i, j] = jac_contact[i, j] + jac_smooth[i, j]
