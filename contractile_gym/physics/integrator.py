@@ -19,8 +19,8 @@ Error weights: the mechanical state relative to its size and to absolute scales
 increment (never their running total, which grows without bound), and their difference
 work - dissipation, in which mu_v |X|^2 cancels, likewise.  The energy test: the step's
 defect  E(y1) - E(y0) - dW + dD  (E = K + U + Phi + W_contact) may be at most
-:func:`energy_rate_tolerance` x h if positive (energy created), LOSS_FACTOR x that if
-negative.  Without it the local errors, each within the tolerance, add up over the
+:func:`energy_step_tolerance` x sqrt(h) if positive (energy created), LOSS_FACTOR x that
+if negative.  Without it the local errors, each within the tolerance, add up over the
 envs' many short steps to a systematic gain or loss (up to +6 % / -22 % of the
 mechanical energy per episode at tol 1e-3, benchmarks/energy_audit.py).
 
@@ -74,11 +74,14 @@ SMOOTH_FORCE = SMOOTH_REFRESH_MAX  # a jac_age that forces a refresh (new body, 
 # the contact part's bound (contact_weight) against its true row sums: within 0.1-0.2x on
 # the envs' disk over 300 random steps, from the inertia of the shape coordinates (~m R^2 / 4)
 CONTACT_WEIGHT_FACTOR = 16.0
-# step control by the energy balance (see energy_rate_tolerance), set by the audit of the
-# envs' action patterns (benchmarks/energy_audit.py, tol 1e-3): at 0.5 every episode stays
-# within +2.8e-4 / -2.1e-3 of its mechanical energy (0.25: +1.1e-4 / -1.2e-3, 20 % more
-# steps); 2 with LOSS_FACTOR 1 let bang-bang actions create up to +1.2e-2
-ENERGY_RATE = 0.5
+# step control by the energy balance (see energy_step_tolerance), set by the audit of the
+# envs' action patterns (benchmarks/energy_audit.py, tol 1e-3).  A bound x h (a power,
+# ENERGY_RATE 0.5 of the weight times the contact velocity: +2.8e-4 / -2.1e-3 of every
+# episode's mechanical energy) spends most steps in impacts, whose defects are short and of
+# either sign; x sqrt(h) moves the budget there from the smooth stretches: 21 % fewer steps
+# over the audit's worst patterns, with their residuals within 0.3x / 1.4x of those of x h
+# (benchmarks/README.md, "Where the steps go")
+ENERGY_STEP = 0.1
 LOSS_FACTOR = 2.0  # energy a step may lose, in units of what it may create
 ENERGY_MIN_STEP = 1e-6  # s; shorter steps are not refused by the energy test
 ROUNDOFF = 1e-14  # relative round-off allowed in a step's energy balance (~50 ulp)
@@ -148,23 +151,28 @@ def absolute_tolerances(prm, iprm, tol, atol):
 
 
 @njit(cache=True, error_model="numpy")
-def energy_rate_tolerance(prm, tol):
-    """Power (W per m depth) a step may create: its balance defect must stay <= this x h.
+def energy_step_tolerance(prm, tol):
+    """c (J per m depth per sqrt(s)): a step of h may create at most c sqrt(h) of energy.
 
-    ENERGY_RATE x sqrt(tol x 1e-3) x m |g| sqrt(|g| d0) (the weight times the contact
-    velocity scale); a step may lose LOSS_FACTOR x as much.  Against the time step, so a
-    run's residual is bounded by its duration, not by its step count: 0.22 W at tol 1e-3
-    for the envs' disk, 4.3 J over a 20 s episode holding ~300-7000 J of mechanical energy.
-    The square root: at tight tolerances the ordinary error test already holds the
+    c sqrt(h) = ENERGY_STEP x sqrt(tol x 1e-3) x E_s x sqrt(h / t_s), with E_s = m |g| d0
+    (lifting the body through the contact layer) and t_s = sqrt(d0 / |g|) (falling
+    through it); a step may lose LOSS_FACTOR x as much.  For the envs' disk at tol 1e-3:
+    6.2e-4 J x sqrt(h / 14 ms), i.e. 0.33 W at h = 0.25 ms, 1.7 W at 10 us.
+    Why sqrt(h): a bound x h (a power) bounds a run's residual by its duration but makes
+    short steps pay most (the defect of an order-3 step ~ C h^4, so h ~ C^(-1/3)); a bound
+    per step would minimise the steps for a given total (h ~ C^(-1/4)) but lets a run of
+    tiny steps add up without bound.  x sqrt(h) is between: the allowed rate grows only as
+    h^(-1/2) in the short steps of an impact, whose defects are of either sign.
+    The sqrt(tol): at tight tolerances the ordinary error test already holds the
     balance (~tol^0.75), a bound linear in tol would only add steps there.
     """
     tol_e = math.sqrt(tol * 1e-3)
     g = math.sqrt(prm[layout.P_GX] ** 2 + prm[layout.P_GY] ** 2)
     d0 = prm[layout.P_D0]
-    if g > 0.0:
-        return ENERGY_RATE * tol_e * prm[layout.P_MASS] * g * math.sqrt(g * d0)
-    # no gravity: the velocity scale of absolute_tolerances (d0 per second)
-    return ENERGY_RATE * tol_e * prm[layout.P_MASS] * d0 * d0
+    if g > 0.0:  # E_s / sqrt(t_s) = m |g| d0 (|g| / d0)^(1/4)
+        return ENERGY_STEP * tol_e * prm[layout.P_MASS] * g * d0 * math.sqrt(math.sqrt(g / d0))
+    # no gravity: the scales of absolute_tolerances (velocity d0 per second, t_s = 1 s)
+    return ENERGY_STEP * tol_e * prm[layout.P_MASS] * d0 * d0
 
 
 def global_error_estimate(prm, state, tol: float, duration: float) -> np.ndarray:
@@ -281,7 +289,7 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
     if not moments[0] > 0.0 or not _finite(f0, ny):
         return t, h, layout.STATUS_BAD_INPUT
     e_cur = stored_energy(t, y, prm, iprm, verts, drv)
-    erate = energy_rate_tolerance(prm, tol)
+    ecap = energy_step_tolerance(prm, tol)
     # magnitude of the terms summed in the energy (2 c1 vol |F|^2 ~ 4 c1 vol): round-off
     e_mag = 4.0 * prm[layout.P_C1] * prm[layout.P_VOL] if iprm[layout.I_RIGID] == 0 else 0.0
 
@@ -411,9 +419,9 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
                 # mode): without it a fast transient could drive h to underflow
                 floor = ROUNDOFF * (abs(e_new) + abs(e_cur) + e_mag + abs(ynew[layout.Z_WORK])
                                     + abs(ynew[layout.Z_DISSIPATED]))
-                # energy created is held to erate; energy lost (the damping of stiff
+                # energy created is held to ecap sqrt(h); energy lost (the damping of stiff
                 # contact modes a large L-stable step does not resolve) to LOSS_FACTOR x
-                cap = erate * hh + floor
+                cap = ecap * math.sqrt(hh) + floor
                 err_e = max(defect, -defect / LOSS_FACTOR) / cap
                 # below ENERGY_MIN_STEP the step resolves the contact's own relaxation;
                 # there the ordinary error test alone decides (no underflow spiral)

@@ -477,7 +477,9 @@ def test_actuator_bounds_scale_the_contraction_down():
     env.reset(seed=0)
     rng = np.random.default_rng(1)
     scales = []
-    for _ in range(150):
+    # ~5 % of random steps hit the bound, at places that move with any change of the core's
+    # trajectories: enough steps that some do (the first is step 208 of this run)
+    for _ in range(600):
         _, _, _, _, info = env.step(rng.uniform(-1, 1, 3))
         scales.append(info["power_scale"])
         assert 0.0 <= info["couple_scale"] <= 1.0

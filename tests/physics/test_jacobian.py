@@ -180,3 +180,26 @@ def test_smooth_jacobian_matches_finite_differences(name):
     scale = np.abs(reference).max()
     assert scale > 0.0
     np.testing.assert_allclose(jac, reference, rtol=0, atol=1e-5 * scale)
+
+
+@pytest.mark.parametrize("name", CASES)
+@pytest.mark.parametrize("lift", [0.0, 2e-3, 1e-2, 5e-2, 0.3])
+def test_contact_weight_bounds_what_the_contact_part_adds_to_the_step_matrix(name, lift):
+    """The stepper drops the contact part where contact_weight says it is negligible, so
+    the estimate must not fall below the part's true row sums (from contact to flight)."""
+    from contractile_gym.physics.integrator import contact_weight, matrix_weight
+
+    model, y = _case(name)
+    y = y.copy()
+    y[layout.Q_X] += lift * model.support.normal[0]
+    y[layout.Q_Y] += lift * model.support.normal[1]
+    prm, iprm, verts, drv = _packed(model)
+    ndof = 3 if model.material.rigid else 5
+    pm = body_matrices(y, ndof == 3)[2]
+    moments = contact_moments(prm, iprm, verts, (y[layout.Q_X], y[layout.Q_Y]), pm)
+    jac = np.zeros((ndof, 2 * ndof))
+    assert contact_jacobian(y, prm, iprm, verts, moments, ndof, jac)
+    for hg in (1e-7, 1e-5, 1e-3):
+        true = matrix_weight(jac, hg, ndof)
+        assert true > 0.0
+        assert contact_weight(y, prm, iprm, moments, hg) >= true, (name, lift, hg)
