@@ -46,3 +46,24 @@ def test_soft_contractile_run(case):
     rel, o, batch = run_balance(model, state, 2.0, tol=1e-6)
     assert rel < 1e-5, rel
     assert np.abs(o[:, layout.O_WORK]).max() > 1.0  # the actuator did work
+
+
+def test_energy_bound_per_step_grows_as_sqrt_h_with_the_stated_values():
+    """integrator.energy_step_tolerance: for the envs' disk at tol 1e-3 a step may create
+    0.33 W x h at h = 0.25 ms and 1.7 W x h at 10 us (its docstring, benchmarks/README)."""
+    import math
+
+    from contractile_gym.physics.integrator import energy_step_tolerance
+    from contractile_gym.physics.params import BodyModel, Contact, Material
+    from contractile_gym.physics.shapes import disk
+
+    # the envs' disk: R = 0.5 m, 400 kg/m^3 (m = 314 kg/m), d0 = 2 mm, g = 9.81
+    model = BodyModel(shape=disk(1.0), material=Material(density=400, c1=6e4, mu=100.0),
+                      contact=Contact(d0=0.002))
+    prm = model.pack()[0]
+    assert prm[layout.P_MASS] == pytest.approx(100.0 * math.pi)
+    c = energy_step_tolerance(prm, 1e-3)
+    assert c * math.sqrt(2.5e-4) / 2.5e-4 == pytest.approx(0.33, rel=0.02)
+    assert c * math.sqrt(1e-5) / 1e-5 == pytest.approx(1.65, rel=0.02)
+    # sqrt(tol x 1e-3): 10x tighter tol, sqrt(10)x smaller bound
+    assert energy_step_tolerance(prm, 1e-4) == pytest.approx(c / math.sqrt(10.0), rel=1e-12)

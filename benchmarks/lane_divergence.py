@@ -1,0 +1,72 @@
+"""How much would lockstep SIMD lanes idle?  Per-body integrator steps per env step.
+
+A block of W bodies stepped in lockstep costs, per control step, as many integrator
+steps as its slowest lane; each body alone costs its own count.  This measures both on
+the native vector env (random actions, default tol) and prints the lockstep efficiency
+mean(steps) / mean(max over a block of W steps), the fraction of lane-steps doing work.
+
+    python benchmarks/lane_divergence.py [--envs 64] [--steps 200] [--width 8]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import gymnasium as gym
+import numpy as np
+
+import contractile_gym  # noqa: F401  (registers the envs)
+
+
+def per_body_steps(env_id: str, num_envs: int, steps: int, seed: int) -> np.ndarray:
+    """(steps, num_envs) accepted + rejected integrator steps of each body per env step."""
+    venv = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
+    batch = venv.unwrapped.batch
+    rng = np.random.default_rng(seed)
+    venv.reset(seed=seed)
+    out = np.zeros((steps, num_envs))
+    for k in range(steps):
+        c0 = batch.counters.sum(axis=1).copy()
+        venv.step(rng.uniform(-1.0, 1.0, size=(num_envs, venv.single_action_space.shape[0])))
+        # a body reset in this step restarted its counters: count it as 0 (rare)
+        out[k] = np.maximum(batch.counters.sum(axis=1) - c0, 0)
+    venv.close()
+    return out
+
+
+def lockstep_efficiency(steps: np.ndarray, width: int) -> float:
+    """mean lane work / mean block work for blocks of ``width`` consecutive bodies."""
+    n = steps.shape[1] // width * width
+    blocks = steps[:, :n].reshape(steps.shape[0], -1, width)
+    return float(blocks.mean() / blocks.max(axis=2).mean())
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--envs", type=int, default=64)
+    ap.add_argument("--steps", type=int, default=200)
+    ap.add_argument("--width", type=int, nargs="+", default=[4, 8, 16])
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--json", metavar="FILE")
+    args = ap.parse_args(argv)
+    rows = []
+    for env_id in ("ContractileCrawl-v0", "ContractileJump-v0"):
+        s = per_body_steps(env_id, args.envs, args.steps, args.seed)
+        pct = np.percentile(s, [50, 90, 99])
+        row = {"env": env_id, "mean_steps": float(s.mean()), "p50": pct[0], "p90": pct[1],
+               "p99": pct[2], "max": float(s.max()),
+               "efficiency": {w: lockstep_efficiency(s, w) for w in args.width}}
+        rows.append(row)
+        eff = ", ".join(f"W={w}: {e:.2f}" for w, e in row["efficiency"].items())
+        print(f"{env_id}: integrator steps per body and env step mean {row['mean_steps']:.1f}, "
+              f"p50/p90/p99/max {pct[0]:.0f}/{pct[1]:.0f}/{pct[2]:.0f}/{row['max']:.0f}; "
+              f"lockstep efficiency {eff}")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump({"envs": args.envs, "steps": args.steps, "rows": rows}, fh, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
