@@ -118,7 +118,7 @@ class BodyBatch:
         self.iprm[body] = iprm
         self.verts[body] = verts
         self.drive[body] = drive
-        self.jac_age[body] = SMOOTH_REFRESH  # the mass and stiffness changed
+        self.jac_age[body] = SMOOTH_FORCE  # the mass and stiffness changed
 
     def observe(self) -> np.ndarray:
         """Observation rows (N, layout.NO): energies, P, dP/dt, G, Q, power, contact force
