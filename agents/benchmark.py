@@ -3,7 +3,7 @@
     contractile-gym benchmark [--out docs] [--runs runs/benchmark] [--tasks ID,...]
                               [--algos ppo,sac,td3] [--ppo-steps N] [--sac-steps N]
                               [--td3-steps N] [--ppo-seeds N] [--off-policy-seeds N]
-                              [--eval-episodes 10] [--jobs N]
+                              [--eval-episodes 10] [--jobs N] [--report-only]
 
 PPO runs on every task of the registry, SAC and TD3 on the tasks named in
 ``OFF_POLICY_TASKS`` that are registered; hyperparameters are the zoo-format entries of
@@ -106,7 +106,7 @@ def fit_budget(cfg: Any, timesteps: int) -> Any:
     """``cfg`` with ``timesteps``; a budget below one PPO rollout shortens the rollout, one
     below the off-policy warm-up shortens the warm-up (to half the budget), so that a short
     benchmark still learns from what it collects."""
-    from contractile_gym.agents.config import parse_agent_config
+    from contractile_gym.agents.config import fit_ppo_batch, parse_agent_config
 
     data = cfg.to_dict()
     data["total_timesteps"] = timesteps
@@ -115,10 +115,8 @@ def fit_budget(cfg: Any, timesteps: int) -> Any:
         n_steps = max(min(params["n_steps"], timesteps // cfg.n_envs), 2)
         if n_steps != params["n_steps"]:
             params["n_steps"] = n_steps
-            batch = min(params.get("batch_size", 64), n_steps * cfg.n_envs)
-            while (n_steps * cfg.n_envs) % batch:  # a divisor of the rollout, as PPO needs
-                batch -= 1
-            params["batch_size"] = batch
+            params["batch_size"] = fit_ppo_batch(params.get("batch_size", 64),
+                                                 n_steps * cfg.n_envs)
     elif cfg.algo in OFF_POLICY:
         params["learning_starts"] = min(params.get("learning_starts", 100), timesteps // 2)
     return parse_agent_config(data)
@@ -322,16 +320,33 @@ def summarize(env_id: str, runs: list[dict[str, Any]], baselines: dict[str, Any]
                         "return": _stats(b["returns"]),
                         "metric": _stats(b["task_metric"] or []),
                         "cost_of_transport": _stats(b["costs_of_transport"])}
-    learned = [a for a in agents.values() if a["kind"] == "learned" and a["return"]]
-    threshold = None
-    if learned:  # a level the best algorithm's seeds reach at this budget
-        best = max(learned, key=lambda a: a["return"]["mean"])
-        threshold = float(f"{best['return']['mean'] - best['return']['std']:.2g}")
     return {"task": task.name,
             "metric": None if metric is None else {"name": metric.name, "unit": metric.unit,
                                                    "what": metric.what,
                                                    "higher_is_better": metric.higher_is_better},
-            "agents": agents, "suggested_reward_threshold": threshold}
+            "agents": agents, "suggested_reward_threshold": suggest_reward_threshold(agents)}
+
+
+def ceil_2g(value: float) -> float:
+    """``value`` rounded up (towards +inf) at two significant digits."""
+    if value == 0.0 or not math.isfinite(value):
+        return value
+    unit = 10.0 ** (math.floor(math.log10(abs(value))) - 1)
+    return float(f"{math.ceil(value / unit - 1e-9) * unit:.2g}")
+
+
+def suggest_reward_threshold(agents: dict[str, Any]) -> float | None:
+    """The return at which a task counts as solved: the higher of the level the best
+    algorithm's seeds reach at the benchmark's budget (its mean return minus its std over
+    seeds) and the best baseline's mean return, rounded up at two significant digits.  So
+    no baseline solves a task, and an agent that solves it matches the best algorithm."""
+    levels = [a["return"]["mean"] - a["return"]["std"] for a in agents.values()
+              if a["kind"] == "learned" and a["return"]]
+    if not levels:
+        return None
+    levels += [a["return"]["mean"] for a in agents.values()
+               if a["kind"] == "baseline" and a["return"]]
+    return ceil_2g(max(levels))
 
 
 def _fmt(stats: dict[str, float] | None, digits: int = 3) -> str:
@@ -376,8 +391,9 @@ def markdown(results: dict[str, Any], curve_dir: str) -> str:
                          f"{_fmt(a['cost_of_transport'])} | {wall} | {rate} |")
         if t["suggested_reward_threshold"] is not None:
             lines += ["", f"Suggested `reward_threshold`: {t['suggested_reward_threshold']:g} "
-                      "(the best algorithm's mean return minus its std over seeds, 2 "
-                      "significant digits: a level its seeds reach at this budget)."]
+                      "(the higher of the best algorithm's mean return minus its std over "
+                      "seeds and the best baseline's mean return, rounded up at 2 "
+                      "significant digits)."]
         lines += ["", f"![{env_id}]({curve_dir}/{t['task']}.png)", ""]
     return "\n".join(lines)
 
@@ -422,6 +438,23 @@ def run_benchmark(jobs: list[Job], env_ids: Sequence[str], out: Path, n_jobs: in
     out.mkdir(parents=True, exist_ok=True)
     (out / "benchmark.json").write_text(json.dumps(_json_safe(doc), indent=2))
     (out / "benchmark.md").write_text(markdown(doc, curve_dir))
+    return doc
+
+
+def rewrite_report(out: Path) -> dict[str, Any]:
+    """Re-derive the thresholds and rewrite ``out/benchmark.md`` from ``out/benchmark.json``
+    (after a change of the report's rules or layout; trains and evaluates nothing)."""
+    path = out / "benchmark.json"
+    if not path.is_file():
+        raise UsageError(f"--report-only: no {path} to rewrite the report from")
+    try:
+        doc = json.loads(path.read_text())
+        for t in doc["tasks"].values():
+            t["suggested_reward_threshold"] = suggest_reward_threshold(t["agents"])
+    except (ValueError, KeyError, TypeError) as err:
+        raise UsageError(f"--report-only: {path} is not a benchmark's result ({err!r})") from None
+    path.write_text(json.dumps(_json_safe(doc), indent=2))
+    (out / "benchmark.md").write_text(markdown(doc, "benchmark"))
     return doc
 
 
@@ -471,6 +504,9 @@ def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.Argu
                         "split between them (default: one per core, one thread each: "
                         "SAC's and TD3's small networks run several times slower on "
                         "threads that share cores)")
+    parser.add_argument("--report-only", action="store_true",
+                        help="rewrite OUT/benchmark.md and the suggested thresholds from "
+                        "OUT/benchmark.json; trains nothing")
     add_threads_argument(parser)
     return parser
 
@@ -486,6 +522,10 @@ def run(args: argparse.Namespace) -> int:
     if big:
         raise UsageError(f"--{big[0]}-steps {steps[big[0]]}: more than {MAX_STEPS:,}")
     out, runs = Path(args.out), Path(args.runs)
+    if args.report_only:
+        rewrite_report(out)
+        print(f"rewrote {out / 'benchmark.md'} from {out / 'benchmark.json'}")
+        return 0
     for option, path in (("--out", out / "benchmark.json"), ("--runs", runs / "x")):
         check_parent(option, path)
     env_ids = benchmark_tasks(args.tasks)

@@ -118,12 +118,17 @@ class AgentConfig:
         data.update({k: v for k, v in overrides.items() if v is not None})
         ppo = data.get("ppo", {})
         if "batch_size" in ppo and "n_steps" in ppo:
-            rollout = data["n_envs"] * ppo["n_steps"]
-            size = min(ppo["batch_size"], rollout)
-            while rollout % size:
-                size -= 1
-            ppo["batch_size"] = size
+            ppo["batch_size"] = fit_ppo_batch(ppo["batch_size"], data["n_envs"] * ppo["n_steps"])
         return parse_agent_config(data)
+
+
+def fit_ppo_batch(batch_size: int, rollout: int) -> int:
+    """The largest divisor of ``rollout`` (n_envs * n_steps) not above ``batch_size``: PPO
+    splits each rollout into whole minibatches."""
+    size = max(min(batch_size, rollout), 1)
+    while rollout % size:
+        size -= 1
+    return size
 
 
 def _int(data: Mapping, key: str, minimum: int) -> int:

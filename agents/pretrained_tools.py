@@ -3,6 +3,9 @@
     python -m contractile_gym.agents.pretrained_tools pack RUN_DIR NAME \
         --baseline baseline:fig9-tuned
 
+(RUN_DIR a run folder of ``contractile-gym train`` or of the benchmark, any algorithm; the
+baseline one of ``configs/agents/baselines.yaml`` for the same task)
+
 writes ``agents/pretrained/NAME/`` with the model, its normalisation statistics, config,
 training summary, the evaluation next to the baseline's (5 episodes each), and a short
 reference episode (``check.json``) that ``tests/agents/test_pretrained.py`` replays.
@@ -42,6 +45,8 @@ from contractile_gym import resources
 PRETRAINED = resources.pretrained_dir()  # agents/pretrained, shipped with the package
 CHECK_STEPS = 200  # length of the reference episode replayed by the test
 CHECK_SEED = 0
+BASELINE_HELP = ("the gait to compare with, baseline:NAME of configs/agents/baselines.yaml "
+                 "for the same task (fig9-tuned, fig8-tuned, climb-shear, reach-fig9)")
 
 
 def reference_episode(agent: str) -> dict[str, Any]:
@@ -109,11 +114,11 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("pack", help="package a run folder as agents/pretrained/NAME")
     p.add_argument("run_dir", type=Path)
     p.add_argument("name")
-    p.add_argument("--baseline", required=True, help="baseline:fig9-tuned or baseline:fig8-tuned")
+    p.add_argument("--baseline", required=True, help=BASELINE_HELP)
     p.add_argument("--episodes", type=int, default=5)
     r = sub.add_parser("refresh", help="re-evaluate agents/pretrained/NAME, keep its model")
     r.add_argument("name")
-    r.add_argument("--baseline", required=True, help="baseline:fig9-tuned or baseline:fig8-tuned")
+    r.add_argument("--baseline", required=True, help=BASELINE_HELP)
     r.add_argument("--episodes", type=int, default=5)
     c = sub.add_parser("convert", help="rewrite RUN_DIR/vecnormalize.pkl as vecnormalize.npz "
                        "(unpickles it: only for your own files)")

@@ -38,6 +38,7 @@ from contractile_gym.agents.config import (
     ALGOS,
     AgentConfig,
     AgentConfigError,
+    fit_ppo_batch,
     parse_agent_config,
 )
 from contractile_gym.agents.evaluate import PLAIN_POLICY_KWARGS
@@ -116,11 +117,8 @@ class SweepConfig:
             else:
                 section[key] = value
         if self.algo == "ppo" and "batch_size" in section:
-            rollout = data["n_envs"] * section.get("n_steps", 2048)
-            size = min(section["batch_size"], rollout)
-            while rollout % size:
-                size -= 1
-            section["batch_size"] = size
+            section["batch_size"] = fit_ppo_batch(section["batch_size"],
+                                                  data["n_envs"] * section.get("n_steps", 2048))
         return parse_agent_config(data)
 
 

@@ -103,3 +103,12 @@ def test_learning_curve_says_when_no_episode_has_finished():
     labels = [t.get_text() for t in fig.axes[0].get_xticklabels() if t.get_text()]
     assert labels and all(len(t) <= 6 for t in labels)  # "2 M", not "2000000"
     assert not fig.axes[0].texts
+
+
+@pytest.mark.parametrize(("batch", "rollout", "fitted"), [(64, 2048, 64), (100, 2048, 64),
+                                                          (5000, 2048, 2048), (64, 2 * 7, 14),
+                                                          (6, 35, 5)])
+def test_ppo_batch_is_fitted_to_the_largest_divisor_of_the_rollout(batch, rollout, fitted):
+    from contractile_gym.agents.config import fit_ppo_batch
+
+    assert fit_ppo_batch(batch, rollout) == fitted

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -105,3 +106,38 @@ def test_tiny_benchmark_writes_json_markdown_and_curves(tmp_path, capsys):
     assert main(["benchmark", "--out", str(out), "--runs", str(runs), "--tasks", CRAWL,
                  "--algos", "ppo", "--ppo-seeds", "1"]) == 2
     assert "holds a run already" in capsys.readouterr().err
+    # --report-only rewrites the page from the JSON, training nothing
+    (out / "benchmark.md").write_text("stale")
+    assert main(["benchmark", "--out", str(out), "--runs", str(runs), "--report-only"]) == 0
+    assert f"## {CRAWL}" in (out / "benchmark.md").read_text()
+
+
+def _agent(kind: str, mean: float, std: float = 0.0) -> dict:
+    return {"kind": kind, "return": {"mean": mean, "std": std, "n": 3}}
+
+
+@pytest.mark.parametrize(("value", "up"), [(176.0, 180.0), (171.2, 180.0), (-4.84, -4.8),
+                                           (0.0123, 0.013), (240.0, 240.0), (-587.0, -580.0)])
+def test_thresholds_round_up_at_two_significant_digits(value, up):
+    assert benchmark.ceil_2g(value) == pytest.approx(up)
+
+
+def test_threshold_is_the_best_algorithm_level_or_the_best_baseline():
+    # the learned level (mean - std over seeds) above every baseline
+    agents = {"ppo": _agent("learned", 358.0, 8.9), "random": _agent("baseline", 60.0),
+              "scripted": _agent("baseline", 176.0)}
+    assert benchmark.suggest_reward_threshold(agents) == 350.0
+    # a baseline above every algorithm: no baseline solves the task
+    agents["scripted"] = _agent("baseline", 587.0)
+    assert benchmark.suggest_reward_threshold(agents) == 590.0
+    assert benchmark.suggest_reward_threshold({"zero": _agent("baseline", 1.0)}) is None
+
+
+def test_registered_thresholds_are_the_benchmarks():
+    """Each task's reward_threshold is the one docs/benchmark.json suggests (rerun the
+    benchmark, or `contractile-gym benchmark --report-only`, and copy it to the task)."""
+    doc = json.loads((Path(__file__).parents[2] / "docs" / "benchmark.json").read_text())
+    for env_id, spec in TASKS.items():
+        assert env_id in doc["tasks"], f"{env_id} is not in docs/benchmark.json"
+        assert spec.reward_threshold == doc["tasks"][env_id]["suggested_reward_threshold"], \
+            env_id

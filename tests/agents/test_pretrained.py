@@ -17,7 +17,12 @@ NAMES = sorted(p.name for p in PRETRAINED.iterdir() if (p / "model.zip").exists(
 METRICS = ("episode_return", "distance", "peak_clearance", "energy")
 
 
-def test_both_tasks_have_a_pretrained_controller():
+def test_every_task_has_a_pretrained_controller():
+    from contractile_gym.envs.registry import TASKS, register_builtin_tasks
+
+    register_builtin_tasks()
+    tasks = {json.loads((PRETRAINED / n / "check.json").read_text())["env_id"] for n in NAMES}
+    assert tasks == set(TASKS)
     assert "crawl_contraction" in NAMES and "jump_contraction" in NAMES
 
 
