@@ -4,7 +4,8 @@
 
 Trains PPO (configs/agents/ppo_crawl.yaml) for a short budget, evaluates it and the Fig. 9
 baseline with the same metrics, prints them side by side, and writes a video of the
-trained crawler and its learning curve into the run folder.
+trained crawler beside the baseline (left and right, their first episodes) and its learning
+curve into the run folder.
 """
 
 from __future__ import annotations
@@ -58,15 +59,15 @@ def run(args: argparse.Namespace) -> int:
     with run_folder(out):
         run_dir = train(cfg, out, progress=progress)
     video = run_dir / "crawler.mp4"
-    frames: list = []
+    films: list[list] = []  # the first episode of each, filmed
     results = []
     dt = None
     for spec in (str(run_dir), "baseline:fig9-tuned"):
         make_policy, env_id, env_kwargs, normalizer, label = load_agent(spec)
         env_kwargs = same_tolerance(env_kwargs, cfg.env_kwargs)  # both on the same physics
+        films.append([])
         res = evaluate_policy(make_policy, env_id, env_kwargs, args.episodes,
-                              normalizer=normalizer, label=label,
-                              frames=frames if spec == str(run_dir) else None,
+                              normalizer=normalizer, label=label, frames=films[-1],
                               progress=progress)
         dt = dt or res.dt
         results.append(res)
@@ -78,11 +79,12 @@ def run(args: argparse.Namespace) -> int:
         print(f"{m:<18} {ppo[m]['mean']:>14.4g} +- {ppo[m]['std']:<6.2g}"
               f"{base[m]['mean']:>14.4g} +- {base[m]['std']:<6.2g}")
     sys.stdout.flush()
-    from contractile_gym.rendering import write_video
+    from contractile_gym.rendering import side_by_side, write_video
 
     code = 0
     lines = []
-    for name, write in (("video", lambda: write_video(frames, video, fps=1.0 / dt)),
+    for name, write in (("video (left: PPO, right: the Fig. 9 gait)",
+                         lambda: write_video(side_by_side(*films), video, fps=1.0 / dt)),
                         ("learning curve", lambda: plot_learning_curve(
                             run_dir, run_dir / "learning_curve.png"))):
         try:

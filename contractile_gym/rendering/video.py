@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -98,3 +98,17 @@ def write_video(frames: Iterable[np.ndarray], path: str | Path, fps: float = 50.
     gif = path.with_suffix(".gif")
     _write_gif(list(itertools.chain([first], it)), gif, fps)
     return gif
+
+
+def side_by_side(left: Sequence[np.ndarray], right: Sequence[np.ndarray],
+                 gap: int = 4) -> list[np.ndarray]:
+    """Frames of two films of the same frame size joined left | right with a white gap; the
+    shorter film holds its last frame until the longer one ends."""
+    if not left or not right:
+        raise ValueError("side_by_side needs at least one frame on each side")
+    if left[0].shape != right[0].shape:
+        raise ValueError(f"frames differ in size: {left[0].shape} and {right[0].shape}")
+    spacer = np.full((left[0].shape[0], gap, left[0].shape[2]), 255, dtype=left[0].dtype)
+    n = max(len(left), len(right))
+    return [np.concatenate([left[min(i, len(left) - 1)], spacer,
+                            right[min(i, len(right) - 1)]], axis=1) for i in range(n)]

@@ -231,3 +231,18 @@ def test_real_frames_to_video(tmp_path, soft_disk):
     path = write_video(frames, tmp_path / "disk.mp4", fps=50)
     assert abs(_count_frames(path) - 10) <= 1
     assert math.isfinite(path.stat().st_size)
+
+
+def test_side_by_side_joins_two_films_and_holds_the_shorter_ones_last_frame():
+    from contractile_gym.rendering import side_by_side
+
+    left = [np.full((10, 6, 3), i, np.uint8) for i in range(5)]
+    right = [np.full((10, 6, 3), 100 + i, np.uint8) for i in range(3)]
+    both = side_by_side(left, right, gap=2)
+    assert len(both) == 5 and both[0].shape == (10, 14, 3)
+    assert (both[4][:, :6] == 4).all() and (both[4][:, 8:] == 102).all()  # right held
+    assert (both[0][:, 6:8] == 255).all()  # the gap
+    with pytest.raises(ValueError, match="differ in size"):
+        side_by_side(left, [np.zeros((10, 7, 3), np.uint8)])
+    with pytest.raises(ValueError, match="at least one frame"):
+        side_by_side([], right)
