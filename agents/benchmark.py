@@ -44,7 +44,7 @@ from contractile_gym.threads import add_threads_argument, available_threads, set
 
 OFF_POLICY = ("sac", "td3")
 OFF_POLICY_TASKS = ("crawl", "jump", "climb")  # task names SAC and TD3 run on, if present
-DEFAULT_STEPS = {"ppo": 50_000, "sac": 10_000, "td3": 10_000}
+DEFAULT_STEPS = {"ppo": 200_000, "sac": 10_000, "td3": 10_000}
 DEFAULT_SEEDS = {"ppo": 3, "sac": 2, "td3": 2}
 EVAL_SEED = 1000  # evaluation episodes use seeds EVAL_SEED + i (training uses 0, 1, ...)
 CURVE_WINDOW = 10  # episodes in the running mean of a learning curve
