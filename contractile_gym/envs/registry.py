@@ -45,3 +45,15 @@ def register_builtin_tasks() -> None:
 
     for name in BUILTIN_TASK_MODULES:
         importlib.import_module(name)
+
+
+def builtin_env_ids() -> list[str]:
+    """The env ids of the tasks that ship with the package (not those registered since)."""
+    import importlib
+
+    ids = []
+    for name in BUILTIN_TASK_MODULES:
+        module = importlib.import_module(name)
+        ids += [v.env_id for v in vars(module).values()
+                if isinstance(v, Task) and TASKS.get(v.env_id) is v]
+    return sorted(set(ids))

@@ -137,7 +137,9 @@ def test_registered_thresholds_are_the_benchmarks():
     """Each task's reward_threshold is the one docs/benchmark.json suggests (rerun the
     benchmark, or `contractile-gym benchmark --report-only`, and copy it to the task)."""
     doc = json.loads((Path(__file__).parents[2] / "docs" / "benchmark.json").read_text())
-    for env_id, spec in TASKS.items():
-        assert env_id in doc["tasks"], f"{env_id} is not in docs/benchmark.json"
-        assert spec.reward_threshold == doc["tasks"][env_id]["suggested_reward_threshold"], \
-            env_id
+    from contractile_gym.envs.registry import builtin_env_ids
+
+    assert builtin_env_ids() == sorted(doc["tasks"])
+    for env_id in builtin_env_ids():
+        assert TASKS[env_id].reward_threshold == \
+            doc["tasks"][env_id]["suggested_reward_threshold"], env_id

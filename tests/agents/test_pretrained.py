@@ -18,11 +18,10 @@ METRICS = ("episode_return", "distance", "peak_clearance", "energy")
 
 
 def test_every_task_has_a_pretrained_controller():
-    from contractile_gym.envs.registry import TASKS, register_builtin_tasks
+    from contractile_gym.envs.registry import builtin_env_ids
 
-    register_builtin_tasks()
     tasks = {json.loads((PRETRAINED / n / "check.json").read_text())["env_id"] for n in NAMES}
-    assert tasks == set(TASKS)
+    assert tasks == set(builtin_env_ids())
     assert "crawl_contraction" in NAMES and "jump_contraction" in NAMES
 
 

@@ -89,3 +89,11 @@ def test_the_toy_task_vectorises_and_passes_both_checkers():
     sb3 = ContractileSB3VecEnv(TOY.env_id, num_envs=2)
     assert sb3.venv.max_episode_steps == 7
     sb3.reset()
+
+
+def test_builtin_ids_are_the_shipped_tasks_only():
+    from contractile_gym.envs.registry import builtin_env_ids
+
+    assert builtin_env_ids() == ["ContractileClimb-v0", "ContractileCrawl-v0",
+                                 "ContractileJump-v0", "ContractileReach-v0"]
+    assert TOY.env_id in TASKS  # registered above, but not shipped
