@@ -31,6 +31,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from contractile_gym.agents.evaluate import (
     NORMALIZATION_FILE,
     evaluate_policy,
@@ -39,8 +40,10 @@ from contractile_gym.agents.evaluate import (
     same_tolerance,
     save_normalization,
 )
+from contractile_gym.agents.task_metrics import task_metric
 
 from contractile_gym import resources
+from contractile_gym.envs.registry import get_task
 
 PRETRAINED = resources.pretrained_dir()  # agents/pretrained, shipped with the package
 CHECK_STEPS = 200  # length of the reference episode replayed by the test
@@ -97,12 +100,19 @@ def refresh(name: str, baseline: str, episodes: int = 5) -> Path:
             reference = env_kwargs
         else:
             env_kwargs = same_tolerance(env_kwargs, reference)
+        metric = task_metric(get_task(env_id).name)
         res = evaluate_policy(make_policy, env_id, env_kwargs, episodes=episodes,
-                              normalizer=normalizer, label=lab)
+                              normalizer=normalizer, label=lab,
+                              task_metric=metric.value if metric is not None else None)
         evaluation[label] = {"agent": spec if label == "baseline" else name,
                              "env_id": env_id, "env_kwargs": env_kwargs,
                              "summary": res.summary(),
                              "episodes": [asdict(e) for e in res.episodes]}
+        if metric is not None:  # the task's own measure (height climbed, distance to target)
+            values = np.asarray(res.task_metric, dtype=float)
+            evaluation[label]["task_metric"] = {
+                "name": metric.name, "unit": metric.unit, "values": values.tolist(),
+                "mean": float(values.mean()), "std": float(values.std())}
     (out / "evaluation.json").write_text(json.dumps(evaluation, indent=1))
     (out / "check.json").write_text(json.dumps(reference_episode(str(out)), indent=1))
     return out
