@@ -121,6 +121,8 @@ def evaluate_policy(make_policy: Callable[[Any], Any], env_id: str, env_kwargs: 
     try:
         for ep in range(episodes):
             obs, info = env.reset(seed=seed + ep)
+            # this episode's body (randomize= draws a new mass at each reset)
+            weight = base.batch.models[0].mass * base.config.gravity
             if hasattr(policy, "reset"):
                 policy.reset()
             x0, total, energy, peak, steps, start = info["x_position"], 0.0, 0.0, 0.0, 0, True
@@ -146,7 +148,7 @@ def evaluate_policy(make_policy: Callable[[Any], Any], env_id: str, env_kwargs: 
                 bar.update(max(per_episode - steps, 0))
             distance = direction * (info["x_position"] - x0)
             duration = steps * base.dt
-            cot = energy / (base.config.weight * abs(distance)) if distance != 0 else np.inf
+            cot = energy / (weight * abs(distance)) if distance != 0 else np.inf
             results.append(EpisodeMetrics(total, distance, peak, distance / duration, energy,
                                           cot, steps))
             if task_metric is not None:

@@ -112,3 +112,18 @@ def test_ppo_batch_is_fitted_to_the_largest_divisor_of_the_rollout(batch, rollou
     from contractile_gym.agents.config import fit_ppo_batch
 
     assert fit_ppo_batch(batch, rollout) == fitted
+
+
+def test_cost_of_transport_uses_the_episodes_own_weight_under_randomize():
+    from contractile_gym.agents.evaluate import evaluate_policy, load_agent
+
+    make_policy, env_id, env_kwargs, normalizer, label = load_agent("baseline:fig9-tuned")
+    heavy = {**env_kwargs, "randomize": {"density": [1600.0, 1600.0]}}  # 4x the standard 400
+    res = evaluate_policy(make_policy, env_id, heavy, episodes=1, max_steps=60)
+    ep = res.episodes[0]
+    assert ep.energy > 0 and ep.distance != 0
+    weight = ep.energy / (ep.cost_of_transport * abs(ep.distance))
+    import gymnasium as gym
+
+    base_weight = gym.make(env_id, **env_kwargs).unwrapped.config.weight
+    assert weight == pytest.approx(4.0 * base_weight, rel=1e-9)
