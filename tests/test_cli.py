@@ -211,7 +211,9 @@ def test_interrupted_train_leaves_no_run_folder(tmp_path):
                              "8", "--out", str(out), "--threads", "1"], cwd=ROOT, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        deadline = time.monotonic() + 120
+        # the run folder appears after the imports and, on a cold numba cache, a full compile
+        # of the core: minutes on a loaded 2-core machine (120 s was not always enough)
+        deadline = time.monotonic() + 600
         while not (out / "config.yaml").exists():
             assert proc.poll() is None, proc.communicate()
             assert time.monotonic() < deadline, "the run folder never appeared"
