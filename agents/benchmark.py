@@ -355,6 +355,25 @@ def _fmt(stats: dict[str, float] | None, digits: int = 3) -> str:
     return f"{stats['mean']:.{digits}g} ± {stats['std']:.2g}"
 
 
+def overview(results: dict[str, Any]) -> list[str]:
+    """One row per task: each learned agent's and baseline's mean return, the threshold."""
+    learned = [a for a in ALGOS if any(a in t["agents"] for t in results["tasks"].values())]
+    lines = ["| task | " + " | ".join(learned) + " | random | zero | scripted | threshold |",
+             "|---" * (len(learned) + 5) + "|"]
+    for env_id, t in results["tasks"].items():
+        agents = t["agents"]
+        scripted = [n for n, a in agents.items()
+                    if a["kind"] == "baseline" and n not in ("random", "zero")]
+        cells = [_fmt(agents[a]["return"]) if a in agents else "–" for a in learned]
+        cells += [_fmt(agents[n]["return"]) if n in agents else "–" for n in ("random", "zero")]
+        cells.append(", ".join(f"{_fmt(agents[n]['return'])} ({n})" for n in scripted) or "–")
+        threshold = t["suggested_reward_threshold"]
+        cells.append("–" if threshold is None else f"{threshold:g}")
+        lines.append(f"| {env_id} | " + " | ".join(cells) + " |")
+    return [*lines, "", "Return, mean ± std (over seeds for a learned agent, over episodes for "
+            "a baseline); the threshold is the suggested `reward_threshold` (below).", ""]
+
+
 def markdown(results: dict[str, Any], curve_dir: str) -> str:
     """The benchmark as a markdown page: settings, one table per task, its curves."""
     s = results["settings"]
@@ -371,6 +390,7 @@ def markdown(results: dict[str, Any], curve_dir: str) -> str:
         f"Wall time is training only, per seed, on {s['cores']} cores ({s['jobs']} "
         f"job(s) at once, {s['threads']} thread(s) each); run on {s['date']} in "
         f"{s['wall_time_s'] / 60:.1f} min.", ""]
+    lines += overview(results)
     for env_id, t in results["tasks"].items():
         m = t["metric"]
         metric_head = f"{m['name']} ({m['unit']})" if m else "task metric"
