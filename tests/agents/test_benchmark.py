@@ -101,6 +101,8 @@ def test_tiny_benchmark_writes_json_markdown_and_curves(tmp_path, capsys):
     table = (out / "benchmark.md").read_text()
     assert f"## {CRAWL}" in table and "| fig9-tuned | 2 episodes |" in table
     assert "| ppo | 1 seed × 256 steps |" in table
+    assert "| task | ppo | sac | random | zero | scripted | threshold |" in table
+    assert f"| {CRAWL} | " in table and "(fig9-tuned) |" in table
     assert (out / "benchmark" / "crawl.png").stat().st_size > 1000
     # a second run into the same --runs folder is refused before anything trains
     assert main(["benchmark", "--out", str(out), "--runs", str(runs), "--tasks", CRAWL,
