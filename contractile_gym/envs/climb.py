@@ -79,8 +79,9 @@ CLIMB = Task(
     defaults=CLIMB_DEFAULTS,
     adhesion_channel=True,
     observation_extras=(("adhesion", 0.0, 1.0),),
-    # the best mean return of random, zero and scripted actions (docs/envs.md "Task
-    # scores": climb-shear's 178), rounded up: a policy past it beats every baseline
+    # from the learning benchmark (docs/benchmark.md, agents/benchmark.py:
+    # suggest_reward_threshold): the higher of the best algorithm's level and the
+    # best baseline's mean, rounded up (above every algorithm's level: climb-shear's mean 176)
     reward_threshold=180.0,
     caption=lambda info: f"height {info['x_position']:+.3f} m, adhesion {info['adhesion']:.2f}",
 )

@@ -49,9 +49,10 @@ CRAWL = Task(
         "forward_direction": TaskKeyword(1.0, "+1 rewards crawling to +x, -1 to -x",
                                          _direction),
     },
-    # the best mean return of random, zero and scripted actions (docs/envs.md "Task
-    # scores": fig9-tuned's 904), rounded up: a policy past it beats every baseline
-    reward_threshold=910.0,
+    # from the learning benchmark (docs/benchmark.md, agents/benchmark.py:
+    # suggest_reward_threshold): the higher of the best algorithm's level and the
+    # best baseline's mean, rounded up (SAC's level, mean 2108 - std 40 over seeds)
+    reward_threshold=2100.0,
     caption=lambda info: f"x = {info['x_position']:+.3f} m",
 )
 

@@ -47,9 +47,10 @@ JUMP = Task(
         "rise_reward_weight": TaskKeyword(1.0, "s/m: potential-based shaping on the centre's "
                                           "height (credits the push-off at once)"),
     },
-    # the best mean return of random, zero and scripted actions (docs/envs.md "Task
-    # scores": random actions' 231), rounded up: a policy past it beats every baseline
-    reward_threshold=240.0,
+    # from the learning benchmark (docs/benchmark.md, agents/benchmark.py:
+    # suggest_reward_threshold): the higher of the best algorithm's level and the
+    # best baseline's mean, rounded up (TD3's level, mean 1291 - std 670 over seeds)
+    reward_threshold=630.0,
     caption=lambda info: f"lowest point {1e3 * info['clearance']:.1f} mm",
 )
 

@@ -82,9 +82,10 @@ REACH = Task(
     observation_extras=(("target_offset", -TARGET_BOUND, TARGET_BOUND),),
     state_names=("target",),
     reset_state=draw_target,
-    # the best mean return of random, zero and scripted actions (docs/envs.md "Task
-    # scores": reach-fig9's 5.31), rounded up: a policy past it beats every baseline
-    reward_threshold=6.0,
+    # from the learning benchmark (docs/benchmark.md, agents/benchmark.py:
+    # suggest_reward_threshold): the higher of the best algorithm's level and the
+    # best baseline's mean, rounded up (PPO's level, mean 19.8 - std 16.8 over seeds)
+    reward_threshold=3.1,
     caption=lambda info: (f"x = {info['x_position']:+.3f} m, target "
                           f"{info['target']:+.3f} m"),
 )

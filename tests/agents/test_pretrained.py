@@ -61,3 +61,21 @@ def test_jumper_beats_the_fig8_couple_as_recorded():
     ev = _evaluation("jump_contraction")
     ctrl, base = ev["controller"]["summary"], ev["baseline"]["summary"]
     assert ctrl["peak_clearance"]["mean"] >= 1.5 * base["peak_clearance"]["mean"]
+
+
+def test_climber_beats_the_shear_gait_as_recorded():
+    """The benchmark's best Climb seed climbs higher than the scripted gait in every one of
+    the recorded episodes, and earns more."""
+    ev = _evaluation("climb_contraction")
+    ctrl, base = ev["controller"], ev["baseline"]
+    assert ctrl["task_metric"]["name"] == "height_climbed"
+    assert min(ctrl["task_metric"]["values"]) > max(base["task_metric"]["values"])
+    assert ctrl["summary"]["episode_return"]["mean"] > base["summary"]["episode_return"]["mean"]
+
+
+def test_reacher_ends_nearer_its_targets_than_the_scripted_gait_as_recorded():
+    ev = _evaluation("reach_contraction")
+    ctrl, base = ev["controller"], ev["baseline"]
+    assert ctrl["task_metric"]["name"] == "final_distance"
+    assert ctrl["task_metric"]["mean"] < base["task_metric"]["mean"]
+    assert ctrl["summary"]["episode_return"]["mean"] > base["summary"]["episode_return"]["mean"]
