@@ -69,6 +69,7 @@ class EvalResult:
     episodes: list[EpisodeMetrics]
     dt: float | None = None  # the control interval (s): the video's frame time
     task_metric: list[float] | None = None  # per episode, when a task metric was given
+    task_metric_name: str = "task_metric"
 
     def summary(self) -> dict[str, dict[str, float]]:
         out = {}
@@ -82,6 +83,10 @@ class EvalResult:
         rows = [f"{self.label} on {self.env_id}, {len(self.episodes)} episodes"]
         for m in METRICS:
             rows.append(f"  {m:<18} {s[m]['mean']:>12.4g} +- {s[m]['std']:.3g}")
+        if self.task_metric:  # the task's own measure (height climbed, distance to target)
+            v = np.asarray(self.task_metric, dtype=float)
+            rows.append(f"  {self.task_metric_name:<18} {v.mean():>12.4g} +- {v.std():.3g}"
+                        "   (the task's metric)")
         return "\n".join(rows)
 
 
@@ -90,8 +95,8 @@ def evaluate_policy(make_policy: Callable[[Any], Any], env_id: str, env_kwargs: 
                     normalizer: Any = None, video: str | Path | None = None,
                     label: str = "policy", frames: list[np.ndarray] | None = None,
                     progress: bool = False,
-                    task_metric: Callable[[Any, dict, list[dict]], float] | None = None
-                    ) -> EvalResult:
+                    task_metric: Callable[[Any, dict, list[dict]], float] | None = None,
+                    task_metric_name: str = "task_metric") -> EvalResult:
     """Run deterministic episodes of ``make_policy(env.unwrapped)`` and measure them.
 
     ``video`` writes the first episode; ``frames`` (a list) collects its frames instead, for
@@ -161,7 +166,8 @@ def evaluate_policy(make_policy: Callable[[Any], Any], env_id: str, env_kwargs: 
 
         write_video(frames, video, fps=1.0 / base.dt)
     return EvalResult(label, env_id, results, dt=base.dt,
-                      task_metric=metric_values if task_metric is not None else None)
+                      task_metric=metric_values if task_metric is not None else None,
+                      task_metric_name=task_metric_name)
 
 
 def _baseline_settings(name: str) -> dict[str, Any]:
@@ -562,13 +568,23 @@ def run(args: argparse.Namespace) -> int:
     set_threads(args.threads)
     make_policy, env_id, env_kwargs, normalizer, label = load_agent(args.agent, plan.env_id)
     frames: list[np.ndarray] | None = [] if plan.video is not None else None
+    from contractile_gym.agents.task_metrics import task_metric
+
+    from contractile_gym.envs.registry import get_task
+
+    metric = task_metric(get_task(env_id).name)
     res = evaluate_policy(make_policy, env_id, env_kwargs, args.episodes, args.seed,
                           args.max_steps, normalizer, None, label, frames=frames,
-                          progress=progress_enabled(args.no_progress))
+                          progress=progress_enabled(args.no_progress),
+                          task_metric=None if metric is None else metric.value,
+                          task_metric_name="task_metric" if metric is None else metric.name)
     # the metrics come first: an optional output that fails afterwards cannot hide them
     if args.json:
-        print(json.dumps({"label": label, "env_id": env_id, "summary": res.summary(),
-                          "episodes": [asdict(e) for e in res.episodes]}, indent=2))
+        doc = {"label": label, "env_id": env_id, "summary": res.summary(),
+               "episodes": [asdict(e) for e in res.episodes]}
+        if res.task_metric is not None:
+            doc["task_metric"] = {"name": res.task_metric_name, "values": res.task_metric}
+        print(json.dumps(doc, indent=2))
     else:
         print(res.table())
     sys.stdout.flush()

@@ -88,6 +88,15 @@ def test_evaluate_writes_metrics_then_the_video(tmp_path):
     assert "step/s" not in res.stderr and "%|" not in res.stderr  # no bar off a terminal
 
 
+def test_evaluate_reports_the_tasks_own_metric():
+    res = cli("evaluate", "baseline:climb-shear", "--episodes", "1", "--max-steps", "5", "--json")
+    assert res.returncode == 0, res.stderr
+    metric = json.loads(res.stdout)["task_metric"]
+    assert metric["name"] == "height_climbed" and len(metric["values"]) == 1
+    table = cli("evaluate", "baseline:climb-shear", "--episodes", "1", "--max-steps", "5")
+    assert "height_climbed" in table.stdout and "(the task's metric)" in table.stdout
+
+
 def test_evaluate_keeps_the_metrics_when_the_video_fails(tmp_path, capsys, monkeypatch):
     import contractile_gym.rendering
 
