@@ -10,7 +10,9 @@ paper's values, ``fig9-tuned`` / ``fig8-tuned`` tuned on the environment (parame
 Metrics per episode: return; distance crawled (x at the end minus x at the start, in the
 task's forward direction); peak clearance (highest distance of the lowest boundary point
 from the floor); mean speed (distance / duration); energy spent (the actuator's positive
-work, J per unit depth); cost of transport = energy / (weight * |distance|).
+work, J per unit depth); cost of transport = energy / (weight * |distance|); and the
+task's own metric where it has one (``contractile_gym.agents.task_metrics``: height
+climbed, final distance to the target, ...).
 """
 
 from __future__ import annotations
