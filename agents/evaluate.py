@@ -80,15 +80,24 @@ class EvalResult:
             out[m] = {"mean": float(v.mean()), "std": float(v.std())}
         return out
 
+    def task_metric_summary(self) -> dict[str, Any] | None:
+        """The task's own metric: its name, the value of every episode, mean and std."""
+        if self.task_metric is None:
+            return None
+        v = np.asarray(self.task_metric, dtype=float)
+        return {"name": self.task_metric_name, "values": v.tolist(),
+                "mean": float(v.mean()) if v.size else None,
+                "std": float(v.std()) if v.size else None}
+
     def table(self) -> str:
         s = self.summary()
         rows = [f"{self.label} on {self.env_id}, {len(self.episodes)} episodes"]
         for m in METRICS:
             rows.append(f"  {m:<18} {s[m]['mean']:>12.4g} +- {s[m]['std']:.3g}")
-        if self.task_metric:  # the task's own measure (height climbed, distance to target)
-            v = np.asarray(self.task_metric, dtype=float)
-            rows.append(f"  {self.task_metric_name:<18} {v.mean():>12.4g} +- {v.std():.3g}"
-                        "   (the task's metric)")
+        metric = self.task_metric_summary()
+        if metric and metric["values"]:  # the task's own measure (height climbed, ...)
+            rows.append(f"  {metric['name']:<18} {metric['mean']:>12.4g} +- "
+                        f"{metric['std']:.3g}   (the task's metric)")
         return "\n".join(rows)
 
 
@@ -585,7 +594,7 @@ def run(args: argparse.Namespace) -> int:
         doc = {"label": label, "env_id": env_id, "summary": res.summary(),
                "episodes": [asdict(e) for e in res.episodes]}
         if res.task_metric is not None:
-            doc["task_metric"] = {"name": res.task_metric_name, "values": res.task_metric}
+            doc["task_metric"] = res.task_metric_summary()
         print(json.dumps(doc, indent=2))
     else:
         print(res.table())

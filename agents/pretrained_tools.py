@@ -31,7 +31,6 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from contractile_gym.agents.evaluate import (
     NORMALIZATION_FILE,
     evaluate_policy,
@@ -103,16 +102,14 @@ def refresh(name: str, baseline: str, episodes: int = 5) -> Path:
         metric = task_metric(get_task(env_id).name)
         res = evaluate_policy(make_policy, env_id, env_kwargs, episodes=episodes,
                               normalizer=normalizer, label=lab,
-                              task_metric=metric.value if metric is not None else None)
+                              task_metric=metric.value if metric is not None else None,
+                              task_metric_name=metric.name if metric is not None else "")
         evaluation[label] = {"agent": spec if label == "baseline" else name,
                              "env_id": env_id, "env_kwargs": env_kwargs,
                              "summary": res.summary(),
                              "episodes": [asdict(e) for e in res.episodes]}
         if metric is not None:  # the task's own measure (height climbed, distance to target)
-            values = np.asarray(res.task_metric, dtype=float)
-            evaluation[label]["task_metric"] = {
-                "name": metric.name, "unit": metric.unit, "values": values.tolist(),
-                "mean": float(values.mean()), "std": float(values.std())}
+            evaluation[label]["task_metric"] = {**res.task_metric_summary(), "unit": metric.unit}
     (out / "evaluation.json").write_text(json.dumps(evaluation, indent=1))
     (out / "check.json").write_text(json.dumps(reference_episode(str(out)), indent=1))
     return out
