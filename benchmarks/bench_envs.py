@@ -16,7 +16,7 @@ drawn once from a seeded generator, episodes reset as they end):
 5. Tolerance sweep: the single crawl env at a few integrator tolerances, with the
    energy-balance residual of a random-action episode relative to its energy scale.
 
-Targets (issue 4, 2-core machine): single ContractileCrawl-v0 >= Hopper-v5 single;
+Targets (2-core machine): single ContractileCrawl-v0 >= Hopper-v5 single;
 native vector env at N = 256 >= 3x Hopper-v5 single, in total env steps per second.
 
 Usage::
