@@ -156,14 +156,10 @@ def evaluate_agent(make_policy: Callable[[Any], Any], env_id: str, env_kwargs: d
               ) -> dict[str, Any]:
     """Per-episode returns, task metric and cost of transport of one policy."""
     from contractile_gym.agents.evaluate import evaluate_policy
-    from contractile_gym.agents.task_metrics import task_metric
+    from contractile_gym.agents.task_metrics import env_task_metric
 
-    from contractile_gym.envs.registry import get_task
-
-    metric = task_metric(get_task(env_id).name)
     res = evaluate_policy(make_policy, env_id, env_kwargs, episodes, EVAL_SEED, max_steps,
-                          normalizer, label=label,
-                          task_metric=metric.value if metric is not None else None)
+                          normalizer, label=label, task_metric=env_task_metric(env_id))
     returns = [e.episode_return for e in res.episodes]
     cot = [e.cost_of_transport for e in res.episodes]
     return {"returns": returns, "task_metric": res.task_metric, "costs_of_transport": cot,

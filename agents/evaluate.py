@@ -45,6 +45,7 @@ from contractile_gym.threads import add_threads_argument, set_threads
 
 if TYPE_CHECKING:
     from contractile_gym.agents.config import AgentConfig
+    from contractile_gym.agents.task_metrics import TaskMetric
     from stable_baselines3.common.policies import BasePolicy
     from stable_baselines3.common.vec_env import VecNormalize
 
@@ -71,7 +72,7 @@ class EvalResult:
     episodes: list[EpisodeMetrics]
     dt: float | None = None  # the control interval (s): the video's frame time
     task_metric: list[float] | None = None  # per episode, when a task metric was given
-    task_metric_name: str = "task_metric"
+    task_metric_name: str = ""  # the name of that metric
 
     def summary(self) -> dict[str, dict[str, float]]:
         out = {}
@@ -106,13 +107,12 @@ def evaluate_policy(make_policy: Callable[[Any], Any], env_id: str, env_kwargs: 
                     normalizer: Any = None, video: str | Path | None = None,
                     label: str = "policy", frames: list[np.ndarray] | None = None,
                     progress: bool = False,
-                    task_metric: Callable[[Any, dict, list[dict]], float] | None = None,
-                    task_metric_name: str = "task_metric") -> EvalResult:
+                    task_metric: TaskMetric | None = None) -> EvalResult:
     """Run deterministic episodes of ``make_policy(env.unwrapped)`` and measure them.
 
     ``video`` writes the first episode; ``frames`` (a list) collects its frames instead, for
     a caller that writes the video only after reporting the metrics.  ``progress`` shows a
-    bar of the steps on stderr.  ``task_metric(env, reset_info, step_infos)`` (see
+    bar of the steps on stderr.  ``task_metric`` (a task's entry of
     ``contractile_gym.agents.task_metrics``) is measured on every episode too.
     """
     import gymnasium as gym
@@ -168,7 +168,7 @@ def evaluate_policy(make_policy: Callable[[Any], Any], env_id: str, env_kwargs: 
             results.append(EpisodeMetrics(total, distance, peak, distance / duration, energy,
                                           cot, steps))
             if task_metric is not None:
-                metric_values.append(float(task_metric(base, first_info, infos)))
+                metric_values.append(float(task_metric.value(base, first_info, infos)))
     finally:
         bar.close()
         env.close()
@@ -178,7 +178,7 @@ def evaluate_policy(make_policy: Callable[[Any], Any], env_id: str, env_kwargs: 
         write_video(frames, video, fps=1.0 / base.dt)
     return EvalResult(label, env_id, results, dt=base.dt,
                       task_metric=metric_values if task_metric is not None else None,
-                      task_metric_name=task_metric_name)
+                      task_metric_name=task_metric.name if task_metric is not None else "")
 
 
 def _baseline_settings(name: str) -> dict[str, Any]:
@@ -579,16 +579,12 @@ def run(args: argparse.Namespace) -> int:
     set_threads(args.threads)
     make_policy, env_id, env_kwargs, normalizer, label = load_agent(args.agent, plan.env_id)
     frames: list[np.ndarray] | None = [] if plan.video is not None else None
-    from contractile_gym.agents.task_metrics import task_metric
+    from contractile_gym.agents.task_metrics import env_task_metric
 
-    from contractile_gym.envs.registry import get_task
-
-    metric = task_metric(get_task(env_id).name)
     res = evaluate_policy(make_policy, env_id, env_kwargs, args.episodes, args.seed,
                           args.max_steps, normalizer, None, label, frames=frames,
                           progress=progress_enabled(args.no_progress),
-                          task_metric=None if metric is None else metric.value,
-                          task_metric_name="task_metric" if metric is None else metric.name)
+                          task_metric=env_task_metric(env_id))
     # the metrics come first: an optional output that fails afterwards cannot hide them
     if args.json:
         doc = {"label": label, "env_id": env_id, "summary": res.summary(),

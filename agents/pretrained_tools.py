@@ -39,10 +39,9 @@ from contractile_gym.agents.evaluate import (
     same_tolerance,
     save_normalization,
 )
-from contractile_gym.agents.task_metrics import task_metric
+from contractile_gym.agents.task_metrics import env_task_metric
 
 from contractile_gym import resources
-from contractile_gym.envs.registry import get_task
 
 PRETRAINED = resources.pretrained_dir()  # agents/pretrained, shipped with the package
 CHECK_STEPS = 200  # length of the reference episode replayed by the test
@@ -99,11 +98,9 @@ def refresh(name: str, baseline: str, episodes: int = 5) -> Path:
             reference = env_kwargs
         else:
             env_kwargs = same_tolerance(env_kwargs, reference)
-        metric = task_metric(get_task(env_id).name)
+        metric = env_task_metric(env_id)
         res = evaluate_policy(make_policy, env_id, env_kwargs, episodes=episodes,
-                              normalizer=normalizer, label=lab,
-                              task_metric=metric.value if metric is not None else None,
-                              task_metric_name=metric.name if metric is not None else "")
+                              normalizer=normalizer, label=lab, task_metric=metric)
         evaluation[label] = {"agent": spec if label == "baseline" else name,
                              "env_id": env_id, "env_kwargs": env_kwargs,
                              "summary": res.summary(),

@@ -130,11 +130,9 @@ def run_trial(params: dict[str, Any], cfg: SweepConfig) -> None:
 
 def _mode(cfg: SweepConfig) -> str:
     if cfg.metric == "task_metric":
-        from contractile_gym.agents.task_metrics import task_metric
+        from contractile_gym.agents.task_metrics import env_task_metric
 
-        from contractile_gym.envs.registry import get_task
-
-        metric = task_metric(get_task(cfg.env_id).name)
+        metric = env_task_metric(cfg.env_id)
         return "max" if metric is None or metric.higher_is_better else "min"
     return "max"
 

@@ -61,3 +61,10 @@ TASK_METRICS: dict[str, TaskMetric] = {
 def task_metric(task_name: str) -> TaskMetric | None:
     """The metric of the task named ``task_name`` (None: it has none yet)."""
     return TASK_METRICS.get(task_name)
+
+
+def env_task_metric(env_id: str) -> TaskMetric | None:
+    """The metric of the task registered as ``env_id``."""
+    from contractile_gym.envs.registry import get_task
+
+    return task_metric(get_task(env_id).name)
