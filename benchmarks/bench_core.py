@@ -129,6 +129,8 @@ class Throughput:
     observe_s: float = 0.0
     accepted: int = 0  # summed over bodies, timed run
     rejected: int = 0
+    energy_limited: int = 0  # accepted steps whose next size the energy test set
+    energy_rejected: int = 0  # rejections by the energy test alone
     energy: dict[str, float] = field(default_factory=dict)
 
     @property
@@ -149,6 +151,8 @@ class Throughput:
             "control_steps_per_wall_s": steps / self.best_wall,
             "accepted_per_sim_s": self.accepted / body_sim,
             "rejected_per_sim_s": self.rejected / body_sim,
+            "energy_limited_share": self.energy_limited / max(self.accepted, 1),
+            "energy_rejected_share": self.energy_rejected / max(self.rejected, 1),
             "us_per_accepted_step": 1e6 * self.advance_s / max(self.accepted, 1),
             "energy_residual": self.energy,
         }
@@ -195,8 +199,9 @@ def measure_throughput(name: str, make_batch, n_bodies: int, sim_seconds: float,
         res.wall_s.append(wall)
         res.advance_s_all.append(t_adv)
         res.observe_s_all.append(t_obs)
-        acc, rej = batch.counters.sum(axis=0) - c0
+        acc, rej, e_lim, e_rej = batch.counters.sum(axis=0) - c0
         res.accepted, res.rejected = int(acc), int(rej)
+        res.energy_limited, res.energy_rejected = int(e_lim), int(e_rej)
     res.energy = energy_residual(np.stack(warm_rows + rows))
     return res
 
@@ -300,6 +305,8 @@ def build_rows(results: dict) -> list[tuple[str, str, str, str]]:
                      "", ""))
         rows.append(("   accepted / rejected steps per sim-s (per body)",
                      f"{r['accepted_per_sim_s']:.0f} / {r['rejected_per_sim_s']:.0f}", "", ""))
+        rows.append(("   of them set / rejected by the energy test",
+                     f"{r['energy_limited_share']:.0%} / {r['energy_rejected_share']:.0%}", "", ""))
         rows.append(("   wall per accepted step [us]", f"{r['us_per_accepted_step']:.2f}",
                      "", ""))
         e = r["energy_residual"]

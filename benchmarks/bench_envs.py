@@ -9,7 +9,8 @@ drawn once from a seeded generator, episodes reset as they end):
 2. Gymnasium's ``SyncVectorEnv`` of 8 (``make_vec(..., vectorization_mode="sync")``).
 3. The native vector env (``vectorization_mode="vector_entry_point"``) with N = 8, 64,
    256 bodies in one BodyBatch: total env steps per second, plus the integrator's
-   accepted / rejected steps per control step.
+   accepted / rejected steps per control step and the share of the accepted steps
+   whose size the energy test set.
 4. When ``mujoco`` is installed (the ``bench`` extra), Hopper-v5's single env and
    SyncVectorEnv of 8 in the same run, and the ratios to them.  Hopper's single env is
    timed at the start and again at the end, and the better figure is the reference.
@@ -112,13 +113,17 @@ def time_vector(env_id: str, num_envs: int, env_steps: int, repeats: int, mode: 
     if batch is not None:
         # integrator steps per env step, untimed: a body's counters restart at its reset,
         # so count per step and per body (a body reset in that step did not advance)
-        total = np.zeros(2)
+        total = np.zeros(batch.counters.shape[1])
         for a in acts[:count_steps]:
             c0 = batch.counters.copy()
             venv.step(a)
             total += np.maximum(batch.counters - c0, 0).sum(axis=0)
         out["accepted_per_step"] = float(total[0] / (count_steps * num_envs))
         out["rejected_per_step"] = float(total[1] / (count_steps * num_envs))
+        # the share of the accepted steps whose size the energy test set, and of the
+        # rejections those by the energy test alone (integrator.COUNT_*)
+        out["energy_limited_share"] = float(total[2] / max(total[0], 1))
+        out["energy_rejected_share"] = float(total[3] / max(total[1], 1))
     venv.close()
     return out
 
@@ -173,7 +178,8 @@ def tolerance_sweep(tols: list[float], steps: int) -> list[dict]:
                      "energy_residual_rel": float(np.max(np.abs(res)) / scale),
                      "energy_scale_J": scale,
                      "accepted_per_step": float(c[0] / steps),
-                     "rejected_per_step": float(c[1] / steps)})
+                     "rejected_per_step": float(c[1] / steps),
+                     "energy_limited_share": float(c[2] / max(c[0], 1))})
         env.close()
     return rows
 
@@ -252,7 +258,7 @@ def print_table(res: dict) -> None:
     print(f"machine: {res['machine']['platform']}, {res['machine']['cpu_count']} CPUs, "
           f"numba threads {res['machine']['numba_threads']}")
     print(f"{'env':24s} {'setting':14s} {'env steps/s':>12s} {'x Hopper':>9s} "
-          f"{'integrator acc/rej per step':>28s}")
+          f"{'integrator acc/rej per step':>28s} {'energy-set':>10s}")
     for env_id, v in res["single"].items():
         rat = f"{v['steps_per_s'] / hop:9.2f}" if hop else f"{'-':>9s}"
         print(f"{env_id:24s} {'single':14s} {v['steps_per_s']:12.0f} {rat}")
@@ -266,15 +272,17 @@ def print_table(res: dict) -> None:
         for n, nv in res["native"].get(env_id, {}).items():
             rat = f"{nv['env_steps_per_s'] / hop:9.2f}" if hop else f"{'-':>9s}"
             ar = f"{nv.get('accepted_per_step', 0):.1f} / {nv.get('rejected_per_step', 0):.1f}"
-            print(f"{'':24s} {'native N=' + n:14s} {nv['env_steps_per_s']:12.0f} {rat} {ar:>28s}")
+            share = f"{nv.get('energy_limited_share', 0):.0%}"
+            print(f"{'':24s} {'native N=' + n:14s} {nv['env_steps_per_s']:12.0f} {rat} {ar:>28s}"
+                  f" {share:>10s}")
     if "tolerance_sweep" in res:
         print("\ntolerance sweep (single ContractileCrawl-v0, random actions):")
         print(f"{'tol':>8s} {'steps/s':>9s} {'us/step':>8s} {'acc/rej per step':>17s} "
-              f"{'energy residual / scale':>24s}")
+              f"{'energy residual / scale':>24s} {'energy-set':>10s}")
         for r in res["tolerance_sweep"]:
             print(f"{r['tol']:8.0e} {r['steps_per_s']:9.0f} {r['us_per_step']:8.1f} "
                   f"{r['accepted_per_step']:8.1f} /{r['rejected_per_step']:5.1f} "
-                  f"{r['energy_residual_rel']:24.2e}")
+                  f"{r['energy_residual_rel']:24.2e} {r['energy_limited_share']:10.0%}")
     for name, t in res.get("targets", {}).items():
         print(f"target {name}: {t['value']:.2f} (>= {t['target']}) "
               f"{'PASS' if t['pass'] else 'MISS'}")

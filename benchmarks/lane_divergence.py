@@ -27,10 +27,10 @@ def per_body_steps(env_id: str, num_envs: int, steps: int, seed: int) -> np.ndar
     venv.reset(seed=seed)
     out = np.zeros((steps, num_envs))
     for k in range(steps):
-        c0 = batch.counters.sum(axis=1).copy()
+        c0 = batch.counters[:, :2].sum(axis=1)
         venv.step(rng.uniform(-1.0, 1.0, size=(num_envs, venv.single_action_space.shape[0])))
         # a body reset in this step restarted its counters: count it as 0 (rare)
-        out[k] = np.maximum(batch.counters.sum(axis=1) - c0, 0)
+        out[k] = np.maximum(batch.counters[:, :2].sum(axis=1) - c0, 0)
     venv.close()
     return out
 

@@ -82,12 +82,12 @@ def main(argv: list[str] | None = None) -> int:
     batch = BodyBatch([model], y0[None].copy())
     for _ in range(25):
         batch.advance(0.02)
-    c0 = batch.counters.sum()
+    c0 = batch.counters[:, :2].sum()
     t0 = time.perf_counter()
     for _ in range(args.steps):
         batch.advance(0.02)
     wall = time.perf_counter() - t0
-    steps = batch.counters.sum() - c0
+    steps = batch.counters[:, :2].sum() - c0
     ns = 1e9 * wall / steps
     gflops = per_step / ns
     print(f"\nFig. 9 crawler, N = 1: {ns:.0f} ns per integrator step (accepted + rejected)")

@@ -12,7 +12,12 @@ from collections.abc import Sequence
 import numpy as np
 
 from contractile_gym.physics import layout
-from contractile_gym.physics.integrator import SMOOTH_FORCE, advance_parallel, advance_serial
+from contractile_gym.physics.integrator import (
+    N_COUNTERS,
+    SMOOTH_FORCE,
+    advance_parallel,
+    advance_serial,
+)
 from contractile_gym.physics.observation import observe_parallel, observe_serial
 from contractile_gym.physics.params import BodyModel
 
@@ -66,7 +71,8 @@ class BodyBatch:
         self.max_steps = int(max_steps)
         self.h = np.full(n, FIRST_TRIAL_STEP)  # afterwards the last accepted step
         self.status = np.zeros(n, dtype=np.int64)
-        self.counters = np.zeros((n, 2), dtype=np.int64)  # accepted, rejected steps
+        # accepted, rejected steps, and of them those the energy test decided (integrator.COUNT_*)
+        self.counters = np.zeros((n, N_COUNTERS), dtype=np.int64)
         # the stepper's cache: the smooth part of each body's Jacobian and its age (steps)
         self.jac_smooth = np.zeros((n, layout.NQ, 2 * layout.NQ))
         self.jac_age = np.full(n, SMOOTH_FORCE, dtype=np.int64)

@@ -86,6 +86,13 @@ LOSS_FACTOR = 2.0  # energy a step may lose, in units of what it may create
 ENERGY_MIN_STEP = 1e-6  # s; shorter steps are not refused by the energy test
 ROUNDOFF = 1e-14  # relative round-off allowed in a step's energy balance (~50 ulp)
 
+# columns of a body's step counters (BodyBatch.counters): what the step control did
+COUNT_ACCEPTED = 0
+COUNT_REJECTED = 1
+COUNT_ENERGY_LIMITED = 2  # accepted steps whose next size the energy test set
+COUNT_ENERGY_REJECTED = 3  # rejections by the energy test alone (the error test passed)
+N_COUNTERS = 4
+
 
 @njit(cache=True, error_model="numpy")
 def _lu_factor(a, piv, n):
@@ -245,10 +252,11 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
     """Advance one body's state row ``y`` in place from t to t_end.
 
     ``h`` is the first trial step (the last accepted step of a previous call).
-    Returns ``(t_reached, h_next, status)``; counters[0] += accepted steps,
-    counters[1] += rejected steps.  ``jac_smooth`` (NQ, 2 NQ) carries the smooth part
-    of the Jacobian from call to call; ``smooth_age[0]`` counts the accepted steps since
-    it was computed (set it to SMOOTH_FORCE to force a refresh).
+    Returns ``(t_reached, h_next, status)``; ``counters`` (N_COUNTERS) adds the accepted
+    and rejected steps, and of them those the energy test decided (COUNT_*).
+    ``jac_smooth`` (NQ, 2 NQ) carries the smooth part of the Jacobian from call to call;
+    ``smooth_age[0]`` counts the accepted steps since it was computed (set it to
+    SMOOTH_FORCE to force a refresh).
 
     With J = [[0, I], [Jq, Jv]] (qdot = v exactly), each stage's linear system
     (I - h gamma J) k = r reduces to the ndof x ndof Schur complement
@@ -377,6 +385,7 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
                     k[s, layout.V_X + i] = uv[i]
                     k[s, layout.Q_X + i] = rq[i] + hg * uv[i]
         err = math.inf
+        err_error_test = math.inf  # err before the energy test (for the counters)
         if ok:
             err = 0.0
             e_net = 0.0
@@ -407,6 +416,7 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
             new_moments = evaluate(t + hh, ynew, prm, iprm, verts, drv, f)
             ok = new_moments[0] > 0.0 and _finite(f, ny)
             e_new = e_cur
+            err_error_test = err
             if ok:
                 e_new = stored_energy(t + hh, ynew, prm, iprm, verts, drv)
                 ok = math.isfinite(e_new)
@@ -437,7 +447,9 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
                     y[i] = ynew[i]
                     f0[i] = f[i]
                 steps += 1
-                counters[0] += 1
+                counters[COUNT_ACCEPTED] += 1
+                if err > err_error_test:
+                    counters[COUNT_ENERGY_LIMITED] += 1
                 fac = GROW_MAX if err == 0.0 else min(GROW_MAX, SAFETY * err ** (-1.0 / 3.0))
                 if just_rejected:
                     fac = min(fac, 1.0)
@@ -445,7 +457,9 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
                 if not last or fac < 1.0:
                     h = hh * max(SHRINK_MIN, fac)
                 continue
-        counters[1] += 1
+        counters[COUNT_REJECTED] += 1
+        if ok and err_error_test <= 1.0:
+            counters[COUNT_ENERGY_REJECTED] += 1
         just_rejected = True
         if ok:
             h = hh * max(SHRINK_MIN, min(1.0, SAFETY * err ** (-1.0 / 3.0)))

@@ -20,6 +20,12 @@ import contractile_gym  # noqa: F401  (registers the envs)
 from contractile_gym.physics import layout
 from contractile_gym.physics.batch import BodyBatch
 from contractile_gym.physics.energy_balance import balance, energy_scale, muv_dissipation
+from contractile_gym.physics.integrator import (
+    COUNT_ACCEPTED,
+    COUNT_ENERGY_LIMITED,
+    COUNT_ENERGY_REJECTED,
+    COUNT_REJECTED,
+)
 from contractile_gym.scenarios import load_scenario
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
@@ -131,6 +137,24 @@ def test_net_work_is_held_when_mu_v_dominates():
     assert ref_d > 3e5 and ref_w - ref_d == pytest.approx(-70.58, abs=0.01)
     d, w = _fig9_integrals(1e-3, 0.0, 0.25, mu_v=1e6)
     assert abs((w - d) - (ref_w - ref_d)) < 0.15, (w - d, ref_w - ref_d)
+
+
+def test_counters_say_which_test_set_the_steps():
+    """Fig. 9 without friction over 0.25 s: at tol 1e-3 the energy test sets the size of
+    nearly every step (97 % when measured) and rejects most of the rejected ones; at tol
+    1e-9 the ordinary error test holds the balance by itself (the bound is ~ sqrt(tol))."""
+    cfg = load_scenario("fig9_frictionless")
+    share = {}
+    for tol in (1e-3, 1e-9):
+        batch = BodyBatch([cfg.model], cfg.state0[None], tol=tol)
+        batch.advance(0.25)
+        c = batch.counters[0]
+        assert 0 <= c[COUNT_ENERGY_LIMITED] <= c[COUNT_ACCEPTED], c
+        assert 0 <= c[COUNT_ENERGY_REJECTED] <= c[COUNT_REJECTED], c
+        share[tol] = (c[COUNT_ENERGY_LIMITED] / c[COUNT_ACCEPTED],
+                      c[COUNT_ENERGY_REJECTED] / max(c[COUNT_REJECTED], 1))
+    assert share[1e-3][0] > 0.8 and share[1e-3][1] > 0.5, share
+    assert share[1e-9][0] < 0.01 and share[1e-9][1] < 0.2, share
 
 
 # --------------------------------------------------------------------------- reduced audit
