@@ -20,7 +20,9 @@ What is measured (each timing is the best of ``--repeats`` runs):
 3. Start-up cost: a fresh ``python`` subprocess that imports the package, builds a
    1-body batch and advances it 0.02 s, with NUMBA_CACHE_DIR pointing at an empty
    temporary directory (cold cache: everything is compiled) and then again in the same
-   directory (warm cache: everything is loaded from the cache).
+   directory (warm cache: everything is loaded from the cache); and, in another empty
+   directory, what a new user of the envs waits for: import, the first
+   ``gym.make("ContractileCrawl-v0")``, reset and step, cold then warm.
 4. Reference: a rigid disk as in Fig. 4 right (dropped from 0.15 m at 5 m/s, impact
    damping and viscous friction), N = 1 for ``--rigid-seconds`` from t = 0.
 
@@ -230,10 +232,23 @@ COMPILE_SNIPPET = textwrap.dedent("""
 """)
 
 
-def run_snippet(cache_dir: str) -> dict[str, float]:
+# what a new user of the envs waits for: the first gym.make, reset and step
+ENV_SNIPPET = textwrap.dedent("""
+    import time; t = time.perf_counter()
+    import json
+    import gymnasium as gym
+    import contractile_gym
+    env = gym.make("ContractileCrawl-v0")
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    print(json.dumps(dict(start_s=time.perf_counter() - t)))
+""")
+
+
+def run_snippet(cache_dir: str, snippet: str = COMPILE_SNIPPET) -> dict[str, float]:
     env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
     t = time.perf_counter()
-    out = subprocess.run([sys.executable, "-c", COMPILE_SNIPPET], env=env, cwd=REPO_ROOT,
+    out = subprocess.run([sys.executable, "-c", snippet], env=env, cwd=REPO_ROOT,
                          capture_output=True, text=True, check=True)
     result = json.loads(out.stdout.strip().splitlines()[-1])
     result["process_s"] = time.perf_counter() - t
@@ -247,20 +262,23 @@ def measure_compile(repeats: int) -> dict[str, dict[str, float]]:
     observe_s / parallel_advance_s are the extra first calls an environment makes
     (observe, and advance_parallel for batches of >= 8 bodies).
     """
-    cold, warm = [], []
+    cold, warm, env_cold, env_warm = [], [], [], []
     for _ in range(repeats):
-        cache = tempfile.mkdtemp(prefix="bench_numba_cache_")
-        try:
-            cold.append(run_snippet(cache))
-            warm.append(run_snippet(cache))
-        finally:
-            shutil.rmtree(cache, ignore_errors=True)
+        for snippet, c, w in ((COMPILE_SNIPPET, cold, warm), (ENV_SNIPPET, env_cold, env_warm)):
+            cache = tempfile.mkdtemp(prefix="bench_numba_cache_")
+            try:
+                c.append(run_snippet(cache, snippet))
+                w.append(run_snippet(cache, snippet))
+            finally:
+                shutil.rmtree(cache, ignore_errors=True)
     def best(runs):
         return min(runs, key=lambda r: r["start_s"])
 
     return {"cold": best(cold), "warm": best(warm), "cold_all": cold, "warm_all": warm,
             "cold_start_s_all": [r["start_s"] for r in cold],
-            "warm_start_s_all": [r["start_s"] for r in warm]}
+            "warm_start_s_all": [r["start_s"] for r in warm],
+            "env_cold_start_s_all": [r["start_s"] for r in env_cold],
+            "env_warm_start_s_all": [r["start_s"] for r in env_warm]}
 
 
 # --------------------------------------------------------------------------- report
@@ -327,6 +345,11 @@ def build_rows(results: dict) -> list[tuple[str, str, str, str]]:
                          f"{r['process_s']:.2f}", "", ""))
             rows.append(("   start-up, all repeats [s]",
                          ", ".join(f"{v:.2f}" for v in c[f"{kind}_start_s_all"]), "", ""))
+            if f"env_{kind}_start_s_all" in c:
+                rows.append((f"{kind} cache: gym.make + reset + step (crawl env), all "
+                             "repeats [s]",
+                             ", ".join(f"{v:.2f}" for v in c[f"env_{kind}_start_s_all"]),
+                             "", ""))
     return rows
 
 

@@ -468,7 +468,9 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
     return t, h, layout.STATUS_OK
 
 
-@njit(cache=True, error_model="numpy")
+# inlined into both kernels: as a function of its own, each level of calls re-links and
+# re-optimizes the whole stepper (about 1.5 s of a cold start)
+@njit(cache=True, error_model="numpy", inline="always")
 def _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters, max_steps,
                  jac_smooth, smooth_age):
     tb, hb, sb = advance_body(
