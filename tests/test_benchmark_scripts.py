@@ -13,6 +13,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 import defect_split  # noqa: E402
 import env_overhead  # noqa: E402
 import step_parts  # noqa: E402
+import trajectory_error  # noqa: E402
 
 
 def test_defect_split_parts_add_up_to_the_defect():
@@ -42,7 +43,18 @@ def test_env_overhead_and_step_parts_report(tmp_path):
     assert all(parts[k] > 0.0 for k in ("evaluate", "stored_energy", "contact_moments"))
 
 
+def test_trajectory_error_falls_with_the_tolerance(tmp_path):
+    out = tmp_path / "traj.json"
+    assert trajectory_error.main(["--tols", "1e-2", "1e-5", "--starts", "4", "--every", "10",
+                                  "--json", str(out)]) == 0
+    loose, tight = json.loads(out.read_text())["rows"]
+    assert tight["centroid_error_d0_median"] < 0.3 * loose["centroid_error_d0_median"]
+    assert tight["energy_error_J_median"] < 0.3 * loose["energy_error_J_median"]
+    assert tight["steps_per_start"] > loose["steps_per_start"]
+
+
 @pytest.mark.parametrize("module, argv", [(defect_split, ["--steps", "0"]),
+                                          (trajectory_error, ["--tols", "1.0"]),
                                           (env_overhead, ["--steps", "0"]),
                                           (step_parts, ["--calls", "0"])])
 def test_scripts_refuse_unbounded_work(module, argv, capsys):
