@@ -62,6 +62,8 @@ TARGETS = {
     "n1024_body_per_wall": 1000.0,  # body-s per wall s, N = 1024
     "cold_start_s": 60.0,  # import + first advance, empty cache
     "warm_start_s": 3.0,  # import + first advance, warm cache
+    "env_cold_start_s": 20.0,  # first gym.make + reset + step of the crawl env, empty cache
+    "env_warm_start_s": 2.0,  # the same, warm cache
 }
 
 
@@ -346,8 +348,12 @@ def build_rows(results: dict) -> list[tuple[str, str, str, str]]:
             rows.append(("   start-up, all repeats [s]",
                          ", ".join(f"{v:.2f}" for v in c[f"{kind}_start_s_all"]), "", ""))
             if f"env_{kind}_start_s_all" in c:
-                rows.append((f"{kind} cache: gym.make + reset + step (crawl env), all "
-                             "repeats [s]",
+                best = min(c[f"env_{kind}_start_s_all"])
+                target = TARGETS[f"env_{kind}_start_s"]
+                rows.append((f"{kind} cache: gym.make + reset + step (crawl env) [s]",
+                             f"{best:.2f}", f"<= {target:g}",
+                             verdict(best, target + 1e-9, smaller_is_better=True)))
+                rows.append(("   all repeats [s]",
                              ", ".join(f"{v:.2f}" for v in c[f"env_{kind}_start_s_all"]),
                              "", ""))
     return rows
@@ -461,6 +467,9 @@ def main(argv: list[str] | None = None) -> int:
             key = f"{kind}_start_s"
             results["verdicts"][key] = verdict(results["compile"][kind]["start_s"],
                                                TARGETS[key], smaller_is_better=True)
+            results["verdicts"][f"env_{key}"] = verdict(
+                min(results["compile"][f"env_{kind}_start_s_all"]),
+                TARGETS[f"env_{key}"] + 1e-9, smaller_is_better=True)
 
     if args.save:
         with open(args.save, "w") as fh:

@@ -17,8 +17,8 @@ drawn once from a seeded generator, episodes reset as they end):
 5. Tolerance sweep: the single crawl env at a few integrator tolerances, with the
    energy-balance residual of a random-action episode relative to its energy scale.
 
-Targets (2-core machine): single ContractileCrawl-v0 >= Hopper-v5 single;
-native vector env at N = 256 >= 3x Hopper-v5 single, in total env steps per second.
+Targets (2-core machine, both tasks, total env steps per second against Hopper-v5's single
+env): single env >= 2x; native vector env at N = 64 >= 6x and at N = 256 >= 10x.
 
 Usage::
 
@@ -47,7 +47,8 @@ from contractile_gym.threads import add_threads_argument, set_threads
 
 IDS = ("ContractileCrawl-v0", "ContractileJump-v0")
 HOPPER = "Hopper-v5"
-TARGETS = {"single_vs_hopper": 1.0, "native256_vs_hopper": 3.0}
+# the project's speed goals, as multiples of Hopper-v5's single env, for both tasks
+TARGETS = {"single": 2.0, "native64": 6.0, "native256": 10.0}
 
 
 def log(msg: str) -> None:
@@ -241,15 +242,13 @@ def run(args) -> dict:
                 r[f"native{n}"] = v["env_steps_per_s"] / hop
             ratios[env_id] = r
         res["ratios_to_hopper_single"] = ratios
-        crawl = ratios[IDS[0]]
-        res["targets"] = {
-            "single_vs_hopper": {"target": TARGETS["single_vs_hopper"],
-                                 "value": crawl["single"],
-                                 "pass": crawl["single"] >= TARGETS["single_vs_hopper"]}}
-        if "native256" in crawl:
-            res["targets"]["native256_vs_hopper"] = {
-                "target": TARGETS["native256_vs_hopper"], "value": crawl["native256"],
-                "pass": crawl["native256"] >= TARGETS["native256_vs_hopper"]}
+        res["targets"] = {}
+        for env_id in IDS:
+            for key, target in TARGETS.items():
+                if key in ratios[env_id]:
+                    value = ratios[env_id][key]
+                    res["targets"][f"{env_id} {key} vs Hopper-v5"] = {
+                        "target": target, "value": value, "pass": value >= target}
     return res
 
 
