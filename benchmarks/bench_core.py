@@ -53,6 +53,12 @@ import numpy as np
 from contractile_gym import paper
 from contractile_gym.physics import layout
 from contractile_gym.physics.batch import DEFAULT_TOL, BodyBatch
+from contractile_gym.physics.integrator import (
+    COUNT_ACCEPTED,
+    COUNT_ENERGY_LIMITED,
+    COUNT_ENERGY_REJECTED,
+    COUNT_REJECTED,
+)
 from contractile_gym.threads import add_threads_argument, set_threads
 
 REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -203,9 +209,10 @@ def measure_throughput(name: str, make_batch, n_bodies: int, sim_seconds: float,
         res.wall_s.append(wall)
         res.advance_s_all.append(t_adv)
         res.observe_s_all.append(t_obs)
-        acc, rej, e_lim, e_rej = batch.counters.sum(axis=0) - c0
-        res.accepted, res.rejected = int(acc), int(rej)
-        res.energy_limited, res.energy_rejected = int(e_lim), int(e_rej)
+        counts = batch.counters.sum(axis=0) - c0
+        res.accepted, res.rejected = int(counts[COUNT_ACCEPTED]), int(counts[COUNT_REJECTED])
+        res.energy_limited = int(counts[COUNT_ENERGY_LIMITED])
+        res.energy_rejected = int(counts[COUNT_ENERGY_REJECTED])
     res.energy = energy_residual(np.stack(warm_rows + rows))
     return res
 

@@ -43,6 +43,12 @@ import numpy as np
 
 import contractile_gym  # noqa: F401  (registers the environments)
 from contractile_gym.physics import layout
+from contractile_gym.physics.integrator import (
+    COUNT_ACCEPTED,
+    COUNT_ENERGY_LIMITED,
+    COUNT_ENERGY_REJECTED,
+    COUNT_REJECTED,
+)
 from contractile_gym.threads import add_threads_argument, set_threads
 
 IDS = ("ContractileCrawl-v0", "ContractileJump-v0")
@@ -119,12 +125,14 @@ def time_vector(env_id: str, num_envs: int, env_steps: int, repeats: int, mode: 
             c0 = batch.counters.copy()
             venv.step(a)
             total += np.maximum(batch.counters - c0, 0).sum(axis=0)
-        out["accepted_per_step"] = float(total[0] / (count_steps * num_envs))
-        out["rejected_per_step"] = float(total[1] / (count_steps * num_envs))
+        out["accepted_per_step"] = float(total[COUNT_ACCEPTED] / (count_steps * num_envs))
+        out["rejected_per_step"] = float(total[COUNT_REJECTED] / (count_steps * num_envs))
         # the share of the accepted steps whose size the energy test set, and of the
         # rejections those by the energy test alone (integrator.COUNT_*)
-        out["energy_limited_share"] = float(total[2] / max(total[0], 1))
-        out["energy_rejected_share"] = float(total[3] / max(total[1], 1))
+        out["energy_limited_share"] = float(total[COUNT_ENERGY_LIMITED]
+                                            / max(total[COUNT_ACCEPTED], 1))
+        out["energy_rejected_share"] = float(total[COUNT_ENERGY_REJECTED]
+                                             / max(total[COUNT_REJECTED], 1))
     venv.close()
     return out
 
@@ -178,9 +186,10 @@ def tolerance_sweep(tols: list[float], steps: int) -> list[dict]:
                      "us_per_step": 1e6 * wall / steps,
                      "energy_residual_rel": float(np.max(np.abs(res)) / scale),
                      "energy_scale_J": scale,
-                     "accepted_per_step": float(c[0] / steps),
-                     "rejected_per_step": float(c[1] / steps),
-                     "energy_limited_share": float(c[2] / max(c[0], 1))})
+                     "accepted_per_step": float(c[COUNT_ACCEPTED] / steps),
+                     "rejected_per_step": float(c[COUNT_REJECTED] / steps),
+                     "energy_limited_share": float(c[COUNT_ENERGY_LIMITED]
+                                                   / max(c[COUNT_ACCEPTED], 1))})
         env.close()
     return rows
 

@@ -27,7 +27,12 @@ import numpy as np
 
 import contractile_gym  # noqa: F401  (registers the envs)
 from contractile_gym.physics import layout
-from contractile_gym.physics.integrator import SMOOTH_FORCE, advance_body, energy_step_tolerance
+from contractile_gym.physics.integrator import (
+    N_COUNTERS,
+    SMOOTH_FORCE,
+    advance_body,
+    energy_step_tolerance,
+)
 from contractile_gym.physics.observation import stored_energy
 
 STATE_NAMES = {getattr(layout, k): k for k in dir(layout) if k[:2] in ("Q_", "V_", "G_")}
@@ -38,7 +43,7 @@ def one_step(t, h, y0, body, tol, first_h, max_steps):
     """Advance a copy of y0 by h; (state, status, accepted steps)."""
     prm, iprm, verts, drv = body
     y = y0.copy()
-    counters = np.zeros(4, np.int64)
+    counters = np.zeros(N_COUNTERS, np.int64)
     jac = np.zeros((layout.NQ, 2 * layout.NQ))
     age = np.array([SMOOTH_FORCE])
     _, _, status = advance_body(t, t + h, y, prm, iprm, verts, drv, tol, first_h, max_steps,
