@@ -66,8 +66,8 @@ def main(argv: list[str] | None = None) -> int:
     stored_energy(0.0, y0, prm, iprm, verts, drv)
     contact_jacobian(y0, prm, iprm, verts, moments, 5, np.zeros((5, 10)))
     integrator.advance_body(0.0, 0.02, y0.copy(), prm, iprm, verts, drv, 1e-3, 1e-4, 10**6,
-                            np.zeros(2, np.int64), np.zeros((5, 10)),
-                            np.full(1, integrator.SMOOTH_FORCE, np.int64))
+                            np.zeros(integrator.N_COUNTERS, np.int64), np.zeros((5, 10)),
+                            np.full(1, integrator.SMOOTH_FORCE, np.int64), *integrator.scratch())
     counts = {name: static_counts(fn) for name, fn in fns.items()}
     print(f"{'function':18} {'FP ops':>7} {'div':>5} {'calls':>24} {'zmm':>4} {'ymm':>4} "
           f"{'packed':>7} {'scalar':>7}")

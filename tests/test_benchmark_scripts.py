@@ -12,6 +12,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 import defect_split  # noqa: E402
 import env_overhead  # noqa: E402
+import jit_profile  # noqa: E402
 import step_parts  # noqa: E402
 import trajectory_error  # noqa: E402
 
@@ -56,8 +57,42 @@ def test_trajectory_error_falls_with_the_tolerance(tmp_path):
 @pytest.mark.parametrize("module, argv", [(defect_split, ["--steps", "0"]),
                                           (trajectory_error, ["--tols", "1.0"]),
                                           (env_overhead, ["--steps", "0"]),
-                                          (step_parts, ["--calls", "0"])])
+                                          (step_parts, ["--calls", "0"]),
+                                          (jit_profile, ["--num-envs", "0"]),
+                                          (jit_profile, ["--seconds", "1e9"])])
 def test_scripts_refuse_unbounded_work(module, argv, capsys):
     with pytest.raises(SystemExit) as exc:
         module.main(argv)
     assert exc.value.code == 2
+
+
+PERF_SCRIPT = """\
+     7f1dbae4dcdf [unknown] (/tmp/perf-11005.map)
+     7f1dbae4dcdf [unknown] (/tmp/perf-11005.map)
+     7f1dbae581d0 [unknown] (/tmp/perf-11005.map)
+     7f93bf9bb059 [unknown] ([JIT] tid 10406)
+     7f005e3bb0aa __sincos_fma (/usr/lib/x86_64-linux-gnu/libm.so.6)
+     55d0c0ffee00 _PyEval_EvalFrameDefault (/usr/lib/libpython3.11.so.1.0)
+garbage line
+"""
+
+
+def test_jit_profile_names_jit_samples_and_groups_them():
+    samples = jit_profile.parse_samples(PERF_SCRIPT)
+    assert sum(samples.values()) == 6  # the line that is not a sample is skipped
+    names = {
+        "7f1dbae4dcdf": jit_profile.function_name(
+            "contractile_gym::physics::dynamics::evaluate[abi:v39][abi:c8tJ](double, Array"
+            "<double, 1, C, mutable, aligned>) + 1234 in section .text of <in-memory@0x5>"),
+        "7f93bf9bb059": jit_profile.function_name(
+            "NRT_incref + 9 in section .ltext of <in-memory@0x55562e6fba30>"),
+    }
+    assert names["7f1dbae4dcdf"] == "dynamics::evaluate"
+    shares = jit_profile.aggregate(samples, names)
+    assert shares["dynamics::evaluate"] == pytest.approx(100 * 2 / 6)
+    assert shares["unresolved JIT code"] == pytest.approx(100 / 6)  # 7f1dbae581d0
+    assert shares["libm:__sincos_fma"] == pytest.approx(100 / 6)
+    assert sum(shares.values()) == pytest.approx(100.0)
+    groups = jit_profile.group(shares)
+    assert groups["reference counting (NRT_incref / NRT_decref)"] == pytest.approx(100 / 6)
+    assert groups["Python, NumPy, Gymnasium"] == pytest.approx(100 / 6)

@@ -35,6 +35,7 @@ import numpy as np
 from numba import njit, prange
 
 from contractile_gym.physics import layout
+from contractile_gym.physics.borrow import borrowed
 from contractile_gym.physics.drives import MODE_COUPLE, drive_mode
 from contractile_gym.physics.dynamics import evaluate
 from contractile_gym.physics.jacobian import contact_free, contact_jacobian, smooth_jacobian
@@ -119,17 +120,23 @@ def _lu_factor(a, piv, n):
 
 @njit(cache=True, error_model="numpy")
 def _lu_solve(a, piv, n, b):
+    """Solve with :func:`_lu_factor`'s result in place of b."""
     for k in range(n):
         p = piv[k]
         if p != k:
             b[k], b[p] = b[p], b[k]
+    # each sum in a local: a and b may share memory as far as the compiler knows, so
+    # b[i] -= ... would store and reload b[i] every term (same operations, same order)
     for i in range(n):
+        acc = b[i]
         for j in range(i):
-            b[i] -= a[i, j] * b[j]
+            acc -= a[i, j] * b[j]
+        b[i] = acc
     for i in range(n - 1, -1, -1):
+        acc = b[i]
         for j in range(i + 1, n):
-            b[i] -= a[i, j] * b[j]
-        b[i] /= a[i, i]
+            acc -= a[i, j] * b[j]
+        b[i] = acc / a[i, i]
 
 
 @njit(cache=True, error_model="numpy")
@@ -239,6 +246,18 @@ def contact_weight(y, prm, iprm, moments, hg):
         prm[layout.P_MASS])
 
 
+# advance_body's scratch for the largest body (ndof = NQ): 11 state rows, two Jacobians,
+# the Schur complement, 4 vectors and a parameter row
+WORK_SIZE = (11 * layout.NY + 2 * layout.NQ * 2 * layout.NQ + layout.NQ * layout.NQ
+             + 4 * layout.NQ + layout.NP)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def scratch():
+    """Zeroed scratch arrays ``(work, piv)`` for one call of :func:`advance_body`."""
+    return np.zeros(WORK_SIZE), np.zeros(layout.NQ, np.int64)
+
+
 @njit(cache=True, error_model="numpy")
 def _zero(jac, ndof):
     for i in range(ndof):
@@ -248,7 +267,7 @@ def _zero(jac, ndof):
 
 @njit(cache=True, error_model="numpy")
 def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters,
-                 jac_smooth, smooth_age):
+                 jac_smooth, smooth_age, work, piv):
     """Advance one body's state row ``y`` in place from t to t_end.
 
     ``h`` is the first trial step (the last accepted step of a previous call).
@@ -256,17 +275,29 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
     and rejected steps, and of them those the energy test decided (COUNT_*).
     ``jac_smooth`` (NQ, 2 NQ) carries the smooth part of the Jacobian from call to call;
     ``smooth_age[0]`` counts the accepted steps since it was computed (set it to
-    SMOOTH_FORCE to force a refresh).
+    SMOOTH_FORCE to force a refresh).  ``work`` (WORK_SIZE, zeros) and ``piv`` (NQ,
+    int64) are scratch (:func:`scratch`), held by the caller for the call.
 
     With J = [[0, I], [Jq, Jv]] (qdot = v exactly), each stage's linear system
     (I - h gamma J) k = r reduces to the ndof x ndof Schur complement
     S = I - h gamma Jv - (h gamma)^2 Jq:  S k_v = r_v + h gamma Jq r_q,  k_q = r_q + h gamma k_v.
     """
+    # every array below is borrowed (no reference counting in the calls; see borrow.py):
+    # the caller holds the arguments for the whole call
+    y = borrowed(y)
+    prm = borrowed(prm)
+    iprm = borrowed(iprm)
+    verts = borrowed(verts)
+    drv = borrowed(drv)
+    counters = borrowed(counters)
+    jac_smooth = borrowed(jac_smooth)
+    smooth_age = borrowed(smooth_age)
+    buf = borrowed(work)
+    piv = borrowed(piv)
     ny = layout.NY
     ndof = 3 if iprm[layout.I_RIGID] == 1 else 5
-    # scratch arrays as views of one buffer (a call is one control step: allocations count)
+    # scratch arrays as views of one buffer
     nj = ndof * 2 * ndof
-    buf = np.zeros(11 * ny + 2 * nj + ndof * ndof + 4 * ndof + layout.NP)
     k = buf[:4 * ny].reshape((4, ny))  # stage increments
     yst = buf[4 * ny:5 * ny]  # stage value
     f = buf[5 * ny:6 * ny]
@@ -287,7 +318,6 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
     rv = buf[o + 3 * ndof:o + 4 * ndof]
     o += 4 * ndof
     prm_free = buf[o:o + layout.NP]  # for the smooth Jacobian (filled when it is refreshed)
-    piv = np.zeros(ndof, np.int64)
     absolute_tolerances(prm, iprm, tol, atol)
     couple = drive_mode(iprm[layout.I_DRIVE]) == MODE_COUPLE
 
@@ -473,9 +503,10 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
 @njit(cache=True, error_model="numpy", inline="always")
 def _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters, max_steps,
                  jac_smooth, smooth_age):
+    work, piv = scratch()  # allocated here, so that the call's borrowed views stay valid
     tb, hb, sb = advance_body(
         t[b], t_end[b], state[b], prm[b], iprm[b], verts[b], drive[b], tol, h[b], max_steps,
-        counters[b], jac_smooth[b], smooth_age[b:b + 1],
+        counters[b], jac_smooth[b], smooth_age[b:b + 1], work, piv,
     )
     t[b] = tb
     h[b] = hb
