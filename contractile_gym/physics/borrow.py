@@ -4,9 +4,8 @@ numba counts references to every array it passes to a compiled function that it 
 not inline: an atomic increment on entry and a decrement on exit (``NRT_incref`` and
 ``NRT_decref``, a ``lock``-prefixed instruction each, which also stalls the pipeline).
 The stepper passes its state row, parameters and scratch arrays down a deep call tree
-every stage of every step, and those atomics took about 30 % of a single env's step
-(``perf``).  With several threads stepping rows of one batch array they also share one
-counter, whose cache line then bounces between the cores.
+every stage of every step, and those atomics took 30–35 % of a single env's samples and
+14 % of a native vector env's of 256 (``benchmarks/jit_profile.py``).
 
 A view from :func:`borrowed` has no owner (a null ``meminfo``), so numba's reference
 counting skips it.  It is safe only while something else keeps the memory alive: use

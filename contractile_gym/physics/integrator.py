@@ -282,6 +282,10 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
     (I - h gamma J) k = r reduces to the ndof x ndof Schur complement
     S = I - h gamma Jv - (h gamma)^2 Jq:  S k_v = r_v + h gamma Jq r_q,  k_q = r_q + h gamma k_v.
     """
+    # the scratch and counters are written without bounds checks: too short is bad input
+    if (work.shape[0] < WORK_SIZE or piv.shape[0] < layout.NQ
+            or counters.shape[0] < N_COUNTERS or smooth_age.shape[0] < 1):
+        return t, h, layout.STATUS_BAD_INPUT
     # every array below is borrowed (no reference counting in the calls; see borrow.py):
     # the caller holds the arguments for the whole call
     y = borrowed(y)

@@ -74,3 +74,29 @@ def test_the_stepper_frees_what_it_allocates():
     assert frees == allocs
     assert after.mi_alloc - before.mi_alloc == after.mi_free - before.mi_free
     assert np.isfinite(batch.state).all()
+
+
+def test_the_stepper_refuses_scratch_too_short_for_it():
+    """advance_body writes its scratch without bounds checks: a short one is bad input."""
+    from contractile_gym.physics import integrator, layout
+
+    model, y0 = paper.fig9_crawler()
+    prm, iprm, verts, drv = model.pack()
+    work, piv = integrator.scratch()
+    for bad in ({"work": work[:-1]}, {"piv": piv[:2]},
+                {"counters": np.zeros(integrator.N_COUNTERS - 1, np.int64)}):
+        args = {"work": work, "piv": piv,
+                "counters": np.zeros(integrator.N_COUNTERS, np.int64)} | bad
+        y = y0.copy()
+        t, _, status = integrator.advance_body(
+            0.0, 0.01, y, prm, iprm, verts, drv, 1e-3, 1e-4, 10**5, args["counters"],
+            np.zeros((layout.NQ, 2 * layout.NQ)), np.full(1, integrator.SMOOTH_FORCE),
+            args["work"], args["piv"])
+        assert status == layout.STATUS_BAD_INPUT and t == 0.0
+        np.testing.assert_array_equal(y, y0)  # untouched
+    y = y0.copy()
+    t, _, status = integrator.advance_body(
+        0.0, 0.01, y, prm, iprm, verts, drv, 1e-3, 1e-4, 10**5,
+        np.zeros(integrator.N_COUNTERS, np.int64), np.zeros((layout.NQ, 2 * layout.NQ)),
+        np.full(1, integrator.SMOOTH_FORCE), work, piv)
+    assert status == layout.STATUS_OK and t == 0.01
