@@ -269,7 +269,7 @@ def measure_compile(repeats: int) -> dict[str, dict[str, float]]:
 
     start_s = import + build a 1-body batch + first advance(0.02) (the target);
     observe_s / parallel_advance_s are the extra first calls an environment makes
-    (observe, and advance_parallel for batches of >= 8 bodies).
+    (observe, and advance_parallel, the threaded kernel, timed on a batch of 8).
     """
     cold, warm, env_cold, env_warm = [], [], [], []
     for _ in range(repeats):

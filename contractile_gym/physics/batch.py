@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numba
 import numpy as np
 
 from contractile_gym.physics import layout
@@ -27,7 +28,11 @@ DEFAULT_TOL = 1e-3
 DEFAULT_MAX_STEPS = 10_000_000
 FIRST_TRIAL_STEP = 1e-4  # s; the controller adapts it within a few steps
 ADHESION_RAMP_PIECES = 10  # steps in which ramp_adhesion spreads a change of beta_a
-PARALLEL_MIN_BODIES = 8  # below this, thread start-up costs more than it saves
+# the threaded kernels from this many bodies on (and when numba has more than one thread):
+# stepping pays from 2 bodies (benchmarks/README.md, "Reference counting"), the much
+# cheaper observation only from 8
+PARALLEL_MIN_BODIES = 2
+PARALLEL_MIN_OBSERVE = 8
 
 STATUS_MESSAGES = {
     layout.STATUS_STEP_TOO_SMALL: "the step size underflowed (the tolerance cannot be met "
@@ -91,7 +96,8 @@ class BodyBatch:
         else:
             np.add(self.t, np.broadcast_to(np.asarray(duration, dtype=float), self.t.shape),
                    out=self._t_end)
-        kernel = advance_parallel if len(self) >= PARALLEL_MIN_BODIES else advance_serial
+        threaded = len(self) >= PARALLEL_MIN_BODIES and numba.get_num_threads() > 1
+        kernel = advance_parallel if threaded else advance_serial
         failed = kernel(self.t, self._t_end, self.state, self.prm, self.iprm, self.verts,
                         self.drive, self.tol, self.h, self.status, self.counters,
                         self.max_steps, self.jac_smooth, self.jac_age)
@@ -129,7 +135,7 @@ class BodyBatch:
     def observe(self) -> np.ndarray:
         """Observation rows (N, layout.NO): energies, P, dP/dt, G, Q, power, contact force
         (columns ``layout.O_*``; by name: :meth:`observe_named`)."""
-        kernel = observe_parallel if len(self) >= PARALLEL_MIN_BODIES else observe_serial
+        kernel = observe_parallel if len(self) >= PARALLEL_MIN_OBSERVE else observe_serial
         return kernel(self.t, self.state, self.prm, self.iprm, self.verts, self.drive)
 
     def observe_named(self) -> dict[str, np.ndarray]:

@@ -59,7 +59,9 @@ def _single_episodes(env_id, seed, actions, max_steps, **kw):
     return np.array(out), np.array(rews), np.array(truncs)
 
 
-@pytest.mark.parametrize(("env_id", "n"), [(IDS[0], 3), (IDS[1], 9)])  # 9: parallel kernel
+# both threaded (from 2 bodies, with 2 numba threads); serial against threaded:
+# tests/physics/test_dissipation_and_batch.py
+@pytest.mark.parametrize(("env_id", "n"), [(IDS[0], 3), (IDS[1], 9)])
 def test_same_trajectories_as_single_envs(env_id, n):
     venv = _native(env_id, n, max_episode_steps=7)
     dim = venv.single_action_space.shape[0]

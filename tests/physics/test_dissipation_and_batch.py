@@ -102,6 +102,32 @@ def test_batch_equals_single_bodies():
         np.testing.assert_allclose(batch.state[i], single.state[0], rtol=1e-12, atol=1e-12)
 
 
+def test_serial_and_threaded_kernels_agree_bit_for_bit():
+    """A batch of 3 is threaded with 2 numba threads, serial with 1: the same bits."""
+    import numba
+
+    from contractile_gym.physics import batch as batch_module
+
+    assert batch_module.PARALLEL_MIN_BODIES <= 3
+    cases = [fig9_crawler(), soft_couple_disk(), fig4_friction_disk()]
+    models = [c[0] for c in cases]
+    states = np.stack([c[1] for c in cases])
+    threads = numba.get_num_threads()
+    runs = []
+    try:
+        for n in (1, min(2, numba.config.NUMBA_NUM_THREADS)):
+            numba.set_num_threads(n)
+            b = BodyBatch(models, states.copy())
+            for _ in range(5):
+                b.advance(0.02)
+            runs.append((b.state.copy(), b.observe(), b.counters.copy()))
+    finally:
+        numba.set_num_threads(threads)
+    for serial, threaded in zip(runs[0], runs[1], strict=True):
+        np.testing.assert_array_equal(serial, threaded)
+    assert runs[0][2][:, 0].min() > 0  # every body took steps
+
+
 def test_non_finite_state_is_refused_not_propagated():
     model, state = soft_couple_disk()
     state = state.copy()
