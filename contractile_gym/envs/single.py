@@ -15,7 +15,7 @@ from contractile_gym.envs.env_config import EnvConfig
 from contractile_gym.envs.features import observation_bounds
 from contractile_gym.envs.task import Task
 from contractile_gym.physics import checks, layout
-from contractile_gym.physics.batch import BodyBatch
+from contractile_gym.physics.batch import BodyBatch, compile_ahead_for
 from contractile_gym.physics.params import BodyModel
 
 
@@ -28,6 +28,7 @@ class ContractileEnv(gym.Env):
     def __init__(self, render_mode: str | None = None, width: int = 480, height: int = 320,
                  pixels_per_meter: float = 120.0, trace_length: int = 500,
                  **kwargs: Any) -> None:
+        compile_ahead_for(1)  # a cold numba cache: the stepper compiles meanwhile
         self.config = EnvConfig.for_task(self.task, **kwargs)
         self._core = EnvCore(self.config, 1)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:

@@ -37,6 +37,7 @@ from contractile_gym.envs.env_config import EnvConfig
 from contractile_gym.envs.features import observation_bounds
 from contractile_gym.envs.task import Task
 from contractile_gym.physics import checks, layout
+from contractile_gym.physics.batch import compile_ahead_for
 
 TRACE_LENGTH = 500  # centre positions kept per sub-environment for rendering
 
@@ -70,6 +71,7 @@ class ContractileVectorEnv(VectorEnv):
         self._render_args = (checks.integer(width, "width", ge=1, le=10_000),
                              checks.integer(height, "height", ge=1, le=10_000),
                              checks.number(pixels_per_meter, "pixels_per_meter", gt=0))
+        compile_ahead_for(self.num_envs)  # a cold numba cache: the stepper compiles meanwhile
         self.config = EnvConfig.for_task(self.task, **kwargs)
         self._core = EnvCore(self.config, self.num_envs)
         fps = 1.0 / self.config.dt

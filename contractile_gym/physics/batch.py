@@ -12,7 +12,7 @@ from collections.abc import Sequence
 import numba
 import numpy as np
 
-from contractile_gym.physics import layout
+from contractile_gym.physics import compile_ahead, layout
 from contractile_gym.physics.integrator import (
     N_COUNTERS,
     SMOOTH_FORCE,
@@ -33,6 +33,10 @@ ADHESION_RAMP_PIECES = 10  # steps in which ramp_adhesion spreads a change of be
 # cheaper observation only from 8
 PARALLEL_MIN_BODIES = 2
 PARALLEL_MIN_OBSERVE = 8
+# the stepping kernels by name, and the bodies of the batch a compile-ahead helper steps
+# each with (compile_ahead.py)
+KERNELS = {"advance_serial": advance_serial, "advance_parallel": advance_parallel}
+HELPER_BATCHES = {"advance_serial": 1, "advance_parallel": PARALLEL_MIN_BODIES}
 
 STATUS_MESSAGES = {
     layout.STATUS_STEP_TOO_SMALL: "the step size underflowed (the tolerance cannot be met "
@@ -78,6 +82,8 @@ class BodyBatch:
         self.status = np.zeros(n, dtype=np.int64)
         # accepted, rejected steps, and of them those the energy test decided (integrator.COUNT_*)
         self.counters = np.zeros((n, N_COUNTERS), dtype=np.int64)
+        name = kernel_name(n)
+        compile_ahead.start({name: KERNELS[name]})  # a cold cache: compile it meanwhile
         # the stepper's cache: the smooth part of each body's Jacobian and its age (steps)
         self.jac_smooth = np.zeros((n, layout.NQ, 2 * layout.NQ))
         self.jac_age = np.full(n, SMOOTH_FORCE, dtype=np.int64)
@@ -91,16 +97,9 @@ class BodyBatch:
 
         Returns the status per body (0 = ok).  Bodies that failed earlier stay put.
         """
-        if isinstance(duration, (float, int)):
-            np.add(self.t, duration, out=self._t_end)
-        else:
-            np.add(self.t, np.broadcast_to(np.asarray(duration, dtype=float), self.t.shape),
-                   out=self._t_end)
-        threaded = len(self) >= PARALLEL_MIN_BODIES and numba.get_num_threads() > 1
-        kernel = advance_parallel if threaded else advance_serial
-        failed = kernel(self.t, self._t_end, self.state, self.prm, self.iprm, self.verts,
-                        self.drive, self.tol, self.h, self.status, self.counters,
-                        self.max_steps, self.jac_smooth, self.jac_age)
+        name = kernel_name(len(self))
+        compile_ahead.wait(name, warm=self.observe)  # the observation compiles meanwhile
+        failed = self._step_with(KERNELS[name], duration)
         if failed and raise_on_failure:
             bad = np.flatnonzero(self.status != layout.STATUS_OK)
             b = int(bad[0])
@@ -108,6 +107,17 @@ class BodyBatch:
                 f"{len(bad)} of {len(self)} bodies could not be advanced; body {b} stopped at "
                 f"t = {self.t[b]:.6g} s: {STATUS_MESSAGES[int(self.status[b])]}")
         return self.status
+
+    def _step_with(self, kernel, duration: float | np.ndarray) -> int:
+        """Advance by ``duration`` with stepping kernel ``kernel``; the number failed."""
+        if isinstance(duration, (float, int)):
+            np.add(self.t, duration, out=self._t_end)
+        else:
+            np.add(self.t, np.broadcast_to(np.asarray(duration, dtype=float), self.t.shape),
+                   out=self._t_end)
+        return kernel(self.t, self._t_end, self.state, self.prm, self.iprm, self.verts,
+                      self.drive, self.tol, self.h, self.status, self.counters,
+                      self.max_steps, self.jac_smooth, self.jac_age)
 
     def reset_body(self, body: int, state: np.ndarray, t: float = 0.0) -> None:
         """Restart one body from ``state`` at time ``t``: fresh step size, status,
@@ -212,6 +222,32 @@ class BodyBatch:
         rows = observe_serial(self.t[idx], self.state[idx], self.prm[idx], self.iprm[idx],
                               self.verts[idx], self.drive[idx])
         return rows[:, layout.O_CONTACT]
+
+
+def kernel_name(bodies: int) -> str:
+    """The stepping kernel of a batch of ``bodies`` (a key of KERNELS)."""
+    threaded = bodies >= PARALLEL_MIN_BODIES and numba.get_num_threads() > 1
+    return "advance_parallel" if threaded else "advance_serial"
+
+
+def compile_ahead_for(bodies: int) -> None:
+    """Have a helper process compile the stepping kernels of an env of ``bodies`` bodies
+    (if the cache is cold; see compile_ahead.py): the serial one, which settles its rest
+    state, and its batch's.  Returns at once."""
+    names = dict.fromkeys(("advance_serial", kernel_name(bodies)))  # in this order
+    compile_ahead.start({name: KERNELS[name] for name in names})
+
+
+def step_helper_batch(name: str, duration: float) -> None:
+    """Advance a small batch of default bodies with kernel ``name``: the compile-ahead
+    helper's work, which compiles the kernel for the argument types every batch passes."""
+    from contractile_gym.physics.params import Contact
+    from contractile_gym.physics.state import initial_state
+
+    model = BodyModel(contact=Contact(alpha_r=1.0))  # given: its calibration compiles more
+    n = HELPER_BATCHES[name]
+    batch = BodyBatch([model] * n, np.tile(initial_state(model, position=(0.0, 1.0)), (n, 1)))
+    batch._step_with(KERNELS[name], duration)
 
 
 def named_columns(rows: np.ndarray) -> dict[str, np.ndarray]:

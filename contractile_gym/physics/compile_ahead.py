@@ -1,0 +1,165 @@
+"""Compile the stepper in a helper process while this process compiles the rest.
+
+With an empty numba cache, the first environment spends about three quarters of its
+compile time on one call tree, the stepper (``integrator.advance_serial``: ~16 s of ~22 s
+on a 2-core machine), and numba compiles one function at a time under a process-wide
+lock.  So on a machine with a second core, :func:`start` has a helper process compile the
+stepping kernels into numba's on-disk cache, while this process goes on with the
+calibration, the model checks and the observation kernel; the first
+:meth:`BodyBatch.advance <contractile_gym.physics.batch.BodyBatch.advance>` then waits for
+the helper (:func:`wait`) and numba loads the kernel from the cache.  numba looks in its
+cache before it compiles any function, so each process also picks up what the other has
+cached first (the contact moments, the right-hand side), and the loaded machine code is
+the one this process would have compiled: results are bit for bit the same.
+
+Nothing is started when the kernel is already compiled here or has an entry in the cache
+(a warm start), when numba's cache is off or not writable, when numba's JIT is disabled,
+on one CPU, in an app that embeds Python (``sys.executable`` is not a Python
+interpreter), or with ``CONTRACTILE_GYM_COMPILE_AHEAD=0``.  If the helper fails or takes
+longer than :data:`WAIT_LIMIT_S`, this process compiles the kernel itself, as it would have
+without the helper.
+"""
+
+from __future__ import annotations
+
+import atexit
+import logging
+import os
+import subprocess
+import sys
+import threading
+from collections.abc import Callable, Mapping
+from pathlib import Path
+
+import numba
+
+SWITCH = "CONTRACTILE_GYM_COMPILE_AHEAD"  # "0": never start a helper
+WAIT_LIMIT_S = 600.0  # then compile here (a cold compile takes ~20 s on 2 cores)
+HELPER_STEP_S = 1e-5  # what the helper advances its batch by: enough to call the kernel
+
+log = logging.getLogger(__name__)
+
+
+class _Helper:
+    """A helper process and the kernels it has reported cached (one line per kernel)."""
+
+    def __init__(self, names: list[str]) -> None:
+        env = dict(os.environ, **{SWITCH: "0"})  # the helper itself starts none
+        if numba.config.CACHE_DIR:  # set here in code, or relative to our working dir
+            env["NUMBA_CACHE_DIR"] = os.path.abspath(numba.config.CACHE_DIR)
+        code = ("import sys; from contractile_gym.physics.compile_ahead import helper_main; "
+                "sys.exit(helper_main(sys.argv[1:]))")
+        # run from the folder that holds this package, so that the helper imports this
+        # very package (-c puts the working directory first on sys.path)
+        root = Path(__file__).resolve().parents[2]
+        self.proc = subprocess.Popen(
+            [sys.executable, "-c", code, *names], cwd=root, env=env, text=True,
+            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+        self.ready = {name: threading.Event() for name in names}
+        self.reader = threading.Thread(target=self._read, daemon=True,
+                                       name="contractile_gym compile-ahead reader")
+        self.reader.start()
+
+    def _read(self) -> None:
+        assert self.proc.stdout is not None
+        with self.proc.stdout:
+            for line in self.proc.stdout:
+                event = self.ready.get(line.strip())
+                if event is not None:
+                    event.set()
+        rc = self.proc.wait()
+        if rc:
+            log.debug("compile-ahead helper exited with %s; compiling here instead", rc)
+        for event in self.ready.values():  # ended: nobody waits for it any longer
+            event.set()
+
+
+    def stop(self) -> None:
+        """End the process (if it still runs) and its reader."""
+        if self.proc.poll() is None:
+            self.proc.terminate()
+        self.reader.join(10)
+
+
+_helpers: dict[str, _Helper] = {}  # kernel name -> the helper compiling it
+
+
+@atexit.register
+def _stop_helpers() -> None:
+    """At exit, end the helpers nobody waited for: no helper outlives its process."""
+    for helper in set(_helpers.values()):
+        helper.stop()
+    _helpers.clear()
+
+
+def _is_python(executable: str) -> bool:
+    """Whether ``executable`` is a Python interpreter (not an app that embeds one)."""
+    return Path(executable).name.lower().startswith(("python", "pypy"))
+
+
+def _worth_a_helper(kernel) -> bool:
+    """Whether ``kernel`` (a numba dispatcher) is neither compiled here nor cached, and
+    numba would cache what a helper compiles for it."""
+    if (kernel.overloads or os.environ.get(SWITCH, "1") == "0" or numba.config.DISABLE_JIT
+            or not _is_python(sys.executable)):
+        return False
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        cpus = os.cpu_count() or 1
+    if cpus < 2:
+        return False
+    try:  # numba's cache internals; anything unexpected: no helper
+        cache = kernel._cache._cache_file
+        if os.path.exists(cache._index_path):
+            return False
+        os.makedirs(cache._cache_path, exist_ok=True)
+        return os.access(cache._cache_path, os.W_OK)
+    except (AttributeError, OSError):
+        return False
+
+
+def start(kernels: Mapping[str, object]) -> None:
+    """Start a helper that compiles ``kernels`` ({name in HELPER_BATCHES: dispatcher}) into
+    the cache, those worth it (see the module docstring); returns at once."""
+    names = [n for n, k in kernels.items() if n not in _helpers and _worth_a_helper(k)]
+    if not names:
+        return
+    try:
+        helper = _Helper(names)
+    except OSError as err:  # cannot start a process: compile here
+        log.debug("compile-ahead helper not started: %s", err)
+        return
+    _helpers.update(dict.fromkeys(names, helper))
+
+
+def wait(name: str, warm: Callable[[], object] | None = None) -> None:
+    """If a helper compiles kernel ``name``: call ``warm`` (to compile something else here
+    meanwhile), then wait until the helper has cached the kernel, has ended, or
+    WAIT_LIMIT_S has passed."""
+    helper = _helpers.pop(name, None)
+    if helper is None:
+        return
+    if warm is not None:
+        warm()
+    if not helper.ready[name].wait(WAIT_LIMIT_S):
+        log.debug("compile-ahead helper still busy after %g s; compiling here", WAIT_LIMIT_S)
+
+
+def pending() -> tuple[str, ...]:
+    """The kernels a helper is compiling that nobody has waited for yet."""
+    return tuple(_helpers)
+
+
+def helper_main(names: list[str]) -> int:
+    """The helper: step a small batch with each kernel named (in HELPER_BATCHES), which
+    compiles and caches it, and print the kernel's name once it is cached."""
+    from contractile_gym.physics import batch as batches
+
+    for name in names:
+        if name not in batches.HELPER_BATCHES:
+            print(f"unknown kernel {name!r}", file=sys.stderr)
+            return 2
+        batches.step_helper_batch(name, HELPER_STEP_S)
+        print(name, flush=True)
+    return 0

@@ -1,0 +1,112 @@
+"""The compile-ahead helper (physics/compile_ahead.py): when it starts, what it reports,
+and that a cold first env loads the stepper it compiled, with the same results."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import contractile_gym  # noqa: F401  (registers the envs)
+from contractile_gym.physics import batch, compile_ahead
+
+ROOT = Path(__file__).resolve().parents[2]
+MULTI_CPU = len(os.sched_getaffinity(0)) >= 2 if hasattr(os, "sched_getaffinity") else True
+
+
+def _dispatcher(tmp_path: Path, compiled: bool = False, cached: bool = False):
+    """A stand-in for a numba dispatcher with what _worth_a_helper reads."""
+    folder = tmp_path / f"cache{len(list(tmp_path.iterdir()))}"  # a new one each call
+    folder.mkdir()
+    index = folder / "kernel.nbi"
+    if cached:
+        index.write_bytes(b"")
+    cache_file = SimpleNamespace(_index_path=str(index), _cache_path=str(folder))
+    return SimpleNamespace(overloads={"sig": None} if compiled else {},
+                           _cache=SimpleNamespace(_cache_file=cache_file))
+
+
+@pytest.mark.skipif(not MULTI_CPU, reason="a helper needs a second CPU")
+def test_a_helper_is_worth_it_only_for_a_kernel_neither_compiled_nor_cached(tmp_path,
+                                                                              monkeypatch):
+    monkeypatch.delenv(compile_ahead.SWITCH, raising=False)
+    assert compile_ahead._worth_a_helper(_dispatcher(tmp_path))
+    assert not compile_ahead._worth_a_helper(_dispatcher(tmp_path, compiled=True))
+    assert not compile_ahead._worth_a_helper(_dispatcher(tmp_path, cached=True))
+    assert not compile_ahead._worth_a_helper(SimpleNamespace(overloads={}))  # no cache
+    monkeypatch.setattr(sys, "executable", "/opt/blender/blender")  # embeds Python
+    assert not compile_ahead._worth_a_helper(_dispatcher(tmp_path))
+    monkeypatch.setattr(sys, "executable", "/usr/bin/python3.11")
+    assert compile_ahead._worth_a_helper(_dispatcher(tmp_path))
+    monkeypatch.setenv(compile_ahead.SWITCH, "0")
+    assert not compile_ahead._worth_a_helper(_dispatcher(tmp_path))
+
+
+def test_no_helper_starts_for_a_kernel_compiled_here():
+    from contractile_gym import paper
+
+    model, y0 = paper.fig9_crawler()
+    batch.BodyBatch([model], y0[None]).advance(1e-4)  # compiled (or loaded) here
+    batch.compile_ahead_for(1)
+    assert compile_ahead.pending() == ()
+
+
+def test_the_helper_reports_each_kernel_once_it_is_cached(capsys):
+    assert compile_ahead.helper_main(["advance_serial"]) == 0
+    assert capsys.readouterr().out == "advance_serial\n"
+    assert compile_ahead.helper_main(["no_such_kernel"]) == 2
+
+
+def test_a_failing_helper_releases_its_waiter():
+    helper = compile_ahead._Helper(["no_such_kernel"])
+    assert helper.ready["no_such_kernel"].wait(120)  # set when the process ends
+    helper.reader.join(10)
+    assert helper.proc.returncode == 2
+
+
+COLD_RUN = """
+import json, sys
+import numpy as np
+import gymnasium as gym
+import contractile_gym
+from contractile_gym.physics import compile_ahead
+from contractile_gym.physics.integrator import advance_serial
+env = gym.make("ContractileCrawl-v0")
+env.reset(seed=3)
+obs, reward, *_ = env.step(np.full(env.action_space.shape, 0.5, dtype=np.float32))
+print(json.dumps({"loaded": sum(advance_serial.stats.cache_hits.values()),
+                  "compiled": sum(advance_serial.stats.cache_misses.values()),
+                  "pending": list(compile_ahead.pending()),
+                  "obs": obs.astype(float).tolist(), "reward": float(reward)}))
+"""
+
+
+@pytest.mark.skipif(not MULTI_CPU, reason="a helper needs a second CPU")
+def test_a_cold_first_env_loads_the_stepper_the_helper_compiled(tmp_path):
+    import gymnasium as gym
+
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    env.pop(compile_ahead.SWITCH, None)
+    out = subprocess.run([sys.executable, "-c", COLD_RUN], cwd=ROOT, env=env,
+                         capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    cold = json.loads(out.stdout.strip().splitlines()[-1])
+    # the stepper came from the helper through the cache: not compiled in that process
+    assert (cold["loaded"], cold["compiled"], cold["pending"]) == (1, 0, [])
+    # and it is the same machine code: the same step as here, bit for bit
+    here = gym.make("ContractileCrawl-v0")
+    here.reset(seed=3)
+    obs, reward, *_ = here.step(np.full(here.action_space.shape, 0.5, dtype=np.float32))
+    assert cold["obs"] == obs.astype(float).tolist() and cold["reward"] == float(reward)
+
+
+def test_helpers_nobody_waited_for_end_with_their_process(monkeypatch):
+    helper = compile_ahead._Helper(["advance_serial"])
+    monkeypatch.setitem(compile_ahead._helpers, "advance_serial", helper)
+    compile_ahead._stop_helpers()  # what runs at exit
+    assert helper.proc.poll() is not None and not helper.reader.is_alive()
+    assert compile_ahead.pending() == ()
