@@ -17,7 +17,8 @@ Nothing is started when the kernel is already compiled here or has an entry in t
 on one CPU, in an app that embeds Python (``sys.executable`` is not a Python
 interpreter), or with ``CONTRACTILE_GYM_COMPILE_AHEAD=0``.  If the helper fails or takes
 longer than :data:`WAIT_LIMIT_S`, this process compiles the kernel itself, as it would have
-without the helper.
+without the helper.  A forked child does not wait for its parent's helper, and at exit a
+helper nobody waited for is ended.
 """
 
 from __future__ import annotations
@@ -82,6 +83,16 @@ class _Helper:
 
 
 _helpers: dict[str, _Helper] = {}  # kernel name -> the helper compiling it
+
+
+def _forget_helpers() -> None:
+    """In a forked child: the helpers are the parent's, and their reader threads are not
+    in the child, so nobody would report to it; it loads or compiles kernels itself."""
+    _helpers.clear()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_helpers)
 
 
 @atexit.register

@@ -110,3 +110,16 @@ def test_helpers_nobody_waited_for_end_with_their_process(monkeypatch):
     compile_ahead._stop_helpers()  # what runs at exit
     assert helper.proc.poll() is not None and not helper.reader.is_alive()
     assert compile_ahead.pending() == ()
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="fork is POSIX only")
+def test_a_forked_child_does_not_wait_for_its_parents_helper(monkeypatch):
+    helper = compile_ahead._Helper(["advance_serial"])
+    monkeypatch.setitem(compile_ahead._helpers, "advance_serial", helper)
+    pid = os.fork()
+    if pid == 0:  # the child: the parent's helper never reports here
+        os._exit(0 if compile_ahead.pending() == () else 1)
+    _, status = os.waitpid(pid, 0)
+    helper.stop()
+    assert os.waitstatus_to_exitcode(status) == 0
+    assert compile_ahead.pending() == ("advance_serial",)  # the parent's own is kept
