@@ -33,10 +33,8 @@ ADHESION_RAMP_PIECES = 10  # steps in which ramp_adhesion spreads a change of be
 # cheaper observation only from 8
 PARALLEL_MIN_BODIES = 2
 PARALLEL_MIN_OBSERVE = 8
-# the stepping kernels by name, and the bodies of the batch a compile-ahead helper steps
-# each with (compile_ahead.py)
+# the stepping kernels by name (the names compile_ahead.py's helper is given)
 KERNELS = {"advance_serial": advance_serial, "advance_parallel": advance_parallel}
-HELPER_BATCHES = {"advance_serial": 1, "advance_parallel": PARALLEL_MIN_BODIES}
 
 STATUS_MESSAGES = {
     layout.STATUS_STEP_TOO_SMALL: "the step size underflowed (the tolerance cannot be met "
@@ -236,18 +234,6 @@ def compile_ahead_for(bodies: int) -> None:
     state, and its batch's.  Returns at once."""
     names = dict.fromkeys(("advance_serial", kernel_name(bodies)))  # in this order
     compile_ahead.start({name: KERNELS[name] for name in names})
-
-
-def step_helper_batch(name: str, duration: float) -> None:
-    """Advance a small batch of default bodies with kernel ``name``: the compile-ahead
-    helper's work, which compiles the kernel for the argument types every batch passes."""
-    from contractile_gym.physics.params import Contact
-    from contractile_gym.physics.state import initial_state
-
-    model = BodyModel(contact=Contact(alpha_r=1.0))  # given: its calibration compiles more
-    n = HELPER_BATCHES[name]
-    batch = BodyBatch([model] * n, np.tile(initial_state(model, position=(0.0, 1.0)), (n, 1)))
-    batch._step_with(KERNELS[name], duration)
 
 
 def named_columns(rows: np.ndarray) -> dict[str, np.ndarray]:

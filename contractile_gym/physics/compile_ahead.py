@@ -36,7 +36,6 @@ import numba
 
 SWITCH = "CONTRACTILE_GYM_COMPILE_AHEAD"  # "0": never start a helper
 WAIT_LIMIT_S = 600.0  # then compile here (a cold compile takes ~20 s on 2 cores)
-HELPER_STEP_S = 1e-5  # what the helper advances its batch by: enough to call the kernel
 
 log = logging.getLogger(__name__)
 
@@ -48,8 +47,8 @@ class _Helper:
         env = dict(os.environ, **{SWITCH: "0"})  # the helper itself starts none
         if numba.config.CACHE_DIR:  # set here in code, or relative to our working dir
             env["NUMBA_CACHE_DIR"] = os.path.abspath(numba.config.CACHE_DIR)
-        code = ("import sys; from contractile_gym.physics.compile_ahead import helper_main; "
-                "sys.exit(helper_main(sys.argv[1:]))")
+        code = ("import sys; from contractile_gym.physics.compile_helper import main; "
+                "sys.exit(main(sys.argv[1:]))")
         # run from the folder that holds this package, so that the helper imports this
         # very package (-c puts the working directory first on sys.path)
         root = Path(__file__).resolve().parents[2]
@@ -131,7 +130,7 @@ def _worth_a_helper(kernel) -> bool:
 
 
 def start(kernels: Mapping[str, object]) -> None:
-    """Start a helper that compiles ``kernels`` ({name in HELPER_BATCHES: dispatcher}) into
+    """Start a helper that compiles ``kernels`` ({name in batch.KERNELS: dispatcher}) into
     the cache, those worth it (see the module docstring); returns at once."""
     names = [n for n, k in kernels.items() if n not in _helpers and _worth_a_helper(k)]
     if not names:
@@ -160,17 +159,3 @@ def wait(name: str, warm: Callable[[], object] | None = None) -> None:
 def pending() -> tuple[str, ...]:
     """The kernels a helper is compiling that nobody has waited for yet."""
     return tuple(_helpers)
-
-
-def helper_main(names: list[str]) -> int:
-    """The helper: step a small batch with each kernel named (in HELPER_BATCHES), which
-    compiles and caches it, and print the kernel's name once it is cached."""
-    from contractile_gym.physics import batch as batches
-
-    for name in names:
-        if name not in batches.HELPER_BATCHES:
-            print(f"unknown kernel {name!r}", file=sys.stderr)
-            return 2
-        batches.step_helper_batch(name, HELPER_STEP_S)
-        print(name, flush=True)
-    return 0

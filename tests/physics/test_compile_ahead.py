@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import contractile_gym  # noqa: F401  (registers the envs)
-from contractile_gym.physics import batch, compile_ahead
+from contractile_gym.physics import batch, compile_ahead, compile_helper
 
 ROOT = Path(__file__).resolve().parents[2]
 MULTI_CPU = len(os.sched_getaffinity(0)) >= 2 if hasattr(os, "sched_getaffinity") else True
@@ -56,9 +56,9 @@ def test_no_helper_starts_for_a_kernel_compiled_here():
 
 
 def test_the_helper_reports_each_kernel_once_it_is_cached(capsys):
-    assert compile_ahead.helper_main(["advance_serial"]) == 0
+    assert compile_helper.main(["advance_serial"]) == 0
     assert capsys.readouterr().out == "advance_serial\n"
-    assert compile_ahead.helper_main(["no_such_kernel"]) == 2
+    assert compile_helper.main(["no_such_kernel"]) == 2
 
 
 def test_a_failing_helper_releases_its_waiter():
