@@ -73,7 +73,6 @@ class _Helper:
         for event in self.ready.values():  # ended: nobody waits for it any longer
             event.set()
 
-
     def stop(self) -> None:
         """End the process (if it still runs) and its reader."""
         if self.proc.poll() is None:
