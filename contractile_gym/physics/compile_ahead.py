@@ -45,15 +45,17 @@ class _Helper:
 
     def __init__(self, names: list[str]) -> None:
         env = dict(os.environ, **{SWITCH: "0"})  # the helper itself starts none
-        if numba.config.CACHE_DIR:  # set here in code, or relative to our working dir
+        if numba.config.CACHE_DIR:  # it may have been set here in code
             env["NUMBA_CACHE_DIR"] = os.path.abspath(numba.config.CACHE_DIR)
-        code = ("import sys; from contractile_gym.physics.compile_helper import main; "
+        # the folder that holds this package goes first on the helper's path, so that it
+        # imports this very package; it runs in our working directory, where numba reads
+        # a .numba_config.yaml
+        root = str(Path(__file__).resolve().parents[2])
+        code = (f"import sys; sys.path.insert(0, {root!r}); "
+                "from contractile_gym.physics.compile_helper import main; "
                 "sys.exit(main(sys.argv[1:]))")
-        # run from the folder that holds this package, so that the helper imports this
-        # very package (-c puts the working directory first on sys.path)
-        root = Path(__file__).resolve().parents[2]
         self.proc = subprocess.Popen(
-            [sys.executable, "-c", code, *names], cwd=root, env=env, text=True,
+            [sys.executable, "-c", code, *names], env=env, text=True,
             stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
         self.ready = {name: threading.Event() for name in names}
         self.reader = threading.Thread(target=self._read, daemon=True,
