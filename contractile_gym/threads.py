@@ -11,18 +11,23 @@ from __future__ import annotations
 import argparse
 import os
 
-__all__ = ["add_threads_argument", "available_threads", "check_threads", "set_threads"]
+__all__ = ["add_threads_argument", "available_cores", "available_threads", "check_threads",
+           "set_threads"]
+
+
+def available_cores() -> int:
+    """Cores this process may run on (its CPU affinity)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # macOS, Windows
+        return os.cpu_count() or 1
 
 
 def available_threads() -> int:
-    """Cores this process may run on (its CPU affinity), at most numba's thread pool size."""
-    try:
-        cores = len(os.sched_getaffinity(0))
-    except AttributeError:  # macOS, Windows
-        cores = os.cpu_count() or 1
+    """Cores this process may run on, at most numba's thread pool size."""
     import numba
 
-    return max(1, min(cores, int(numba.config.NUMBA_NUM_THREADS)))
+    return max(1, min(available_cores(), int(numba.config.NUMBA_NUM_THREADS)))
 
 
 def check_threads(n: int) -> int:

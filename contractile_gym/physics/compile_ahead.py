@@ -34,6 +34,8 @@ from pathlib import Path
 
 import numba
 
+from contractile_gym.threads import available_cores
+
 SWITCH = "CONTRACTILE_GYM_COMPILE_AHEAD"  # "0": never start a helper
 WAIT_LIMIT_S = 600.0  # then compile here (a cold compile takes ~20 s on 2 cores)
 
@@ -114,11 +116,7 @@ def _worth_a_helper(kernel) -> bool:
     if (kernel.overloads or os.environ.get(SWITCH, "1") == "0" or numba.config.DISABLE_JIT
             or not _is_python(sys.executable)):
         return False
-    try:
-        cpus = len(os.sched_getaffinity(0))
-    except AttributeError:  # not on Linux
-        cpus = os.cpu_count() or 1
-    if cpus < 2:
+    if available_cores() < 2:
         return False
     try:  # numba's cache internals; anything unexpected: no helper
         cache = kernel._cache._cache_file

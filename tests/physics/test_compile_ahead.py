@@ -13,9 +13,10 @@ import pytest
 
 import contractile_gym  # noqa: F401  (registers the envs)
 from contractile_gym.physics import batch, compile_ahead, compile_helper
+from contractile_gym.threads import available_cores
 
 ROOT = Path(__file__).resolve().parents[2]
-MULTI_CPU = len(os.sched_getaffinity(0)) >= 2 if hasattr(os, "sched_getaffinity") else True
+MULTI_CPU = available_cores() >= 2
 
 
 def _dispatcher(tmp_path: Path, compiled: bool = False, cached: bool = False):
