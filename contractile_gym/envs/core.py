@@ -17,7 +17,7 @@ import numpy as np
 from contractile_gym.envs.env_config import EnvConfig
 from contractile_gym.envs.features import features
 from contractile_gym.envs.randomize import Randomizer
-from contractile_gym.physics import actuation, layout
+from contractile_gym.physics import actuation, compile_ahead, layout
 from contractile_gym.physics.batch import STATUS_MESSAGES, BodyBatch
 from contractile_gym.physics.rest import rest_state
 from contractile_gym.physics.state import initial_state
@@ -86,12 +86,10 @@ class EnvCore:
         self.n = int(n)
         model = config.model
         self.model = model
-        self.rest = rest_state(config.rest_model)  # settled on a level support
-        states = np.tile(self.rest, (self.n, 1))
-        self.batch = BodyBatch([model] * self.n, states, tol=config.tol,
+        # the bodies' states are the rest state, set once it is settled (below)
+        self.batch = BodyBatch([model] * self.n, np.zeros((self.n, layout.NY)), tol=config.tol,
                                max_steps=config.max_substeps)
         self.drive0 = self.batch.drive[0].copy()
-        self.rest_clearance = float(self.batch.observe()[0, layout.O_MIN_DISTANCE])
         self.command = (actuation.COMMAND_CONTRACTION if config.action_mode == "contraction"
                         else actuation.COMMAND_COUPLE)
         self.max_drive = (config.max_rate if self.command == actuation.COMMAND_CONTRACTION
@@ -114,7 +112,6 @@ class EnvCore:
         self.draw_names = tuple(f"randomized_{r.name}" for r in ranges)
         self.draws = np.full((self.n, len(ranges)), np.nan)  # set by each lane's reset
         self.models = [model] * self.n
-        self.rests = np.tile(self.rest, (self.n, 1))
         self.weights = np.full(self.n, config.weight)
         if ranges:
             w[layout.W_WEIGHT] = 1.0  # the cost is divided by each lane's weight in _measure
@@ -137,9 +134,25 @@ class EnvCore:
         self.prev = np.zeros((self.n, 3))
         self.reset_ref = np.zeros((self.n, layout.NR))
         self.scale = np.ones(self.n)
-        self.rest_clearances = np.full(self.n, self.rest_clearance)
         self.all_active = np.ones(self.n, dtype=np.bool_)
+        self.rows = np.zeros((self.n, layout.NO))
+        self.rest_clearances = np.zeros(self.n)
+        # settled on a level support; on a cold numba cache the settling waits for the
+        # stepper to compile (physics/compile_ahead.py): the step's kernels compile meanwhile
+        with compile_ahead.meanwhile(self._compile_step_kernels):
+            self.rest = rest_state(config.rest_model)
+        self.batch.state[:] = self.rest
+        self.rests = np.tile(self.rest, (self.n, 1))
         self.rows = self.batch.observe()
+        self.rest_clearance = float(self.rows[0, layout.O_MIN_DISTANCE])
+        self.rest_clearances[:] = self.rest_clearance
+
+    def _compile_step_kernels(self) -> None:
+        """Call the step's compiled kernels with no body active: they compile (or load
+        from the cache) and change nothing."""
+        idle = np.zeros(self.n, dtype=np.bool_)
+        self._command(np.zeros((self.n, self.config.action_dim)), idle)
+        self._measure(idle)
 
     # --- reset -------------------------------------------------------------------
     def initial_state(self, rng: np.random.Generator, i: int = 0) -> np.ndarray:
@@ -211,6 +224,19 @@ class EnvCore:
             duration = self.dt
         else:
             duration = np.where(active, self.dt, 0.0)
+        self._command(actions, active)
+        if self.adhesion_channel:
+            status = self._advance_with_adhesion(actions[:, -1], active, duration)
+        else:
+            status = b.advance(duration, raise_on_failure=False)
+        self.rows = b.observe()
+        self._measure(active)
+        return status
+
+    def _command(self, actions: np.ndarray, active: np.ndarray) -> None:
+        """Set the drives of the ``active`` bodies from their actions (but the adhesion
+        entry): physics.actuation.apply_commands."""
+        b = self.batch
         commands = actions
         if self.adhesion_channel:
             commands = self._commands
@@ -221,13 +247,6 @@ class EnvCore:
                                         self.factors):
             raise ValueError("action contains NaN or inf; actions must be finite "
                              "(values outside [-1, 1] are clipped)")
-        if self.adhesion_channel:
-            status = self._advance_with_adhesion(actions[:, -1], active, duration)
-        else:
-            status = b.advance(duration, raise_on_failure=False)
-        self.rows = b.observe()
-        self._measure(active)
-        return status
 
     def _advance_with_adhesion(self, levels: np.ndarray, active: np.ndarray,
                                duration) -> np.ndarray:

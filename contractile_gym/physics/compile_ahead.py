@@ -7,7 +7,9 @@ lock.  So on a machine with a second core, :func:`start` has a helper process co
 stepping kernels into numba's on-disk cache, while this process goes on with the
 calibration, the model checks and the observation kernel; the first
 :meth:`BodyBatch.advance <contractile_gym.physics.batch.BodyBatch.advance>` then waits for
-the helper (:func:`wait`) and numba loads the kernel from the cache.  numba looks in its
+the helper (:func:`wait`) and numba loads the kernel from the cache.  Before it blocks,
+the wait compiles the observation kernel and whatever the caller registered with
+:func:`meanwhile` (an env: the kernels of its step).  numba looks in its
 cache before it compiles any function, so each process also picks up what the other has
 cached first (the contact moments, the right-hand side), and the loaded machine code is
 the one this process would have compiled: results are bit for bit the same.
@@ -24,12 +26,13 @@ helper nobody waited for is ended.
 from __future__ import annotations
 
 import atexit
+import contextlib
 import logging
 import os
 import subprocess
 import sys
 import threading
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 
 import numba
@@ -142,15 +145,33 @@ def start(kernels: Mapping[str, object]) -> None:
     _helpers.update(dict.fromkeys(names, helper))
 
 
+_meanwhile: list[Callable[[], object]] = []  # the work of the open meanwhile blocks
+
+
+@contextlib.contextmanager
+def meanwhile(work: Callable[[], object]) -> Iterator[None]:
+    """Within the block, the first :func:`wait` that waits for a helper calls ``work``
+    first (once): what the caller will compile next anyway, compiled during the wait.
+    Without a helper to wait for (a warm cache), ``work`` is never called."""
+    _meanwhile.append(work)
+    try:
+        yield
+    finally:
+        if work in _meanwhile:
+            _meanwhile.remove(work)
+
+
 def wait(name: str, warm: Callable[[], object] | None = None) -> None:
-    """If a helper compiles kernel ``name``: call ``warm`` (to compile something else here
-    meanwhile), then wait until the helper has cached the kernel, has ended, or
-    WAIT_LIMIT_S has passed."""
+    """If a helper compiles kernel ``name``: call ``warm`` and the work of the open
+    :func:`meanwhile` blocks (to compile something else here meanwhile), then wait until
+    the helper has cached the kernel, has ended, or WAIT_LIMIT_S has passed."""
     helper = _helpers.pop(name, None)
     if helper is None:
         return
     if warm is not None:
         warm()
+    while _meanwhile:
+        _meanwhile.pop(0)()
     if not helper.ready[name].wait(WAIT_LIMIT_S):
         log.debug("compile-ahead helper still busy after %g s; compiling here", WAIT_LIMIT_S)
 

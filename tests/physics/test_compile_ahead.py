@@ -74,14 +74,24 @@ import json, sys
 import numpy as np
 import gymnasium as gym
 import contractile_gym
+from contractile_gym.envs.crawl import crawl_reward
+from contractile_gym.envs.features import features
 from contractile_gym.physics import compile_ahead
+from contractile_gym.physics.actuation import apply_commands
 from contractile_gym.physics.integrator import advance_serial
+step_kernels = (apply_commands, features, crawl_reward)
+waits, real_wait = [], compile_ahead.wait
+def wait(name, warm=None):  # what the step's kernels are when each wait returns
+    real_wait(name, warm)
+    waits.append([name] + [len(k.signatures) for k in step_kernels])
+compile_ahead.wait = wait
 env = gym.make("ContractileCrawl-v0")
 env.reset(seed=3)
 obs, reward, *_ = env.step(np.full(env.action_space.shape, 0.5, dtype=np.float32))
 print(json.dumps({"loaded": sum(advance_serial.stats.cache_hits.values()),
                   "compiled": sum(advance_serial.stats.cache_misses.values()),
-                  "pending": list(compile_ahead.pending()),
+                  "pending": list(compile_ahead.pending()), "first_wait": waits[0],
+                  "signatures": [len(k.signatures) for k in step_kernels],
                   "obs": obs.astype(float).tolist(), "reward": float(reward)}))
 """
 
@@ -98,11 +108,40 @@ def test_a_cold_first_env_loads_the_stepper_the_helper_compiled(tmp_path):
     cold = json.loads(out.stdout.strip().splitlines()[-1])
     # the stepper came from the helper through the cache: not compiled in that process
     assert (cold["loaded"], cold["compiled"], cold["pending"]) == (1, 0, [])
+    # the step's kernels compiled while the helper did (EnvCore's meanwhile work), for
+    # the very argument types of the step's own calls (no second signature later)
+    assert cold["first_wait"] == ["advance_serial", 1, 1, 1]
+    assert cold["signatures"] == [1, 1, 1]
     # and it is the same machine code: the same step as here, bit for bit
     here = gym.make("ContractileCrawl-v0")
     here.reset(seed=3)
     obs, reward, *_ = here.step(np.full(here.action_space.shape, 0.5, dtype=np.float32))
     assert cold["obs"] == obs.astype(float).tolist() and cold["reward"] == float(reward)
+
+
+def _finished_helper(monkeypatch, name: str) -> None:
+    """A helper for kernel ``name`` that has already reported it cached."""
+    ready = {name: compile_ahead.threading.Event()}
+    ready[name].set()
+    monkeypatch.setitem(compile_ahead._helpers, name, SimpleNamespace(ready=ready))
+
+
+def test_meanwhile_work_runs_once_in_the_first_wait_for_a_helper(monkeypatch):
+    calls = []
+    with compile_ahead.meanwhile(lambda: calls.append("work")):
+        compile_ahead.wait("advance_serial")  # no helper: nothing to do meanwhile
+        assert calls == []
+        _finished_helper(monkeypatch, "advance_serial")
+        compile_ahead.wait("advance_serial", warm=lambda: calls.append("warm"))
+        assert calls == ["warm", "work"]
+        _finished_helper(monkeypatch, "advance_serial")
+        compile_ahead.wait("advance_serial")  # done once: not again
+        assert calls == ["warm", "work"]
+    with compile_ahead.meanwhile(lambda: calls.append("late")):
+        pass  # the block ended without a wait: its work is dropped
+    _finished_helper(monkeypatch, "advance_serial")
+    compile_ahead.wait("advance_serial")
+    assert calls == ["warm", "work"] and compile_ahead._meanwhile == []
 
 
 def test_helpers_nobody_waited_for_end_with_their_process(monkeypatch):
