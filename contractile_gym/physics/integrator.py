@@ -535,24 +535,20 @@ def advance_parallel(t, t_end, state, prm, iprm, verts, drive, tol, h, status, c
     """Advance every body b from t[b] to t_end[b], bodies spread over threads.
 
     Each thread takes the next body from a shared counter (work_queue.py) rather than a
-    fixed block of them: the bodies' step counts in a call differ several-fold.  They are
-    taken smallest first step h first: a body in an impact (steps of microseconds) is the
-    longest, and started early it does not leave one thread working alone at the end.
-    Each body is advanced by the same code either way: the results do not depend on it.
+    fixed block of them: the bodies' step counts in a call differ several-fold (an impact
+    takes hundreds of steps).  Each body is advanced by the same code either way.
     """
     n = state.shape[0]
     next_body = np.zeros(1, np.int64)
-    order = np.argsort(h)
     # one worker per body: each thread's first worker drains the counter, its others
     # find it empty (the thread count itself is not a constant numba can cache)
     for _ in prange(n):
-        i = claim_next(next_body)
-        while i < n:
-            b = order[i]
+        b = claim_next(next_body)
+        while b < n:
             if status[b] == layout.STATUS_OK:
                 _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status,
                              counters, max_steps, jac_smooth, smooth_age)
-            i = claim_next(next_body)
+            b = claim_next(next_body)
     return _failures(status)
 
 
