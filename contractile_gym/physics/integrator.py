@@ -509,10 +509,18 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
 def _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters, max_steps,
                  jac_smooth, smooth_age):
     work, piv = scratch()  # allocated here, so that the call's borrowed views stay valid
+    # the body's own copies of what every step writes: neighbouring bodies' rows share
+    # cache lines, which two threads writing them each step would pass back and forth
+    y = state[b].copy()
+    count = counters[b].copy()
+    age = smooth_age[b:b + 1].copy()
     tb, hb, sb = advance_body(
-        t[b], t_end[b], state[b], prm[b], iprm[b], verts[b], drive[b], tol, h[b], max_steps,
-        counters[b], jac_smooth[b], smooth_age[b:b + 1], work, piv,
+        t[b], t_end[b], y, prm[b], iprm[b], verts[b], drive[b], tol, h[b], max_steps,
+        count, jac_smooth[b], age, work, piv,
     )
+    state[b] = y
+    counters[b] = count
+    smooth_age[b] = age[0]
     t[b] = tb
     h[b] = hb
     status[b] = sb
