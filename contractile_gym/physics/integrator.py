@@ -511,15 +511,23 @@ def _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, co
     work, piv = scratch()  # allocated here, so that the call's borrowed views stay valid
     # the body's own copies of what every step writes: neighbouring bodies' rows share
     # cache lines, which two threads writing them each step would pass back and forth
-    y = state[b].copy()
-    count = counters[b].copy()
-    age = smooth_age[b:b + 1].copy()
+    # (copied by loops: numba's array copy and slice assignment add ~2 s to a cold start)
+    y = np.empty(layout.NY)
+    count = np.empty(N_COUNTERS, np.int64)
+    age = np.empty(1, np.int64)
+    for i in range(layout.NY):
+        y[i] = state[b, i]
+    for i in range(N_COUNTERS):
+        count[i] = counters[b, i]
+    age[0] = smooth_age[b]
     tb, hb, sb = advance_body(
         t[b], t_end[b], y, prm[b], iprm[b], verts[b], drive[b], tol, h[b], max_steps,
         count, jac_smooth[b], age, work, piv,
     )
-    state[b] = y
-    counters[b] = count
+    for i in range(layout.NY):
+        state[b, i] = y[i]
+    for i in range(N_COUNTERS):
+        counters[b, i] = count[i]
     smooth_age[b] = age[0]
     t[b] = tb
     h[b] = hb
