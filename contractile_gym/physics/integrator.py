@@ -507,28 +507,35 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
 # re-optimizes the whole stepper (about 1.5 s of a cold start)
 @njit(cache=True, error_model="numpy", inline="always")
 def _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters, max_steps,
-                 jac_smooth, smooth_age):
+                 jac_smooth, smooth_age, own_copies):
     work, piv = scratch()  # allocated here, so that the call's borrowed views stay valid
-    # the body's own copies of what every step writes: neighbouring bodies' rows share
-    # cache lines, which two threads writing them each step would pass back and forth
-    # (copied by loops: numba's array copy and slice assignment add ~2 s to a cold start)
-    y = np.empty(layout.NY)
-    count = np.empty(N_COUNTERS, np.int64)
-    age = np.empty(1, np.int64)
-    for i in range(layout.NY):
-        y[i] = state[b, i]
-    for i in range(N_COUNTERS):
-        count[i] = counters[b, i]
-    age[0] = smooth_age[b]
-    tb, hb, sb = advance_body(
-        t[b], t_end[b], y, prm[b], iprm[b], verts[b], drive[b], tol, h[b], max_steps,
-        count, jac_smooth[b], age, work, piv,
-    )
-    for i in range(layout.NY):
-        state[b, i] = y[i]
-    for i in range(N_COUNTERS):
-        counters[b, i] = count[i]
-    smooth_age[b] = age[0]
+    if own_copies:
+        # the body's own copies of what every step writes, for the threaded kernel:
+        # neighbouring bodies' rows share cache lines, which two threads writing them each
+        # step would pass back and forth (copied by loops: numba's array copy and slice
+        # assignment add ~2 s to a cold start)
+        y = np.empty(layout.NY)
+        count = np.empty(N_COUNTERS, np.int64)
+        age = np.empty(1, np.int64)
+        for i in range(layout.NY):
+            y[i] = state[b, i]
+        for i in range(N_COUNTERS):
+            count[i] = counters[b, i]
+        age[0] = smooth_age[b]
+        tb, hb, sb = advance_body(
+            t[b], t_end[b], y, prm[b], iprm[b], verts[b], drive[b], tol, h[b], max_steps,
+            count, jac_smooth[b], age, work, piv,
+        )
+        for i in range(layout.NY):
+            state[b, i] = y[i]
+        for i in range(N_COUNTERS):
+            counters[b, i] = count[i]
+        smooth_age[b] = age[0]
+    else:
+        tb, hb, sb = advance_body(
+            t[b], t_end[b], state[b], prm[b], iprm[b], verts[b], drive[b], tol, h[b],
+            max_steps, counters[b], jac_smooth[b], smooth_age[b:b + 1], work, piv,
+        )
     t[b] = tb
     h[b] = hb
     status[b] = sb
@@ -541,7 +548,7 @@ def advance_serial(t, t_end, state, prm, iprm, verts, drive, tol, h, status, cou
     for b in range(state.shape[0]):
         if status[b] == layout.STATUS_OK:
             _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters,
-                         max_steps, jac_smooth, smooth_age)
+                         max_steps, jac_smooth, smooth_age, False)
     return _failures(status)
 
 
@@ -563,7 +570,7 @@ def advance_parallel(t, t_end, state, prm, iprm, verts, drive, tol, h, status, c
         while b < n:
             if status[b] == layout.STATUS_OK:
                 _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status,
-                             counters, max_steps, jac_smooth, smooth_age)
+                             counters, max_steps, jac_smooth, smooth_age, True)
             b = claim_next(next_body)
     return _failures(status)
 
