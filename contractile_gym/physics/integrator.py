@@ -509,6 +509,9 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
 def _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters, max_steps,
                  jac_smooth, smooth_age, own_copies):
     work, piv = scratch()  # allocated here, so that the call's borrowed views stay valid
+    y = state[b]
+    count = counters[b]
+    age = smooth_age[b:b + 1]
     if own_copies:
         # the body's own copies of what every step writes, for the threaded kernel:
         # neighbouring bodies' rows share cache lines, which two threads writing them each
@@ -522,20 +525,16 @@ def _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, co
         for i in range(N_COUNTERS):
             count[i] = counters[b, i]
         age[0] = smooth_age[b]
-        tb, hb, sb = advance_body(
-            t[b], t_end[b], y, prm[b], iprm[b], verts[b], drive[b], tol, h[b], max_steps,
-            count, jac_smooth[b], age, work, piv,
-        )
+    tb, hb, sb = advance_body(
+        t[b], t_end[b], y, prm[b], iprm[b], verts[b], drive[b], tol, h[b], max_steps,
+        count, jac_smooth[b], age, work, piv,
+    )
+    if own_copies:
         for i in range(layout.NY):
             state[b, i] = y[i]
         for i in range(N_COUNTERS):
             counters[b, i] = count[i]
         smooth_age[b] = age[0]
-    else:
-        tb, hb, sb = advance_body(
-            t[b], t_end[b], state[b], prm[b], iprm[b], verts[b], drive[b], tol, h[b],
-            max_steps, counters[b], jac_smooth[b], smooth_age[b:b + 1], work, piv,
-        )
     t[b] = tb
     h[b] = hb
     status[b] = sb
