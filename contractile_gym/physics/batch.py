@@ -19,6 +19,7 @@ from contractile_gym.physics.integrator import (
     advance_parallel,
     advance_serial,
 )
+from contractile_gym.physics.lane_stepper import LANES, advance_lanes, lanes_fit
 from contractile_gym.physics.observation import observe_parallel, observe_serial
 from contractile_gym.physics.params import BodyModel
 
@@ -34,7 +35,8 @@ ADHESION_RAMP_PIECES = 10  # steps in which ramp_adhesion spreads a change of be
 PARALLEL_MIN_BODIES = 2
 PARALLEL_MIN_OBSERVE = 8
 # the stepping kernels by name (the names compile_ahead.py's helper is given)
-KERNELS = {"advance_serial": advance_serial, "advance_parallel": advance_parallel}
+KERNELS = {"advance_serial": advance_serial, "advance_parallel": advance_parallel,
+           "advance_lanes": advance_lanes}
 
 STATUS_MESSAGES = {
     layout.STATUS_STEP_TOO_SMALL: "the step size underflowed (the tolerance cannot be met "
@@ -80,8 +82,10 @@ class BodyBatch:
         self.status = np.zeros(n, dtype=np.int64)
         # accepted, rejected steps, and of them those the energy test decided (integrator.COUNT_*)
         self.counters = np.zeros((n, N_COUNTERS), dtype=np.int64)
-        name = kernel_name(n)
-        compile_ahead.start({name: KERNELS[name]})  # a cold cache: compile it meanwhile
+        self._kernel = kernel_name(n, self.iprm)
+        # a cold cache: a helper compiles the kernels meanwhile (the fallback first)
+        compile_ahead.start({name: KERNELS[name] for name in dict.fromkeys(
+            (kernel_name(n, self.iprm, lanes=False), self._kernel))})
         # the stepper's cache: the smooth part of each body's Jacobian and its age (steps)
         self.jac_smooth = np.zeros((n, layout.NQ, 2 * layout.NQ))
         self.jac_age = np.full(n, SMOOTH_FORCE, dtype=np.int64)
@@ -95,9 +99,13 @@ class BodyBatch:
 
         Returns the status per body (0 = ok).  Bodies that failed earlier stay put.
         """
-        name = kernel_name(len(self))
+        if self._kernel is None:  # a model changed
+            self._kernel = kernel_name(len(self), self.iprm)
+        name = self._kernel
+        if compile_ahead.busy(name):  # the lanes still compile: the same steps without them
+            name = kernel_name(len(self), self.iprm, lanes=False)
         compile_ahead.wait(name, warm=self.observe)  # the observation compiles meanwhile
-        failed = self._step_with(KERNELS[name], duration)
+        failed = self._step_with(name, duration)
         if failed and raise_on_failure:
             bad = np.flatnonzero(self.status != layout.STATUS_OK)
             b = int(bad[0])
@@ -106,16 +114,20 @@ class BodyBatch:
                 f"t = {self.t[b]:.6g} s: {STATUS_MESSAGES[int(self.status[b])]}")
         return self.status
 
-    def _step_with(self, kernel, duration: float | np.ndarray) -> int:
-        """Advance by ``duration`` with stepping kernel ``kernel``; the number failed."""
+    def _step_with(self, name: str, duration: float | np.ndarray) -> int:
+        """Advance by ``duration`` with stepping kernel ``name``; the number failed."""
         if isinstance(duration, (float, int)):
             np.add(self.t, duration, out=self._t_end)
         else:
             np.add(self.t, np.broadcast_to(np.asarray(duration, dtype=float), self.t.shape),
                    out=self._t_end)
-        return kernel(self.t, self._t_end, self.state, self.prm, self.iprm, self.verts,
-                      self.drive, self.tol, self.h, self.status, self.counters,
-                      self.max_steps, self.jac_smooth, self.jac_age)
+        args = (self.t, self._t_end, self.state, self.prm, self.iprm, self.verts, self.drive,
+                self.tol, self.h, self.status, self.counters, self.max_steps, self.jac_smooth,
+                self.jac_age)
+        if name != "advance_lanes":
+            return KERNELS[name](*args)
+        fill = min(LANES, -(-len(self) // numba.get_num_threads()))  # spread over the threads
+        return advance_lanes(*args, fill)
 
     def reset_body(self, body: int, state: np.ndarray, t: float = 0.0) -> None:
         """Restart one body from ``state`` at time ``t``: fresh step size, status,
@@ -134,6 +146,7 @@ class BodyBatch:
         the state of the old body need not suit the new one."""
         prm, iprm, verts, drive = model.pack() if packed is None else packed
         self.models[body] = model
+        self._kernel = None  # the kernel may change with the integer parameters
         self.prm[body] = prm
         self.iprm[body] = iprm
         self.verts[body] = verts
@@ -222,8 +235,12 @@ class BodyBatch:
         return rows[:, layout.O_CONTACT]
 
 
-def kernel_name(bodies: int) -> str:
-    """The stepping kernel of a batch of ``bodies`` (a key of KERNELS)."""
+def kernel_name(bodies: int, iprm: np.ndarray | None = None, lanes: bool = True) -> str:
+    """The stepping kernel of a batch of ``bodies`` (a key of KERNELS) with integer
+    parameter rows ``iprm`` (None: the envs' soft disks); ``lanes=False``: the kernel
+    without lanes (the same results, bit for bit: the one used while the lanes compile)."""
+    if lanes and bodies >= PARALLEL_MIN_BODIES and (iprm is None or lanes_fit(iprm)):
+        return "advance_lanes"
     threaded = bodies >= PARALLEL_MIN_BODIES and numba.get_num_threads() > 1
     return "advance_parallel" if threaded else "advance_serial"
 
@@ -232,7 +249,10 @@ def compile_ahead_for(bodies: int) -> None:
     """Have a helper process compile the stepping kernels of an env of ``bodies`` bodies
     (if the cache is cold; see compile_ahead.py): the serial one, which settles its rest
     state, and its batch's.  Returns at once."""
-    names = dict.fromkeys(("advance_serial", kernel_name(bodies)))  # in this order
+    # in this order: the rest state, then the batch's kernels, the lanes last (the batch
+    # steps without them until they are cached)
+    names = dict.fromkeys(("advance_serial", kernel_name(bodies, lanes=False),
+                           kernel_name(bodies)))
     compile_ahead.start({name: KERNELS[name] for name in names})
 
 

@@ -176,6 +176,13 @@ def wait(name: str, warm: Callable[[], object] | None = None) -> None:
         log.debug("compile-ahead helper still busy after %g s; compiling here", WAIT_LIMIT_S)
 
 
+def busy(name: str) -> bool:
+    """Whether a helper is still compiling kernel ``name`` (a caller that has another
+    kernel for the same work can use that one meanwhile)."""
+    helper = _helpers.get(name)
+    return helper is not None and not helper.ready[name].is_set()
+
+
 def pending() -> tuple[str, ...]:
     """The kernels a helper is compiling that nobody has waited for yet."""
     return tuple(_helpers)

@@ -8,11 +8,12 @@ import sys
 
 import numpy as np
 
-from contractile_gym.physics.batch import KERNELS, PARALLEL_MIN_BODIES, BodyBatch
+from contractile_gym.physics.batch import PARALLEL_MIN_BODIES, BodyBatch
 from contractile_gym.physics.params import BodyModel, Contact
 from contractile_gym.physics.state import initial_state
 
-BODIES = {"advance_serial": 1, "advance_parallel": PARALLEL_MIN_BODIES}  # per kernel
+BODIES = {"advance_serial": 1, "advance_parallel": PARALLEL_MIN_BODIES,
+          "advance_lanes": PARALLEL_MIN_BODIES}  # per kernel
 STEP_S = 1e-5  # what the batch is advanced by: enough to call the kernel
 
 
@@ -21,7 +22,7 @@ def step_batch(name: str, duration: float = STEP_S) -> None:
     model = BodyModel(contact=Contact(alpha_r=1.0))  # given: its calibration compiles more
     n = BODIES[name]
     batch = BodyBatch([model] * n, np.tile(initial_state(model, position=(0.0, 1.0)), (n, 1)))
-    batch._step_with(KERNELS[name], duration)
+    batch._step_with(name, duration)
 
 
 def main(names: list[str]) -> int:

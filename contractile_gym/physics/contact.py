@@ -38,6 +38,12 @@ def _disk_geometry(prm, dc, ax, ay):
 def _disk_moments(rad, dmin, rho, ex, ey, k):
     """(I0, I1x, I1y, I2xx, I2xy, I2yy) of d^-k over a circle of radius rad."""
     j0, u1, u2 = circle_moments(dmin, rho, k)
+    return disk_moments_from(rad, j0, u1, u2, ex, ey)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def disk_moments_from(rad, j0, u1, u2, ex, ey):
+    """The disk's moments from the circle integrals (J, U1, U2) of its exponent."""
     cos1 = j0 - u1  # int cos(phi) d^-k dphi
     cos2 = j0 - 2.0 * u1 + u2  # int cos^2
     sin2 = 2.0 * u1 - u2  # int sin^2
@@ -180,7 +186,8 @@ def contact_moments(prm, iprm, verts, p0, pm):
     return dmin, m_rep, m_adh, m_damp, m_fric
 
 
-@njit(cache=True, error_model="numpy")
+# inlined: the lane kernels need the right-hand side without calls (lanes.py)
+@njit(cache=True, error_model="numpy", inline="always")
 def wrench_from_moments(prm, moments, v0, pd):
     """Total contact force f, moment tensor M and dissipation rate from the moments.
 

@@ -17,7 +17,6 @@ from contractile_gym.physics import layout
 from contractile_gym.physics.contact import ZERO_MOMENTS, contact_moments, wrench_from_moments
 from contractile_gym.physics.drives import (
     MODE_COUPLE,
-    MODE_FROZEN,
     MODE_PRESCRIBED,
     drive_mode,
     external_couple,
@@ -85,11 +84,22 @@ def relaxed_shape(t, y, prm, iprm, drv, pm, pd):
     """(G, X = dG/dt G^-1, Q, L_e = dF/dt F^-1) of a soft body at time t."""
     kind = iprm[layout.I_DRIVE]
     mode = drive_mode(kind)
-    if mode == MODE_PRESCRIBED:
-        g, x = prescribed_contraction(t, kind, drv)
-    else:
-        g = matrix_of(y[layout.G_TH], y[layout.G_KA], y[layout.G_CH])
-        x = ZERO2
+    g, x = drive_shape(t, y, kind, drv)
+    return relaxed_shape_from(t, mode, g, x, prm, drv, pm, pd)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def drive_shape(t, y, kind, drv):
+    """(G, X) as far as the drive fixes them: the prescribed law, else G of the state, X = 0."""
+    if drive_mode(kind) == MODE_PRESCRIBED:
+        return prescribed_contraction(t, kind, drv)
+    return matrix_of(y[layout.G_TH], y[layout.G_KA], y[layout.G_CH]), ZERO2
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def relaxed_shape_from(t, mode, g, x, prm, drv, pm, pd):
+    """:func:`relaxed_shape` from the drive's (G, X) (:func:`drive_shape`); X is solved for
+    in couple mode.  No loops or calls but arithmetic: the lane kernels inline it."""
     pinv = inv(pm)
     ginv = inv(g)
     f = mm(pm, ginv)
@@ -97,14 +107,13 @@ def relaxed_shape(t, y, prm, iprm, drv, pm, pd):
     c1 = prm[layout.P_C1]
     mu = prm[layout.P_MU]
     muv = prm[layout.P_MUV]
+    q = ZERO2
     if mode == MODE_COUPLE:
         q = external_couple(t, drv)
         x = contraction_rate(f, lp, q, c1, mu, muv)
     le = elastic_rate(pd, pinv, f, inv(f), x)
     if mode == MODE_PRESCRIBED:
         q = reactive_couple(f, le, x, c1, mu, muv)
-    elif mode == MODE_FROZEN:
-        q = ZERO2
     return g, x, q, le
 
 
@@ -122,7 +131,11 @@ def evaluate(t, y, prm, iprm, verts, drv, ydot):
     r, u, pm, pd = body_matrices(y, rigid)
     moments = contact_moments(prm, iprm, verts, (y[layout.Q_X], y[layout.Q_Y]), pm)
     if moments[0] > 0.0:
-        _rhs(t, y, prm, iprm, drv, ydot, moments, r, u, pm, pd)
+        kind = iprm[layout.I_DRIVE]
+        g, x = (IDENTITY, ZERO2) if rigid else drive_shape(t, y, kind, drv)
+        d = rhs_terms(t, y, prm, rigid, drive_mode(kind), drv, moments, r, u, pm, pd, g, x)
+        for i in range(layout.NY):
+            ydot[i] = d[i]
     return moments
 
 
@@ -133,36 +146,31 @@ def rhs(t, y, prm, iprm, verts, drv, ydot):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _rhs(t, y, prm, iprm, drv, ydot, moments, r, u, pm, pd):
-    rigid = iprm[layout.I_RIGID] == 1
+def rhs_terms(t, y, prm, rigid, mode, drv, moments, r, u, pm, pd, g, x):
+    """dy/dt as a tuple in state order, from y's moments, matrices and the drive's (G, X).
+
+    Arithmetic only (no loops, no calls that stay calls): the lane kernels
+    (:mod:`lanes`) inline it into a loop over bodies, which the compiler vectorizes.
+    ``y``, ``prm`` and ``drv`` may be arrays or tuples.
+    """
     v0 = (y[layout.V_X], y[layout.V_Y])
     fc, mc, dissipation = wrench_from_moments(prm, moments, v0, pd)
-    dmin = moments[0]
     mass = prm[layout.P_MASS]
-    ydot[layout.Q_X] = y[layout.V_X]
-    ydot[layout.Q_Y] = y[layout.V_Y]
-    ydot[layout.Q_TH] = y[layout.V_TH]
-    ydot[layout.V_X] = prm[layout.P_GX] + fc[0] / mass
-    ydot[layout.V_Y] = prm[layout.P_GY] + fc[1] / mass
-
+    ax = prm[layout.P_GX] + fc[0] / mass
+    ay = prm[layout.P_GY] + fc[1] / mass
     eul = euler_tensor(prm)
     d_th, d_ka, d_ch = tangents(y, r, u, rigid)
     if rigid:
         w = quadratic_acceleration(0.0, 1.0, y[layout.V_TH], 0.0, 0.0)
         inertial = mm(mm(r, w), eul)
-        ydot[layout.V_TH] = (ddot(d_th, mc) - ddot(d_th, inertial)) / ddot(d_th, mm(d_th, eul))
-        ydot[layout.Q_KA] = ydot[layout.Q_CH] = ydot[layout.V_KA] = ydot[layout.V_CH] = 0.0
-        ydot[layout.G_TH] = ydot[layout.G_KA] = ydot[layout.G_CH] = 0.0
-        ydot[layout.Z_DISSIPATED] = dissipation
-        ydot[layout.Z_WORK] = 0.0
-        return dmin
+        ath = (ddot(d_th, mc) - ddot(d_th, inertial)) / ddot(d_th, mm(d_th, eul))
+        return (y[layout.V_X], y[layout.V_Y], y[layout.V_TH], 0.0, 0.0, ax, ay, ath, 0.0, 0.0,
+                0.0, 0.0, 0.0, dissipation, 0.0)
 
-    ydot[layout.Q_KA] = y[layout.V_KA]
-    ydot[layout.Q_CH] = y[layout.V_CH]
     w = quadratic_acceleration(y[layout.Q_KA], y[layout.Q_CH], y[layout.V_TH], y[layout.V_KA],
                                y[layout.V_CH])
     inertial = mm(mm(r, w), eul)
-    g, x, q, le = relaxed_shape(t, y, prm, iprm, drv, pm, pd)
+    g, x, q, le = relaxed_shape_from(t, mode, g, x, prm, drv, pm, pd)
     vol = prm[layout.P_VOL]
     mu = prm[layout.P_MU]
     c1 = prm[layout.P_C1]
@@ -186,21 +194,13 @@ def _rhs(t, y, prm, iprm, drv, ydot, moments, r, u, pm, pd):
         (ddot(d_ch, m_th), ddot(d_ch, m_ka), ddot(d_ch, m_ch)),
         b,
     )
-    ydot[layout.V_TH] = acc[0]
-    ydot[layout.V_KA] = acc[1]
-    ydot[layout.V_CH] = acc[2]
-    if drive_mode(iprm[layout.I_DRIVE]) == MODE_COUPLE:
+    gth = gka = gch = 0.0
+    if mode == MODE_COUPLE:
         gth, gka, gch = coordinate_rates_of(y[layout.G_TH], y[layout.G_KA], y[layout.G_CH],
                                             mm(x, g))
-        ydot[layout.G_TH] = gth
-        ydot[layout.G_KA] = gka
-        ydot[layout.G_CH] = gch
-    else:
-        ydot[layout.G_TH] = ydot[layout.G_KA] = ydot[layout.G_CH] = 0.0
-    ydot[layout.Z_DISSIPATED] = dissipation + vol * (mu * ddot(dsym, dsym)
-                                                     + prm[layout.P_MUV] * ddot(x, x))
-    ydot[layout.Z_WORK] = vol * ddot(q, x)
-    return dmin
+    dissipated = dissipation + vol * (mu * ddot(dsym, dsym) + prm[layout.P_MUV] * ddot(x, x))
+    return (y[layout.V_X], y[layout.V_Y], y[layout.V_TH], y[layout.V_KA], y[layout.V_CH],
+            ax, ay, acc[0], acc[1], acc[2], gth, gka, gch, dissipated, vol * ddot(q, x))
 
 
 @njit(cache=True, error_model="numpy", inline="always")

@@ -266,6 +266,195 @@ def _zero(jac, ndof):
             jac[i, j] = 0.0
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def scratch_views(buf, ndof):
+    """advance_body's scratch arrays, as views of one buffer (:func:`scratch`)."""
+    ny = layout.NY
+    nj = ndof * 2 * ndof
+    k = buf[:4 * ny].reshape((4, ny))  # stage increments
+    yst = buf[4 * ny:5 * ny]  # stage value
+    f = buf[5 * ny:6 * ny]
+    f0 = buf[6 * ny:7 * ny]  # dy/dt at y
+    ynew = buf[7 * ny:8 * ny]
+    fs0 = buf[8 * ny:9 * ny]  # scratch of the smooth Jacobian
+    fs = buf[9 * ny:10 * ny]
+    atol = buf[10 * ny:11 * ny]
+    o = 11 * ny
+    jac = buf[o:o + nj].reshape((ndof, 2 * ndof))  # d(accelerations)/d(q, qdot)
+    jac_contact = buf[o + nj:o + 2 * nj].reshape((ndof, 2 * ndof))
+    o += 2 * nj
+    smat = buf[o:o + ndof * ndof].reshape((ndof, ndof))  # Schur complement, LU-factored
+    o += ndof * ndof
+    lin = buf[o:o + 4 * ndof].reshape((4, ndof))  # uq, uv, rq, rv of a stage's solve
+    o += 4 * ndof
+    prm_free = buf[o:o + layout.NP]  # for the smooth Jacobian (filled when it is refreshed)
+    return k, yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, smat, lin, prm_free
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def energy_magnitude(prm, iprm):
+    """Magnitude of the terms summed in the energy (2 c1 vol |F|^2 ~ 4 c1 vol): round-off."""
+    return 4.0 * prm[layout.P_C1] * prm[layout.P_VOL] if iprm[layout.I_RIGID] == 0 else 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def trial_step(t, t_end, h):
+    """(hh, last, hg): the step to try from t, whether it ends the call, and hh gamma."""
+    hh = h
+    last = t + hh >= t_end
+    if last:
+        hh = t_end - t
+    return hh, last, hh * GAMMA
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def refresh_jacobian(t, y, prm, iprm, verts, drv, moments, hg, ndof, jac_smooth, smooth_age,
+                     jac, jac_contact, prm_free, fs0, yst, fs):
+    """The step matrix's Jacobian at y (its smooth part refreshed where due); False if the
+    contact part is not finite."""
+    ok = True
+    age = smooth_age[0]
+    if age >= SMOOTH_REFRESH_MAX or (
+            age >= SMOOTH_REFRESH
+            and matrix_weight(jac_smooth, hg, ndof) >= MATRIX_NEGLIGIBLE):
+        contact_free(prm, prm_free)
+        if evaluate(t, y, prm_free, iprm, verts, drv, fs0)[0] > 0.0:
+            smooth_jacobian(t, y, fs0, prm_free, iprm, verts, drv, ndof, yst, fs,
+                            jac_smooth)
+        smooth_age[0] = 0
+    if contact_weight(y, prm, iprm, moments, hg) < MATRIX_NEGLIGIBLE:
+        _zero(jac_contact, ndof)  # in flight: the fields are too weak to matter
+    else:
+        ok = contact_jacobian(y, prm, iprm, verts, moments, ndof, jac_contact)
+    for i in range(ndof):
+        for j in range(2 * ndof):
+            jac[i, j] = jac_contact[i, j] + jac_smooth[i, j]
+    return ok
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def factor_step_matrix(jac, smat, piv, hg, ndof):
+    """S = I - hg Jv - hg^2 Jq, LU-factored in place; False if singular."""
+    for i in range(ndof):
+        for j in range(ndof):
+            smat[i, j] = ((1.0 if i == j else 0.0) - hg * jac[i, ndof + j]
+                          - hg * hg * jac[i, j])
+    return _lu_factor(smat, piv, ndof)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def stage_value(s, y, k, yst):
+    """Y_s = y + sum_j alpha_sj k_j."""
+    for i in range(layout.NY):
+        acc = y[i]
+        for j in range(s):
+            acc += ALPHA[s, j] * k[j, i]
+        yst[i] = acc
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def stage_increment(s, hh, hg, f, k, jac, smat, piv, ndof, lin):
+    """k_s from f = f(Y_s): (I - h gamma J) k_s = h f + h J sum_j gamma_sj k_j on (q, qdot);
+    the other components (G, energy integrals) are explicit: k_s = h f."""
+    uq = lin[0]
+    uv = lin[1]
+    rq = lin[2]
+    rv = lin[3]
+    for i in range(ndof):
+        aq = 0.0
+        av = 0.0
+        for j in range(s):
+            aq += GAMMAS[s, j] * k[j, layout.Q_X + i]
+            av += GAMMAS[s, j] * k[j, layout.V_X + i]
+        uq[i] = aq
+        uv[i] = av
+    for i in range(ndof):
+        acc = f[layout.V_X + i]
+        for j in range(ndof):
+            acc += jac[i, j] * uq[j] + jac[i, ndof + j] * uv[j]
+        rq[i] = hh * (f[layout.Q_X + i] + uv[i])
+        rv[i] = hh * acc
+    for i in range(ndof):
+        acc = rv[i]
+        for j in range(ndof):
+            acc += hg * jac[i, j] * rq[j]
+        uv[i] = acc
+    _lu_solve(smat, piv, ndof, uv)
+    for i in range(layout.NY):
+        k[s, i] = hh * f[i]
+    for i in range(ndof):
+        k[s, layout.V_X + i] = uv[i]
+        k[s, layout.Q_X + i] = rq[i] + hg * uv[i]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def error_estimate(y, k, ynew, atol, tol, couple):
+    """ynew = the order-3 solution; returns the weighted norm of its error estimate."""
+    err = 0.0
+    e_net = 0.0
+    for i in range(layout.NY):
+        acc = y[i]
+        e = 0.0
+        for s in range(4):
+            acc += B[s] * k[s, i]
+            e += (B[s] - B_HAT[s]) * k[s, i]
+        ynew[i] = acc
+        if i >= layout.G_TH and i <= layout.G_CH and not couple:
+            continue
+        if i == layout.Z_DISSIPATED or i == layout.Z_WORK:
+            # the energy integrals: relative to this step's increment, never to
+            # the running total (which would let their error grow with it)
+            err = max(err, abs(e) / (atol[i] + tol * abs(acc - y[i])))
+            e_net += e if i == layout.Z_WORK else -e
+            continue
+        err = max(err, abs(e) / (atol[i] + tol * max(abs(y[i]), abs(acc))))
+    # work - dissipation, what the balance sees: mu_v |X|^2 is in both and
+    # cancels there, so it must not loosen this test
+    d_net = (ynew[layout.Z_WORK] - y[layout.Z_WORK]) - (
+        ynew[layout.Z_DISSIPATED] - y[layout.Z_DISSIPATED])
+    return max(err, abs(e_net) / (atol[layout.Z_WORK] + tol * abs(d_net)))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def energy_error(err, e_new, e_cur, y, ynew, hh, ecap, e_mag):
+    """err raised to the step's energy test where that is stricter (see the module doc)."""
+    d_w = ynew[layout.Z_WORK] - y[layout.Z_WORK]
+    d_d = ynew[layout.Z_DISSIPATED] - y[layout.Z_DISSIPATED]
+    defect = e_new - e_cur - d_w + d_d
+    # round-off of the energy and of the running integrals (large in couple
+    # mode): without it a fast transient could drive h to underflow
+    floor = ROUNDOFF * (abs(e_new) + abs(e_cur) + e_mag + abs(ynew[layout.Z_WORK])
+                        + abs(ynew[layout.Z_DISSIPATED]))
+    # energy created is held to ecap sqrt(h); energy lost (the damping of stiff
+    # contact modes a large L-stable step does not resolve) to LOSS_FACTOR x
+    cap = ecap * math.sqrt(hh) + floor
+    err_e = max(defect, -defect / LOSS_FACTOR) / cap
+    # below ENERGY_MIN_STEP the step resolves the contact's own relaxation;
+    # there the ordinary error test alone decides (no underflow spiral)
+    if hh > ENERGY_MIN_STEP or err_e <= 1.0:
+        return max(err, err_e)
+    return err
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def accepted_step(err, hh, h, last, just_rejected):
+    """The next trial step after an accepted one."""
+    fac = GROW_MAX if err == 0.0 else min(GROW_MAX, SAFETY * err ** (-1.0 / 3.0))
+    if just_rejected:
+        fac = min(fac, 1.0)
+    if not last or fac < 1.0:
+        return hh * max(SHRINK_MIN, fac)
+    return h
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def rejected_step(ok, err, hh):
+    """The step to retry with after a rejection (a quarter if the step was inadmissible)."""
+    if ok:
+        return hh * max(SHRINK_MIN, min(1.0, SAFETY * err ** (-1.0 / 3.0)))
+    return hh * INADMISSIBLE_SHRINK
+
+
 @njit(cache=True, error_model="numpy")
 def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters,
                  jac_smooth, smooth_age, work, piv):
@@ -282,6 +471,7 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
     With J = [[0, I], [Jq, Jv]] (qdot = v exactly), each stage's linear system
     (I - h gamma J) k = r reduces to the ndof x ndof Schur complement
     S = I - h gamma Jv - (h gamma)^2 Jq:  S k_v = r_v + h gamma Jq r_q,  k_q = r_q + h gamma k_v.
+    The lane stepper (lane_stepper.py) takes the same steps with the same functions.
     """
     # the scratch and counters are written without bounds checks: too short is bad input
     if (work.shape[0] < WORK_SIZE or piv.shape[0] < layout.NQ
@@ -301,28 +491,8 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
     piv = borrowed(piv)
     ny = layout.NY
     ndof = 3 if iprm[layout.I_RIGID] == 1 else 5
-    # scratch arrays as views of one buffer
-    nj = ndof * 2 * ndof
-    k = buf[:4 * ny].reshape((4, ny))  # stage increments
-    yst = buf[4 * ny:5 * ny]  # stage value
-    f = buf[5 * ny:6 * ny]
-    f0 = buf[6 * ny:7 * ny]  # dy/dt at y
-    ynew = buf[7 * ny:8 * ny]
-    fs0 = buf[8 * ny:9 * ny]  # scratch of the smooth Jacobian
-    fs = buf[9 * ny:10 * ny]
-    atol = buf[10 * ny:11 * ny]
-    o = 11 * ny
-    jac = buf[o:o + nj].reshape((ndof, 2 * ndof))  # d(accelerations)/d(q, qdot)
-    jac_contact = buf[o + nj:o + 2 * nj].reshape((ndof, 2 * ndof))
-    o += 2 * nj
-    smat = buf[o:o + ndof * ndof].reshape((ndof, ndof))  # Schur complement, LU-factored
-    o += ndof * ndof
-    uq = buf[o:o + ndof]
-    uv = buf[o + ndof:o + 2 * ndof]
-    rq = buf[o + 2 * ndof:o + 3 * ndof]
-    rv = buf[o + 3 * ndof:o + 4 * ndof]
-    o += 4 * ndof
-    prm_free = buf[o:o + layout.NP]  # for the smooth Jacobian (filled when it is refreshed)
+    k, yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, smat, lin, prm_free = scratch_views(
+        buf, ndof)
     absolute_tolerances(prm, iprm, tol, atol)
     couple = drive_mode(iprm[layout.I_DRIVE]) == MODE_COUPLE
 
@@ -333,8 +503,7 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
         return t, h, layout.STATUS_BAD_INPUT
     e_cur = stored_energy(t, y, prm, iprm, verts, drv)
     ecap = energy_step_tolerance(prm, tol)
-    # magnitude of the terms summed in the energy (2 c1 vol |F|^2 ~ 4 c1 vol): round-off
-    e_mag = 4.0 * prm[layout.P_C1] * prm[layout.P_VOL] if iprm[layout.I_RIGID] == 0 else 0.0
+    e_mag = energy_magnitude(prm, iprm)
 
     steps = 0
     just_rejected = False  # no growth right after a rejection (avoids accept/reject cycles)
@@ -344,36 +513,14 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
             return t, h, layout.STATUS_TOO_MANY_STEPS
         if h < H_MIN * max(1.0, abs(t)):
             return t, h, layout.STATUS_STEP_TOO_SMALL
-        hh = h
-        last = t + hh >= t_end
-        if last:
-            hh = t_end - t
-        hg = hh * GAMMA
+        hh, last, hg = trial_step(t, t_end, h)
         ok = True
         if not fresh:
-            age = smooth_age[0]
-            if age >= SMOOTH_REFRESH_MAX or (
-                    age >= SMOOTH_REFRESH
-                    and matrix_weight(jac_smooth, hg, ndof) >= MATRIX_NEGLIGIBLE):
-                contact_free(prm, prm_free)
-                if evaluate(t, y, prm_free, iprm, verts, drv, fs0)[0] > 0.0:
-                    smooth_jacobian(t, y, fs0, prm_free, iprm, verts, drv, ndof, yst, fs,
-                                    jac_smooth)
-                smooth_age[0] = 0
-            if contact_weight(y, prm, iprm, moments, hg) < MATRIX_NEGLIGIBLE:
-                _zero(jac_contact, ndof)  # in flight: the fields are too weak to matter
-            else:
-                ok = contact_jacobian(y, prm, iprm, verts, moments, ndof, jac_contact)
-            for i in range(ndof):
-                for j in range(2 * ndof):
-                    jac[i, j] = jac_contact[i, j] + jac_smooth[i, j]
+            ok = refresh_jacobian(t, y, prm, iprm, verts, drv, moments, hg, ndof, jac_smooth,
+                                  smooth_age, jac, jac_contact, prm_free, fs0, yst, fs)
             fresh = ok
         if ok:
-            for i in range(ndof):
-                for j in range(ndof):
-                    smat[i, j] = ((1.0 if i == j else 0.0) - hg * jac[i, ndof + j]
-                                  - hg * hg * jac[i, j])
-            ok = _lu_factor(smat, piv, ndof)
+            ok = factor_step_matrix(jac, smat, piv, hg, ndof)
         if ok:
             for s in range(4):
                 # stage value and its derivative (stage 0 reuses f(y))
@@ -381,70 +528,18 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
                     for i in range(ny):
                         f[i] = f0[i]
                 else:
-                    for i in range(ny):
-                        acc = y[i]
-                        for j in range(s):
-                            acc += ALPHA[s, j] * k[j, i]
-                        yst[i] = acc
+                    stage_value(s, y, k, yst)
                     if not evaluate(t + C[s] * hh, yst, prm, iprm, verts, drv, f)[0] > 0.0:
                         ok = False
                         break
                     if not _finite(f, ny):
                         ok = False
                         break
-                # (I - h gamma J) k_s = h f(Y_s) + h J sum_j gamma_sj k_j on (q, qdot);
-                # the other components (G, energy integrals) are explicit: k_s = h f.
-                for i in range(ndof):
-                    aq = 0.0
-                    av = 0.0
-                    for j in range(s):
-                        aq += GAMMAS[s, j] * k[j, layout.Q_X + i]
-                        av += GAMMAS[s, j] * k[j, layout.V_X + i]
-                    uq[i] = aq
-                    uv[i] = av
-                for i in range(ndof):
-                    acc = f[layout.V_X + i]
-                    for j in range(ndof):
-                        acc += jac[i, j] * uq[j] + jac[i, ndof + j] * uv[j]
-                    rq[i] = hh * (f[layout.Q_X + i] + uv[i])
-                    rv[i] = hh * acc
-                for i in range(ndof):
-                    acc = rv[i]
-                    for j in range(ndof):
-                        acc += hg * jac[i, j] * rq[j]
-                    uv[i] = acc
-                _lu_solve(smat, piv, ndof, uv)
-                for i in range(ny):
-                    k[s, i] = hh * f[i]
-                for i in range(ndof):
-                    k[s, layout.V_X + i] = uv[i]
-                    k[s, layout.Q_X + i] = rq[i] + hg * uv[i]
+                stage_increment(s, hh, hg, f, k, jac, smat, piv, ndof, lin)
         err = math.inf
         err_error_test = math.inf  # err before the energy test (for the counters)
         if ok:
-            err = 0.0
-            e_net = 0.0
-            for i in range(ny):
-                acc = y[i]
-                e = 0.0
-                for s in range(4):
-                    acc += B[s] * k[s, i]
-                    e += (B[s] - B_HAT[s]) * k[s, i]
-                ynew[i] = acc
-                if i >= layout.G_TH and i <= layout.G_CH and not couple:
-                    continue
-                if i == layout.Z_DISSIPATED or i == layout.Z_WORK:
-                    # the energy integrals: relative to this step's increment, never to
-                    # the running total (which would let their error grow with it)
-                    err = max(err, abs(e) / (atol[i] + tol * abs(acc - y[i])))
-                    e_net += e if i == layout.Z_WORK else -e
-                    continue
-                err = max(err, abs(e) / (atol[i] + tol * max(abs(y[i]), abs(acc))))
-            # work - dissipation, what the balance sees: mu_v |X|^2 is in both and
-            # cancels there, so it must not loosen this test
-            d_net = (ynew[layout.Z_WORK] - y[layout.Z_WORK]) - (
-                ynew[layout.Z_DISSIPATED] - y[layout.Z_DISSIPATED])
-            err = max(err, abs(e_net) / (atol[layout.Z_WORK] + tol * abs(d_net)))
+            err = error_estimate(y, k, ynew, atol, tol, couple)
             ok = math.isfinite(err)
         if ok and err <= 1.0:
             # the accepted state must be admissible too; its derivative starts the next step
@@ -456,22 +551,7 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
                 e_new = stored_energy(t + hh, ynew, prm, iprm, verts, drv)
                 ok = math.isfinite(e_new)
             if ok:
-                # the step's energy balance: what it created or lost, against a power
-                d_w = ynew[layout.Z_WORK] - y[layout.Z_WORK]
-                d_d = ynew[layout.Z_DISSIPATED] - y[layout.Z_DISSIPATED]
-                defect = e_new - e_cur - d_w + d_d
-                # round-off of the energy and of the running integrals (large in couple
-                # mode): without it a fast transient could drive h to underflow
-                floor = ROUNDOFF * (abs(e_new) + abs(e_cur) + e_mag + abs(ynew[layout.Z_WORK])
-                                    + abs(ynew[layout.Z_DISSIPATED]))
-                # energy created is held to ecap sqrt(h); energy lost (the damping of stiff
-                # contact modes a large L-stable step does not resolve) to LOSS_FACTOR x
-                cap = ecap * math.sqrt(hh) + floor
-                err_e = max(defect, -defect / LOSS_FACTOR) / cap
-                # below ENERGY_MIN_STEP the step resolves the contact's own relaxation;
-                # there the ordinary error test alone decides (no underflow spiral)
-                if hh > ENERGY_MIN_STEP or err_e <= 1.0:
-                    err = max(err, err_e)
+                err = energy_error(err, e_new, e_cur, y, ynew, hh, ecap, e_mag)
             if ok and err <= 1.0:
                 moments = new_moments
                 e_cur = e_new
@@ -485,21 +565,14 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
                 counters[COUNT_ACCEPTED] += 1
                 if err > err_error_test:
                     counters[COUNT_ENERGY_LIMITED] += 1
-                fac = GROW_MAX if err == 0.0 else min(GROW_MAX, SAFETY * err ** (-1.0 / 3.0))
-                if just_rejected:
-                    fac = min(fac, 1.0)
+                h = accepted_step(err, hh, h, last, just_rejected)
                 just_rejected = False
-                if not last or fac < 1.0:
-                    h = hh * max(SHRINK_MIN, fac)
                 continue
         counters[COUNT_REJECTED] += 1
         if ok and err_error_test <= 1.0:
             counters[COUNT_ENERGY_REJECTED] += 1
         just_rejected = True
-        if ok:
-            h = hh * max(SHRINK_MIN, min(1.0, SAFETY * err ** (-1.0 / 3.0)))
-        else:
-            h = hh * INADMISSIBLE_SHRINK
+        h = rejected_step(ok, err, hh)
     return t, h, layout.STATUS_OK
 
 

@@ -32,7 +32,8 @@ def _pull(f, finv_t, a):
     return mm(mtm(f, a), finv_t)
 
 
-@njit(cache=True, error_model="numpy")
+# inlined: the lane kernels need the right-hand side without calls (lanes.py)
+@njit(cache=True, error_model="numpy", inline="always")
 def contraction_rate(f, lp, q, c1, mu, muv):
     """Solve eq. (24) for the traceless X = dG/dt G^-1 in couple mode.
 

@@ -1,0 +1,471 @@
+"""The stepper of :mod:`integrator` for LANES bodies at once, their right-hand sides in lanes.
+
+Each lane holds one body and takes its own steps: its own step size, its own accept or
+reject, its own Jacobian refreshes, with the same functions as
+:func:`integrator.advance_body` in the same order, so every body's result is bit for bit
+the one advance_body gives (``tests/physics/test_lane_stepper.py``).  The lanes go in
+lockstep only where that pays: an integrator step evaluates the right-hand side at
+three stage values and at the new state, and each of those four evaluations is one call
+of :func:`lanes.evaluate_lanes` for all lanes, vectorized.  Between them each lane's own
+work (the Jacobian, the 5x5 solves, the error and energy tests) runs lane by lane.
+
+A lane whose body reaches the end of its interval (or fails) writes it back and takes the
+next body from the queue (work_queue.py) at once, so lanes idle only once the queue is
+empty.  A lane with nothing to do in a round (its step already rejected, or no body)
+is evaluated too and its result ignored: the vector code costs the same for all lanes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from contractile_gym.physics import layout
+from contractile_gym.physics.borrow import borrowed
+from contractile_gym.physics.drives import MODE_COUPLE, drive_mode
+from contractile_gym.physics.dynamics import evaluate
+from contractile_gym.physics.integrator import (
+    COUNT_ACCEPTED,
+    COUNT_ENERGY_LIMITED,
+    COUNT_ENERGY_REJECTED,
+    COUNT_REJECTED,
+    H_MIN,
+    N_COUNTERS,
+    C,
+    _failures,
+    _finite,
+    absolute_tolerances,
+    accepted_step,
+    energy_error,
+    energy_magnitude,
+    energy_step_tolerance,
+    error_estimate,
+    factor_step_matrix,
+    refresh_jacobian,
+    rejected_step,
+    stage_increment,
+    stage_value,
+    trial_step,
+)
+from contractile_gym.physics.lanes import (
+    LANES,
+    N_ROWS,
+    NM,
+    R_D,
+    R_MOM,
+    R_P,
+    R_T,
+    R_Y,
+    R_YDOT,
+    evaluate_lanes,
+)
+from contractile_gym.physics.observation import stored_energy
+from contractile_gym.physics.work_queue import claim_next
+
+# a lane's scalars between the phases of a step (columns of `lf` and `li`)
+F_T, F_T_END, F_H, F_HH, F_HG, F_E_CUR, F_ECAP, F_EMAG, F_ERR, F_ERR_TEST = range(10)
+NF = 10
+I_BODY, I_STEPS, I_JUST_REJECTED, I_FRESH, I_LAST, I_OK, I_STATUS = range(7)
+NIL = 7
+NO_BODY = -1
+
+
+def lanes_fit(iprm: np.ndarray) -> bool:
+    """Whether a batch with these integer parameter rows can be stepped in lanes: soft
+    disks that share them (exponents and drive kind are constants of a block)."""
+    return bool(len(iprm) >= 2 and iprm[0, layout.I_SHAPE] == layout.SHAPE_DISK
+                and iprm[0, layout.I_RIGID] == 0 and (iprm == iprm[0]).all())
+
+
+# each lane's scratch: advance_body's (integrator.scratch_views, ndof 5), one array per
+# kind with the lane first, so that a lane's view is an index, not a reshape
+@njit(cache=True, error_model="numpy", inline="always")
+def _lane_scratch():
+    ny = layout.NY
+    nq = layout.NQ
+    return (np.zeros((LANES, 4, ny)), np.zeros((LANES, ny)), np.zeros((LANES, ny)),
+            np.zeros((LANES, ny)), np.zeros((LANES, ny)), np.zeros((LANES, ny)),
+            np.zeros((LANES, ny)), np.zeros((LANES, ny)), np.zeros((LANES, nq, 2 * nq)),
+            np.zeros((LANES, nq, 2 * nq)), np.zeros((LANES, nq, nq)), np.zeros((LANES, 4, nq)),
+            np.zeros((LANES, layout.NP)))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _borrow_scratch(sc):
+    return (borrowed(sc[0]), borrowed(sc[1]), borrowed(sc[2]), borrowed(sc[3]),
+            borrowed(sc[4]), borrowed(sc[5]), borrowed(sc[6]), borrowed(sc[7]),
+            borrowed(sc[8]), borrowed(sc[9]), borrowed(sc[10]), borrowed(sc[11]),
+            borrowed(sc[12]))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _views(sc, lane):
+    """(k, yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, smat, lin, prm_free) of a lane."""
+    return (sc[0][lane], sc[1][lane], sc[2][lane], sc[3][lane], sc[4][lane], sc[5][lane],
+            sc[6][lane], sc[7][lane], sc[8][lane], sc[9][lane], sc[10][lane], sc[11][lane],
+            sc[12][lane])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _zero_lane(sc, lane):
+    for a in (sc[1], sc[2], sc[3], sc[4], sc[5], sc[6], sc[7], sc[12]):
+        for i in range(a.shape[1]):
+            a[lane, i] = 0.0
+    for a in (sc[0], sc[8], sc[9], sc[10], sc[11]):
+        for i in range(a.shape[1]):
+            for j in range(a.shape[2]):
+                a[lane, i, j] = 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _store_moments(row, moments):
+    dmin, m_rep, m_adh, m_damp, m_fric = moments
+    row[0] = dmin
+    for i in range(6):
+        row[1 + i] = m_rep[i]
+        row[7 + i] = m_adh[i]
+        row[13 + i] = m_damp[i]
+        row[19 + i] = m_fric[i]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _moments_of(row):
+    return (row[0], (row[1], row[2], row[3], row[4], row[5], row[6]),
+            (row[7], row[8], row[9], row[10], row[11], row[12]),
+            (row[13], row[14], row[15], row[16], row[17], row[18]),
+            (row[19], row[20], row[21], row[22], row[23], row[24]))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _to_block(block, row, lane, v, n):
+    for i in range(n):
+        block[(row + i) * LANES + lane] = v[i]
+
+
+@njit(cache=True, error_model="numpy")
+def _start(lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h, counters, smooth_age,
+           block, lf, li, lmom, ys, counts, ages, sc, piv):
+    """Put body b into the lane as advance_body starts it; False if it cannot start
+    (its status is then set, as advance_body's would be)."""
+    y = ys[lane]
+    for i in range(layout.NY):
+        y[i] = state[b, i]
+    for i in range(N_COUNTERS):
+        counts[lane, i] = counters[b, i]
+    ages[lane] = smooth_age[b]
+    _zero_lane(sc, lane)  # as integrator.scratch gives it
+    k, yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, smat, lin, prm_free = _views(sc, lane)
+    absolute_tolerances(prm[b], iprm[b], tol, atol)
+    li[lane, I_BODY] = b
+    lf[lane, F_T] = t[b]
+    lf[lane, F_T_END] = t_end[b]
+    lf[lane, F_H] = h[b]
+    if not _finite(y, layout.NY) or not (h[b] > 0.0) or not math.isfinite(t_end[b]):
+        li[lane, I_STATUS] = layout.STATUS_BAD_INPUT
+        return False
+    moments = evaluate(t[b], y, prm[b], iprm[b], verts[b], drive[b], f0)
+    if not moments[0] > 0.0 or not _finite(f0, layout.NY):
+        li[lane, I_STATUS] = layout.STATUS_BAD_INPUT
+        return False
+    _store_moments(lmom[lane], moments)
+    lf[lane, F_E_CUR] = stored_energy(t[b], y, prm[b], iprm[b], verts[b], drive[b])
+    lf[lane, F_ECAP] = energy_step_tolerance(prm[b], tol)
+    lf[lane, F_EMAG] = energy_magnitude(prm[b], iprm[b])
+    li[lane, I_STEPS] = 0
+    li[lane, I_JUST_REJECTED] = 0
+    li[lane, I_FRESH] = 0
+    li[lane, I_STATUS] = layout.STATUS_OK
+    # the block's per-body rows, and an admissible state for the rounds it sits out
+    _to_block(block, R_Y, lane, y, layout.NY)
+    block[R_T * LANES + lane] = t[b]
+    _to_block(block, R_P, lane, prm[b], layout.NP)
+    _to_block(block, R_D, lane, drive[b], layout.ND)
+    return True
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _finish(lane, t, h, status, state, counters, smooth_age, lf, li, ys, counts, ages):
+    """Write the lane's body back (as advance_body's caller does) and free the lane."""
+    b = li[lane, I_BODY]
+    for i in range(layout.NY):
+        state[b, i] = ys[lane, i]
+    for i in range(N_COUNTERS):
+        counters[b, i] = counts[lane, i]
+    smooth_age[b] = ages[lane]
+    t[b] = lf[lane, F_T]
+    h[b] = lf[lane, F_H]
+    status[b] = li[lane, I_STATUS]
+    li[lane, I_BODY] = NO_BODY
+
+
+# below this many lanes to evaluate, one by one is cheaper than all LANES in vectors
+FEW_LANES = 2
+
+
+@njit(cache=True, error_model="numpy")
+def _evaluate(block, li, open_lanes, iprm, verts, ys, sc):
+    """The right-hand side at the block's states of the lanes whose step goes on (I_OK):
+    in vectors for all lanes, or, when only a few need it, lane by lane with
+    dynamics.evaluate (the same numbers; the tail of a call, when the queue is empty)."""
+    need = 0
+    for lane in range(open_lanes):
+        need += li[lane, I_OK] != 0
+    if need > FEW_LANES:
+        evaluate_lanes(block, iprm[0])
+        return
+    for lane in range(open_lanes):
+        if li[lane, I_OK] == 0:
+            continue
+        b = li[lane, I_BODY]
+        k, yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, smat, lin, prm_free = (
+            _views(sc, lane))
+        for i in range(layout.NY):
+            yst[i] = block[(R_Y + i) * LANES + lane]  # (the stage value or the new state)
+        _evaluate_one(block, lane, yst, iprm[b], verts[b], f)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _evaluate_one(block, lane, y, iprm, verts, f):
+    o = R_P * LANES + lane
+    prm = np.empty(layout.NP)
+    drv = np.empty(layout.ND)
+    for i in range(layout.NP):
+        prm[i] = block[o + i * LANES]
+    for i in range(layout.ND):
+        drv[i] = block[(R_D + i) * LANES + lane]
+    moments = evaluate(block[R_T * LANES + lane], y, prm, iprm, verts, drv, f)
+    m = np.empty(NM)
+    _store_moments(m, moments)
+    for i in range(NM):
+        block[(R_MOM + i) * LANES + lane] = m[i]
+    for i in range(layout.NY):
+        block[(R_YDOT + i) * LANES + lane] = f[i]
+
+
+@njit(cache=True, error_model="numpy")
+def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters,
+         max_steps, jac_smooth, smooth_age, block, lf, li, lmom, ys, counts, ages, sc, piv):
+    """Step bodies from the queue in the lanes until the queue is empty and every lane
+    is done.  ``fill``: how many lanes to fill at the start (the rest as bodies end)."""
+    # borrowed: the caller holds all of these for the call (no reference counting)
+    t = borrowed(t)
+    t_end = borrowed(t_end)
+    state = borrowed(state)
+    prm = borrowed(prm)
+    iprm = borrowed(iprm)
+    verts = borrowed(verts)
+    drive = borrowed(drive)
+    h = borrowed(h)
+    status = borrowed(status)
+    counters = borrowed(counters)
+    jac_smooth = borrowed(jac_smooth)
+    smooth_age = borrowed(smooth_age)
+    block = borrowed(block)
+    lf = borrowed(lf)
+    li = borrowed(li)
+    lmom = borrowed(lmom)
+    ys = borrowed(ys)
+    counts = borrowed(counts)
+    ages = borrowed(ages)
+    sc = _borrow_scratch(sc)
+    piv = borrowed(piv)
+    n = state.shape[0]
+    ny = layout.NY
+    couple = drive_mode(iprm[0, layout.I_DRIVE]) == MODE_COUPLE
+    open_lanes = fill  # lanes that may take a body
+    for lane in range(LANES):
+        li[lane, I_BODY] = NO_BODY
+    while True:
+        # 1. each lane: the next body where its own is done, then its step up to stage 1
+        busy = 0
+        for lane in range(open_lanes):
+            while True:
+                if li[lane, I_BODY] != NO_BODY:
+                    tl = lf[lane, F_T]
+                    hl = lf[lane, F_H]
+                    if not tl < lf[lane, F_T_END]:
+                        li[lane, I_STATUS] = layout.STATUS_OK
+                    elif li[lane, I_STEPS] >= max_steps:
+                        li[lane, I_STATUS] = layout.STATUS_TOO_MANY_STEPS
+                    elif hl < H_MIN * max(1.0, abs(tl)):
+                        li[lane, I_STATUS] = layout.STATUS_STEP_TOO_SMALL
+                    else:
+                        break  # it steps on
+                    _finish(lane, t, h, status, state, counters, smooth_age, lf, li, ys,
+                            counts, ages)
+                b = claim_next(next_body)
+                while b < n and status[b] != layout.STATUS_OK:
+                    b = claim_next(next_body)
+                if b >= n:
+                    break  # the lane stays empty
+                if not _start(lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h,
+                              counters, smooth_age, block, lf, li, lmom, ys, counts, ages,
+                              sc, piv):
+                    _finish(lane, t, h, status, state, counters, smooth_age, lf, li, ys,
+                            counts, ages)
+            b = li[lane, I_BODY]
+            li[lane, I_OK] = 0
+            if b == NO_BODY:
+                continue
+            busy += 1
+            y = ys[lane]
+            k, yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, smat, lin, prm_free = (
+                _views(sc, lane))
+            tl = lf[lane, F_T]
+            hh, last, hg = trial_step(tl, lf[lane, F_T_END], lf[lane, F_H])
+            lf[lane, F_HH] = hh
+            lf[lane, F_HG] = hg
+            li[lane, I_LAST] = last
+            ok = True
+            if li[lane, I_FRESH] == 0:
+                ok = refresh_jacobian(tl, y, prm[b], iprm[b], verts[b], drive[b],
+                                      _moments_of(lmom[lane]), hg, 5, jac_smooth[b],
+                                      ages[lane:lane + 1], jac, jac_contact, prm_free, fs0, yst,
+                                      fs)
+                li[lane, I_FRESH] = ok
+            if ok:
+                ok = factor_step_matrix(jac, smat, piv[lane], hg, 5)
+            if ok:
+                for i in range(ny):
+                    f[i] = f0[i]
+                stage_increment(0, hh, hg, f, k, jac, smat, piv[lane], 5, lin)
+                stage_value(1, y, k, yst)
+                _to_block(block, R_Y, lane, yst, ny)
+                block[R_T * LANES + lane] = tl + C[1] * hh
+            li[lane, I_OK] = ok
+        if busy == 0:
+            return
+        # 2. stages 1-3: the right-hand sides in lanes, then each lane's solve
+        for s in range(1, 4):
+            _evaluate(block, li, open_lanes, iprm, verts, ys, sc)
+            for lane in range(open_lanes):
+                if li[lane, I_OK] == 0:
+                    continue
+                k, yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, smat, lin, prm_free = (
+                    _views(sc, lane))
+                ok = block[R_MOM * LANES + lane] > 0.0
+                if ok:
+                    for i in range(ny):
+                        f[i] = block[(R_YDOT + i) * LANES + lane]
+                    ok = _finite(f, ny)
+                if ok:
+                    hh = lf[lane, F_HH]
+                    stage_increment(s, hh, lf[lane, F_HG], f, k, jac, smat, piv[lane], 5, lin)
+                    if s < 3:
+                        stage_value(s + 1, ys[lane], k, yst)
+                        _to_block(block, R_Y, lane, yst, ny)
+                        block[R_T * LANES + lane] = lf[lane, F_T] + C[s + 1] * hh
+                li[lane, I_OK] = ok
+        # 3. the error test; where it passes, the new state goes into the block
+        passed = 0
+        for lane in range(open_lanes):
+            if li[lane, I_BODY] == NO_BODY:
+                continue
+            lf[lane, F_ERR] = math.inf
+            lf[lane, F_ERR_TEST] = math.inf  # err before the energy test (the counters)
+            if li[lane, I_OK] == 0:
+                continue
+            k, yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, smat, lin, prm_free = (
+                _views(sc, lane))
+            err = error_estimate(ys[lane], k, ynew, atol, tol, couple)
+            lf[lane, F_ERR] = err
+            ok = math.isfinite(err)
+            li[lane, I_OK] = ok
+            if ok and err <= 1.0:
+                _to_block(block, R_Y, lane, ynew, ny)
+                block[R_T * LANES + lane] = lf[lane, F_T] + lf[lane, F_HH]
+                passed += 1
+        if passed > 0:
+            _evaluate(block, li, open_lanes, iprm, verts, ys, sc)
+        # 4. each lane: the new state's energy test, then accept or reject
+        for lane in range(open_lanes):
+            b = li[lane, I_BODY]
+            if b == NO_BODY:
+                continue
+            y = ys[lane]
+            k, yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, smat, lin, prm_free = (
+                _views(sc, lane))
+            ok = li[lane, I_OK] != 0
+            err = lf[lane, F_ERR]
+            err_error_test = lf[lane, F_ERR_TEST]
+            hh = lf[lane, F_HH]
+            tl = lf[lane, F_T]
+            if ok and err <= 1.0:
+                ok = block[R_MOM * LANES + lane] > 0.0
+                if ok:
+                    for i in range(ny):
+                        f[i] = block[(R_YDOT + i) * LANES + lane]
+                    ok = _finite(f, ny)
+                e_cur = lf[lane, F_E_CUR]
+                e_new = e_cur
+                err_error_test = err
+                if ok:
+                    e_new = stored_energy(tl + hh, ynew, prm[b], iprm[b], verts[b], drive[b])
+                    ok = math.isfinite(e_new)
+                if ok:
+                    err = energy_error(err, e_new, e_cur, y, ynew, hh, lf[lane, F_ECAP],
+                                       lf[lane, F_EMAG])
+                if ok and err <= 1.0:
+                    for i in range(NM):
+                        lmom[lane, i] = block[(R_MOM + i) * LANES + lane]
+                    lf[lane, F_E_CUR] = e_new
+                    li[lane, I_FRESH] = 0
+                    ages[lane] += 1
+                    last = li[lane, I_LAST] != 0
+                    lf[lane, F_T] = lf[lane, F_T_END] if last else tl + hh
+                    for i in range(ny):
+                        y[i] = ynew[i]
+                        f0[i] = f[i]
+                    li[lane, I_STEPS] += 1
+                    counts[lane, COUNT_ACCEPTED] += 1
+                    if err > err_error_test:
+                        counts[lane, COUNT_ENERGY_LIMITED] += 1
+                    lf[lane, F_H] = accepted_step(err, hh, lf[lane, F_H], last,
+                                                  li[lane, I_JUST_REJECTED] != 0)
+                    li[lane, I_JUST_REJECTED] = 0
+                    continue
+            counts[lane, COUNT_REJECTED] += 1
+            if ok and err_error_test <= 1.0:
+                counts[lane, COUNT_ENERGY_REJECTED] += 1
+            li[lane, I_JUST_REJECTED] = 1
+            lf[lane, F_H] = rejected_step(ok, err, hh)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def advance_in_lanes(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h,
+                     status, counters, max_steps, jac_smooth, smooth_age):
+    """One worker: LANES lanes fed from the queue ``next_body`` (its arrays allocated here,
+    so that :func:`_run`'s borrowed views stay valid)."""
+    block = np.zeros(N_ROWS * LANES)
+    lf = np.zeros((LANES, NF))
+    li = np.zeros((LANES, NIL), np.int64)
+    lmom = np.zeros((LANES, NM))
+    ys = np.zeros((LANES, layout.NY))
+    counts = np.zeros((LANES, N_COUNTERS), np.int64)
+    ages = np.zeros(LANES, np.int64)
+    sc = _lane_scratch()
+    piv = np.zeros((LANES, layout.NQ), np.int64)
+    _run(next_body, min(max(fill, 1), LANES), t, t_end, state, prm, iprm, verts, drive, tol,
+         h, status, counters, max_steps, jac_smooth, smooth_age, block, lf, li, lmom, ys,
+         counts, ages, sc, piv)
+
+
+@njit(cache=True, error_model="numpy", parallel=True)
+def advance_lanes(t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters,
+                  max_steps, jac_smooth, smooth_age, lane_fill):
+    """:func:`integrator.advance_parallel` in lanes: every body b from t[b] to t_end[b];
+    returns the failed count.  The bodies must fit (:func:`lanes_fit`).  ``lane_fill``:
+    lanes a worker fills (1..LANES; bodies / threads spreads a small batch over the
+    threads)."""
+    n = state.shape[0]
+    fill = min(max(lane_fill, 1), LANES)
+    next_body = np.zeros(1, np.int64)
+    # one worker per `fill` bodies: each thread's first worker drains the queue, its others
+    # find it empty (the thread count itself is not a constant numba can cache)
+    for _ in prange((n + fill - 1) // fill):
+        if next_body[0] < n:  # only a shortcut: the queue decides
+            advance_in_lanes(next_body, fill, t, t_end, state, prm, iprm, verts, drive,
+                             tol, h, status, counters, max_steps, jac_smooth, smooth_age)
+    return _failures(status)

@@ -1,0 +1,344 @@
+"""The right-hand side of LANES soft disks at once, in SIMD lanes.
+
+A *block* holds LANES bodies component-major: one float64 array in which every quantity
+is a row of LANES numbers (``block[row * LANES + lane]``).  The kernels loop over the
+lanes innermost, and each loop body is the scalar code of :mod:`dynamics` inlined
+(arithmetic only), so LLVM's loop vectorizer runs it on 4 lanes per instruction (AVX2
+``ymm``; this CPU's 512-bit ``zmm`` code ran slower, benchmarks/README.md "Lanes").
+The operations of a lane are those of :func:`dynamics.evaluate` in the same order, so the
+results are bit for bit the same (``tests/physics/test_lanes.py``).
+
+What the vectorizer needs, and why the code looks as it does:
+
+* one array for everything: rows at constant offsets, so it can prove that no store of
+  one row overwrites a load of another (separate arrays would need run-time checks);
+* no calls that stay calls and no inner loops in a lane loop: the Legendre recurrence of
+  the disk moments runs with the lanes innermost (its length is the exponent, the same
+  for every lane of a block), and what has loops or library calls (a prescribed G(t),
+  the trapezoidal rule of a disk far from the support) runs lane by lane;
+* the drive mode a compile-time constant of each loop (one kernel per mode), so the loop
+  body has no branch on it;
+* tuple results stored element by element (a tuple indexed by a loop variable is a
+  ``switch``, which stops the vectorizer).
+
+Bodies of a block share their integer parameters (``iprm``: shape, exponents, drive
+kind); the float parameters and the drive are per lane.  Soft disks only: the stepper
+takes polygons and rigid bodies one by one (:mod:`integrator`).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from contractile_gym.physics import layout
+from contractile_gym.physics.boundary_integrals import (
+    _CIRCLE_TRAP_RATIO,
+    _TWO_PI,
+    _circle_u_trap,
+    _reciprocal,
+)
+from contractile_gym.physics.contact import disk_moments_from
+from contractile_gym.physics.drives import (
+    MODE_COUPLE,
+    MODE_FROZEN,
+    MODE_PRESCRIBED,
+    drive_mode,
+    prescribed_contraction,
+)
+from contractile_gym.physics.dynamics import body_matrices, rhs_terms
+from contractile_gym.physics.kinematics import matrix_of
+from contractile_gym.physics.linalg2 import mtv
+
+LANES = 8  # 2 vectors of 4: measured faster than 4 or 16 lanes (benchmarks/README.md)
+NM = 25  # a moments tuple flattened: dmin, then 6 each of repulsion, adhesion, damping, friction
+
+# --- rows of a block -------------------------------------------------------------------
+R_Y = 0  # the state the right-hand side is evaluated at (NY rows)
+R_T = R_Y + layout.NY  # its time
+R_P = R_T + 1  # float parameters (NP rows)
+R_D = R_P + layout.NP  # drive parameters (ND rows)
+R_YDOT = R_D + layout.ND  # out: dy/dt (NY rows)
+R_MOM = R_YDOT + layout.NY  # out: the moments (NM rows: dmin, m_rep, m_adh, m_damp, m_fric)
+R_GEO = R_MOM + NM  # scratch: the disk's rho, ex, ey
+R_LEG = R_GEO + 3  # scratch: the Legendre recurrence (s, x, 1/s, P_{n}, P_{n-1}, P_{n-2}, s^-n)
+R_FIELD = R_LEG + 7  # scratch: the moments of one exponent (6 rows)
+R_DRIVE = R_FIELD + 6  # scratch: a prescribed G and X (8 rows)
+N_ROWS = R_DRIVE + 8
+M_REP = R_MOM + 1
+M_ADH = M_REP + 6
+M_DAMP = M_ADH + 6
+M_FRIC = M_DAMP + 6
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _state(block, lane):
+    o = R_Y * LANES + lane
+    return (block[o], block[o + LANES], block[o + 2 * LANES], block[o + 3 * LANES],
+            block[o + 4 * LANES], block[o + 5 * LANES], block[o + 6 * LANES],
+            block[o + 7 * LANES], block[o + 8 * LANES], block[o + 9 * LANES],
+            block[o + 10 * LANES], block[o + 11 * LANES], block[o + 12 * LANES],
+            block[o + 13 * LANES], block[o + 14 * LANES])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _params(block, lane):
+    o = R_P * LANES + lane
+    return (block[o], block[o + LANES], block[o + 2 * LANES], block[o + 3 * LANES],
+            block[o + 4 * LANES], block[o + 5 * LANES], block[o + 6 * LANES],
+            block[o + 7 * LANES], block[o + 8 * LANES], block[o + 9 * LANES],
+            block[o + 10 * LANES], block[o + 11 * LANES], block[o + 12 * LANES],
+            block[o + 13 * LANES], block[o + 14 * LANES], block[o + 15 * LANES],
+            block[o + 16 * LANES], block[o + 17 * LANES], block[o + 18 * LANES],
+            block[o + 19 * LANES], block[o + 20 * LANES], block[o + 21 * LANES],
+            block[o + 22 * LANES])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _drive(block, lane):
+    o = R_D * LANES + lane
+    return (block[o], block[o + LANES], block[o + 2 * LANES], block[o + 3 * LANES],
+            block[o + 4 * LANES], block[o + 5 * LANES], block[o + 6 * LANES],
+            block[o + 7 * LANES], block[o + 8 * LANES])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _six(block, row, lane):
+    o = row * LANES + lane
+    return (block[o], block[o + LANES], block[o + 2 * LANES], block[o + 3 * LANES],
+            block[o + 4 * LANES], block[o + 5 * LANES])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _put_six(block, row, lane, m):
+    o = row * LANES + lane
+    block[o] = m[0]
+    block[o + LANES] = m[1]
+    block[o + 2 * LANES] = m[2]
+    block[o + 3 * LANES] = m[3]
+    block[o + 4 * LANES] = m[4]
+    block[o + 5 * LANES] = m[5]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _put_four(block, row, lane, m):
+    o = row * LANES + lane
+    block[o] = m[0]
+    block[o + LANES] = m[1]
+    block[o + 2 * LANES] = m[2]
+    block[o + 3 * LANES] = m[3]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _four(block, row, lane):
+    o = row * LANES + lane
+    return (block[o], block[o + LANES], block[o + 2 * LANES], block[o + 3 * LANES])
+
+
+@njit(cache=True, error_model="numpy")
+def _geometry(block):
+    """dmin (into the moments' first row) and the disk's rho and nearest direction."""
+    for lane in range(LANES):
+        y = _state(block, lane)
+        prm = _params(block, lane)
+        r, u, pm, pd = body_matrices(y, False)
+        # contact.support_frame, min_distance and _disk_geometry, in their order
+        n = (prm[layout.P_NX], prm[layout.P_NY])
+        dc = (y[layout.Q_X] - prm[layout.P_OX]) * n[0] + (y[layout.Q_Y] - prm[layout.P_OY]) * n[1]
+        a = mtv(pm, n)
+        na = math.sqrt(a[0] * a[0] + a[1] * a[1])
+        rho = prm[layout.P_RADIUS] * na
+        # a soft body with chi <= 0 is inadmissible (dynamics.INADMISSIBLE)
+        block[R_MOM * LANES + lane] = dc - rho if y[layout.Q_CH] > 0.0 else -1.0
+        block[R_GEO * LANES + lane] = rho
+        block[(R_GEO + 1) * LANES + lane] = -a[0] / na
+        block[(R_GEO + 2) * LANES + lane] = -a[1] / na
+
+
+@njit(cache=True, error_model="numpy")
+def _field(block, k):
+    """Disk moments of d^-k of every lane into the R_FIELD rows
+    (boundary_integrals.circle_moments and contact._disk_moments, lane by lane in order)."""
+    leg = R_LEG * LANES
+    for lane in range(LANES):
+        dmin = block[R_MOM * LANES + lane]
+        rho = block[R_GEO * LANES + lane]
+        s = math.sqrt(dmin * (dmin + 2.0 * rho))
+        inv_s = 1.0 / s
+        block[leg + lane] = s
+        block[leg + LANES + lane] = (dmin + rho) / s
+        block[leg + 2 * LANES + lane] = inv_s
+        block[leg + 3 * LANES + lane] = 1.0  # P_0
+        block[leg + 4 * LANES + lane] = 0.0
+        block[leg + 5 * LANES + lane] = 0.0
+        block[leg + 6 * LANES + lane] = inv_s
+    for n in range(k - 1):  # P_{n+1} from P_n, P_{n-1}
+        rec = _reciprocal(n + 1)
+        for lane in range(LANES):
+            x = block[leg + LANES + lane]
+            p_km1 = block[leg + 3 * LANES + lane]
+            p_km2 = block[leg + 4 * LANES + lane]
+            block[leg + 5 * LANES + lane] = p_km2
+            block[leg + 4 * LANES + lane] = p_km1
+            block[leg + 3 * LANES + lane] = ((2 * n + 1) * x * p_km1 - n * p_km2) * rec
+            block[leg + 6 * LANES + lane] *= block[leg + 2 * LANES + lane]
+    for lane in range(LANES):
+        dmin = block[R_MOM * LANES + lane]
+        rho = block[R_GEO * LANES + lane]
+        s = block[leg + lane]
+        pow_k = block[leg + 6 * LANES + lane]
+        j_k = _TWO_PI * block[leg + 3 * LANES + lane] * pow_k
+        pow_km1 = pow_k * s
+        j_km1 = _TWO_PI * block[leg + 4 * LANES + lane] * pow_km1 if k >= 2 else _TWO_PI
+        inv_rho = 1.0 / rho
+        u1_k = (j_km1 - dmin * j_k) * inv_rho
+        if k >= 2:
+            j_km2 = _TWO_PI * block[leg + 5 * LANES + lane] * pow_km1 * s if k >= 3 else _TWO_PI
+            u1_km1 = (j_km2 - dmin * j_km1) * inv_rho
+        else:
+            u1_km1 = _TWO_PI
+        u2_k = (u1_km1 - dmin * u1_k) * inv_rho
+        _put_six(block, R_FIELD, lane, disk_moments_from(
+            block[(R_P + layout.P_RADIUS) * LANES + lane], j_k, u1_k, u2_k,
+            block[(R_GEO + 1) * LANES + lane], block[(R_GEO + 2) * LANES + lane]))
+    # far from the support circle_moments takes the trapezoidal rule: lane by lane
+    for lane in range(LANES):
+        dmin = block[R_MOM * LANES + lane]
+        rho = block[R_GEO * LANES + lane]
+        if dmin > _CIRCLE_TRAP_RATIO * rho:
+            j_k = _TWO_PI * block[leg + 3 * LANES + lane] * block[leg + 6 * LANES + lane]
+            u1, u2 = _circle_u_trap(dmin, rho, k)
+            _put_six(block, R_FIELD, lane, disk_moments_from(
+                block[(R_P + layout.P_RADIUS) * LANES + lane], j_k, u1, u2,
+                block[(R_GEO + 1) * LANES + lane], block[(R_GEO + 2) * LANES + lane]))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _keep_field(block, row, beta_row):
+    """The R_FIELD moments into ``row`` where the lane's coefficient is not zero, else zeros."""
+    for lane in range(LANES):
+        on = block[beta_row * LANES + lane] != 0.0
+        m = _six(block, R_FIELD, lane)
+        _put_six(block, row, lane, m if on else (0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _any_nonzero(block, row):
+    for lane in range(LANES):
+        if block[row * LANES + lane] != 0.0:
+            return True
+    return False
+
+
+@njit(cache=True, error_model="numpy")
+def _moments(block, k_rep, k_adh, k_damp, k_fric):
+    """contact.field_moments of every lane (zeros for absent fields)."""
+    _field(block, k_rep)
+    for lane in range(LANES):
+        _put_six(block, M_REP, lane, _six(block, R_FIELD, lane))
+    beta_a = R_P + layout.P_BETA_A
+    beta_d = R_P + layout.P_BETA_D
+    beta_f = R_P + layout.P_BETA_F
+    if _any_nonzero(block, beta_a):
+        _field(block, k_adh)
+    _keep_field(block, M_ADH, beta_a)
+    # friction with damping's exponent shares its moments (the same numbers either way)
+    shared = k_fric == k_damp
+    if _any_nonzero(block, beta_d) or (shared and _any_nonzero(block, beta_f)):
+        _field(block, k_damp)
+    _keep_field(block, M_DAMP, beta_d)
+    if shared:
+        _keep_field(block, M_FRIC, beta_f)
+        return
+    if _any_nonzero(block, beta_f):
+        _field(block, k_fric)
+    _keep_field(block, M_FRIC, beta_f)
+
+
+@njit(cache=True, error_model="numpy")
+def _prescribed_drive(block, kind):
+    """G(t) and X of a prescribed drive, lane by lane (branches and library calls)."""
+    for lane in range(LANES):
+        g, x = prescribed_contraction(block[R_T * LANES + lane], kind, _drive(block, lane))
+        _put_four(block, R_DRIVE, lane, g)
+        _put_four(block, R_DRIVE + 4, lane, x)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _rhs_lanes(block, mode):
+    for lane in range(LANES):
+        y = _state(block, lane)
+        prm = _params(block, lane)
+        r, u, pm, pd = body_matrices(y, False)
+        moments = (block[R_MOM * LANES + lane], _six(block, M_REP, lane),
+                   _six(block, M_ADH, lane), _six(block, M_DAMP, lane),
+                   _six(block, M_FRIC, lane))
+        if mode == MODE_PRESCRIBED:
+            g = _four(block, R_DRIVE, lane)
+            x = _four(block, R_DRIVE + 4, lane)
+        else:  # dynamics.drive_shape
+            g = matrix_of(y[layout.G_TH], y[layout.G_KA], y[layout.G_CH])
+            x = (0.0, 0.0, 0.0, 0.0)
+        d = rhs_terms(block[R_T * LANES + lane], y, prm, False, mode, _drive(block, lane),
+                      moments, r, u, pm, pd, g, x)
+        o = R_YDOT * LANES + lane
+        block[o] = d[0]
+        block[o + LANES] = d[1]
+        block[o + 2 * LANES] = d[2]
+        block[o + 3 * LANES] = d[3]
+        block[o + 4 * LANES] = d[4]
+        block[o + 5 * LANES] = d[5]
+        block[o + 6 * LANES] = d[6]
+        block[o + 7 * LANES] = d[7]
+        block[o + 8 * LANES] = d[8]
+        block[o + 9 * LANES] = d[9]
+        block[o + 10 * LANES] = d[10]
+        block[o + 11 * LANES] = d[11]
+        block[o + 12 * LANES] = d[12]
+        block[o + 13 * LANES] = d[13]
+        block[o + 14 * LANES] = d[14]
+
+
+# one kernel per drive mode: the mode is then a constant inside the vectorized loop
+@njit(cache=True, error_model="numpy")
+def _rhs_couple(block):
+    _rhs_lanes(block, MODE_COUPLE)
+
+
+@njit(cache=True, error_model="numpy")
+def _rhs_prescribed(block):
+    _rhs_lanes(block, MODE_PRESCRIBED)
+
+
+@njit(cache=True, error_model="numpy")
+def _rhs_frozen(block):
+    _rhs_lanes(block, MODE_FROZEN)
+
+
+@njit(cache=True, error_model="numpy")
+def evaluate_lanes(block, iprm):
+    """:func:`dynamics.evaluate` of every lane of ``block``: dy/dt into the R_YDOT rows and
+    the moments into the R_MOM rows (row R_MOM: dmin; not positive: inadmissible, and
+    then the lane's other outputs are meaningless, as evaluate's are).
+
+    The lanes are soft disks sharing ``iprm``; a lane a stepper has no body for holds any
+    admissible state (its results are computed and ignored).
+    """
+    _geometry(block)
+    _moments(block, iprm[layout.I_NU_R], iprm[layout.I_NU_A], iprm[layout.I_NU_D],
+             iprm[layout.I_NU_F])
+    kind = iprm[layout.I_DRIVE]
+    mode = drive_mode(kind)
+    if mode == MODE_PRESCRIBED:
+        _prescribed_drive(block, kind)
+        _rhs_prescribed(block)
+    elif mode == MODE_COUPLE:
+        _rhs_couple(block)
+    else:
+        _rhs_frozen(block)
+
+
+def supports(iprm) -> bool:
+    """Whether bodies with these integer parameters can be stepped in lanes."""
+    return int(iprm[layout.I_SHAPE]) == layout.SHAPE_DISK and int(iprm[layout.I_RIGID]) == 0

@@ -1,0 +1,147 @@
+"""The lane right-hand side (physics/lanes.py) against dynamics.evaluate, bit for bit.
+
+Every lane must get the very numbers the scalar evaluate gives its state: the stepper in
+lanes is then the scalar stepper, body by body.  The states cover the disk's regimes
+(near the support: the Legendre forms; far: the trapezoidal rule; at or through it, and
+chi <= 0: inadmissible), every drive kind, and lanes whose field coefficients differ
+(some zero, some not).
+"""
+
+from __future__ import annotations
+
+import platform
+
+import numpy as np
+import pytest
+from numba import njit, types
+
+from contractile_gym.physics import lanes, layout
+from contractile_gym.physics.dynamics import evaluate
+from contractile_gym.physics.lanes import (
+    LANES,
+    N_ROWS,
+    NM,
+    R_D,
+    R_MOM,
+    R_P,
+    R_T,
+    R_Y,
+    R_YDOT,
+    evaluate_lanes,
+)
+from contractile_gym.physics.params import BodyModel, Contact, Drive, Material
+from contractile_gym.physics.shapes import disk, square
+from contractile_gym.physics.state import initial_state
+
+DRIVES = {
+    "passive": Drive(),
+    "couple": Drive(kind="couple", qc_a=2e4, qa_a=1e4, qa_b=-5e3, omega=15.0, phase=0.3),
+    "rotating_contraction": Drive(kind="rotating_contraction", gamma0=1.3, omega=12.0,
+                                  phase=0.2, axis0=0.4, spin=3.0),
+    "contraction_rate": Drive(kind="contraction_rate", x11=2.0, x12=-1.0, x21=0.5, t0=0.1),
+}
+
+
+@njit(cache=False, error_model="numpy")
+def _scalar(t, state, prm, iprm, verts, drv, ydot, mom):
+    for b in range(state.shape[0]):
+        m = evaluate(t[b], state[b], prm[b], iprm[b], verts[b], drv[b], ydot[b])
+        mom[b, 0] = m[0]
+        for j, part in enumerate((m[1], m[2], m[3], m[4])):
+            for i in range(6):
+                mom[b, 1 + 6 * j + i] = part[i]
+
+
+@njit(cache=False, error_model="numpy")
+def _in_lanes(t, state, prm, iprm, drv, ydot, mom):
+    block = np.zeros(N_ROWS * LANES)
+    for first in range(0, state.shape[0], LANES):
+        for lane in range(LANES):
+            b = first + lane
+            for i in range(layout.NY):
+                block[(R_Y + i) * LANES + lane] = state[b, i]
+            for i in range(layout.NP):
+                block[(R_P + i) * LANES + lane] = prm[b, i]
+            for i in range(layout.ND):
+                block[(R_D + i) * LANES + lane] = drv[b, i]
+            block[R_T * LANES + lane] = t[b]
+        evaluate_lanes(block, iprm[first])
+        for lane in range(LANES):
+            b = first + lane
+            for i in range(layout.NY):
+                ydot[b, i] = block[(R_YDOT + i) * LANES + lane]
+            for i in range(NM):
+                mom[b, i] = block[(R_MOM + i) * LANES + lane]
+
+
+def _bodies(kind: str, nu_f: int, rng: np.random.Generator, n: int = 4 * LANES):
+    """n soft disks with one drive kind and one set of exponents, the rest varied."""
+    rows = []
+    for i in range(n):
+        beta_d = 0.0 if i % 3 == 0 else 1e-4 * (1 + i)
+        model = BodyModel(
+            shape=disk(0.5),
+            material=Material(density=300.0 + 10 * i, mu=50.0 + i, mu_v=1e3 * (1 + i % 4)),
+            contact=Contact(d0=0.002, nu_r=8, nu_a=6, beta_r=0.0 if i % 2 else 1e-6,
+                            beta_a=0.0 if i % 4 == 1 else 1e-9 * (1 + i), nu_d=2,
+                            beta_d=beta_d, nu_f=nu_f, beta_f=0.0 if i % 5 == 2 else 1e-7),
+            drive=DRIVES[kind],
+        )
+        # regimes: resting, a few d0 up, far up (trapezoid), through the floor, chi <= 0
+        clearance = (0.0015, 0.004, 0.01, 0.8, 3.0, 0.002)[i % 6]
+        y = initial_state(model, clearance=clearance, angle=rng.uniform(-1, 1),
+                          velocity=tuple(rng.normal(size=2)), angular_velocity=rng.normal(),
+                          kappa=rng.uniform(-0.3, 0.3), chi=rng.uniform(0.7, 1.4),
+                          kappa_rate=rng.normal(), chi_rate=rng.normal())
+        if i % 6 == 5:  # initial_state refuses a body through the floor: move it there
+            y[layout.Q_Y] -= 0.01
+        if i % 7 == 6:
+            y[layout.Q_CH] = -0.1
+        y[layout.G_TH:layout.G_CH + 1] = rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), 1.1
+        rows.append((model.pack(), y))
+    prm = np.stack([p[0] for p, _ in rows])
+    iprm = np.stack([p[1] for p, _ in rows])
+    verts = np.stack([p[2] for p, _ in rows])
+    drv = np.stack([p[3] for p, _ in rows])
+    state = np.stack([y for _, y in rows])
+    return rng.uniform(0, 2, n), state, prm, iprm, verts, drv
+
+
+@pytest.mark.parametrize("kind", sorted(DRIVES))
+@pytest.mark.parametrize("nu_f", [2, 6])  # friction's exponent = damping's, or not
+def test_lanes_give_evaluate_bit_for_bit(kind, nu_f):
+    t, state, prm, iprm, verts, drv = _bodies(kind, nu_f, np.random.default_rng(7))
+    n = len(t)
+    ydot, mom = np.zeros((n, layout.NY)), np.zeros((n, NM))
+    ydot_l, mom_l = np.zeros((n, layout.NY)), np.zeros((n, NM))
+    _scalar(t, state, prm, iprm, verts, drv, ydot, mom)
+    _in_lanes(t, state, prm, iprm, drv, ydot_l, mom_l)
+    np.testing.assert_array_equal(mom_l[:, 0], mom[:, 0])  # dmin (<= 0: inadmissible)
+    ok = mom[:, 0] > 0
+    assert 0 < ok.sum() < n  # both kinds of lanes were there
+    far = state[:, layout.Q_Y] > 2.0
+    assert (ok & far).any()  # the trapezoidal rule was needed
+    np.testing.assert_array_equal(mom_l[ok], mom[ok])
+    np.testing.assert_array_equal(ydot_l[ok], ydot[ok])
+    assert np.isfinite(ydot[ok]).all() and (ydot[ok] != 0).any()
+
+
+def test_lanes_take_soft_disks_only():
+    assert lanes.supports(BodyModel(shape=disk(1.0)).pack()[1])
+    assert not lanes.supports(BodyModel(shape=square(1.0)).pack()[1])
+    assert not lanes.supports(BodyModel(material=Material(rigid=True)).pack()[1])
+
+
+@pytest.mark.skipif(platform.machine().lower() not in ("x86_64", "amd64"),
+                    reason="checks x86 vector instructions")
+def test_the_right_hand_side_is_vectorized():
+    """The lane loops compile to packed double instructions: a call or a branch that
+    stayed in them (see lanes.py) would make LLVM leave them scalar, silently."""
+    for kernel in (lanes._rhs_couple, lanes._rhs_prescribed, lanes._rhs_frozen,
+                   lanes._geometry):
+        fresh = njit(error_model="numpy")(kernel.py_func)  # numba shows no cached code
+        fresh.compile((types.float64[::1],))
+        asm = "".join(fresh.inspect_asm().values())
+        packed = asm.count("vmulpd") + asm.count("vaddpd") + asm.count("vdivpd")
+        scalar = asm.count("vmulsd") + asm.count("vaddsd") + asm.count("vdivsd")
+        assert packed > 4 * scalar, (kernel, packed, scalar)
