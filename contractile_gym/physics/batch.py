@@ -34,6 +34,9 @@ ADHESION_RAMP_PIECES = 10  # steps in which ramp_adhesion spreads a change of be
 # cheaper observation only from 8
 PARALLEL_MIN_BODIES = 2
 PARALLEL_MIN_OBSERVE = 8
+# the stepper in lanes from this many bodies a thread (2 blocks of lanes): it ran 0.98x
+# the threaded kernel's speed with 8 a thread, 1.15-1.25x with 16 (benchmarks/README.md)
+LANES_MIN_PER_THREAD = 2 * LANES
 # the stepping kernels by name (the names compile_ahead.py's helper is given)
 KERNELS = {"advance_serial": advance_serial, "advance_parallel": advance_parallel,
            "advance_lanes": advance_lanes}
@@ -239,9 +242,10 @@ def kernel_name(bodies: int, iprm: np.ndarray | None = None, lanes: bool = True)
     """The stepping kernel of a batch of ``bodies`` (a key of KERNELS) with integer
     parameter rows ``iprm`` (None: the envs' soft disks); ``lanes=False``: the kernel
     without lanes (the same results, bit for bit: the one used while the lanes compile)."""
-    if lanes and bodies >= PARALLEL_MIN_BODIES and (iprm is None or lanes_fit(iprm)):
+    threads = numba.get_num_threads()
+    if lanes and bodies >= LANES_MIN_PER_THREAD * threads and (iprm is None or lanes_fit(iprm)):
         return "advance_lanes"
-    threaded = bodies >= PARALLEL_MIN_BODIES and numba.get_num_threads() > 1
+    threaded = bodies >= PARALLEL_MIN_BODIES and threads > 1
     return "advance_parallel" if threaded else "advance_serial"
 
 

@@ -65,7 +65,8 @@ R_GEO = R_MOM + NM  # scratch: the disk's rho, ex, ey
 R_LEG = R_GEO + 3  # scratch: the Legendre recurrence (s, x, 1/s, P_{n}, P_{n-1}, P_{n-2}, s^-n)
 R_FIELD = R_LEG + 7  # scratch: the moments of one exponent (6 rows)
 R_DRIVE = R_FIELD + 6  # scratch: a prescribed G and X (8 rows)
-N_ROWS = R_DRIVE + 8
+R_MATS = R_DRIVE + 8  # scratch: R, U, P, dP/dt of the state (16 rows; sin and cos once)
+N_ROWS = R_MATS + 16
 M_REP = R_MOM + 1
 M_ADH = M_REP + 6
 M_DAMP = M_ADH + 6
@@ -143,6 +144,10 @@ def _geometry(block):
         y = _state(block, lane)
         prm = _params(block, lane)
         r, u, pm, pd = body_matrices(y, False)
+        _put_four(block, R_MATS, lane, r)
+        _put_four(block, R_MATS + 4, lane, u)
+        _put_four(block, R_MATS + 8, lane, pm)
+        _put_four(block, R_MATS + 12, lane, pd)
         # contact.support_frame, min_distance and _disk_geometry, in their order
         n = (prm[layout.P_NX], prm[layout.P_NY])
         dc = (y[layout.Q_X] - prm[layout.P_OX]) * n[0] + (y[layout.Q_Y] - prm[layout.P_OY]) * n[1]
@@ -270,7 +275,10 @@ def _rhs_lanes(block, mode):
     for lane in range(LANES):
         y = _state(block, lane)
         prm = _params(block, lane)
-        r, u, pm, pd = body_matrices(y, False)
+        r = _four(block, R_MATS, lane)
+        u = _four(block, R_MATS + 4, lane)
+        pm = _four(block, R_MATS + 8, lane)
+        pd = _four(block, R_MATS + 12, lane)
         moments = (block[R_MOM * LANES + lane], _six(block, M_REP, lane),
                    _six(block, M_ADH, lane), _six(block, M_DAMP, lane),
                    _six(block, M_FRIC, lane))

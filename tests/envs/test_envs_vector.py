@@ -7,6 +7,7 @@ import os
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 
 import gymnasium as gym
+import numba
 import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode, VectorEnv
@@ -16,6 +17,7 @@ from contractile_gym.envs.crawl import CrawlVectorEnv
 from contractile_gym.envs.jump import JumpVectorEnv
 from contractile_gym.envs.sb3 import ContractileSB3VecEnv
 from contractile_gym.physics import layout
+from contractile_gym.physics.batch import LANES_MIN_PER_THREAD
 
 IDS = ["ContractileCrawl-v0", "ContractileJump-v0"]
 
@@ -59,11 +61,17 @@ def _single_episodes(env_id, seed, actions, max_steps, **kw):
     return np.array(out), np.array(rews), np.array(truncs)
 
 
-# both threaded (from 2 bodies, with 2 numba threads); serial against threaded:
+# threaded (from 2 bodies, with 2 numba threads), and in lanes (LANES_MIN_PER_THREAD
+# bodies a thread, one more than fills them); serial against threaded:
 # tests/physics/test_dissipation_and_batch.py
-@pytest.mark.parametrize(("env_id", "n"), [(IDS[0], 3), (IDS[1], 9)])
+LANE_BATCH = LANES_MIN_PER_THREAD * numba.get_num_threads() + 1
+
+
+@pytest.mark.parametrize(("env_id", "n"), [(IDS[0], 3), (IDS[1], 9), (IDS[0], LANE_BATCH),
+                                           (IDS[1], LANE_BATCH)])
 def test_same_trajectories_as_single_envs(env_id, n):
     venv = _native(env_id, n, max_episode_steps=7)
+    assert (venv.unwrapped.batch._kernel == "advance_lanes") == (n == LANE_BATCH)
     dim = venv.single_action_space.shape[0]
     acts = np.random.default_rng(0).uniform(-1.2, 1.2, (20, n, dim))
     obs, _ = venv.reset(seed=10)

@@ -8,6 +8,7 @@ lanes a worker, and bodies that cannot go on.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 import pytest
 
@@ -101,19 +102,22 @@ def test_only_batches_of_soft_disks_sharing_their_integer_parameters_take_lanes(
         material=Material(rigid=True)).pack()[1]]))
     other_drive = BodyModel(shape=disk(1.0), drive=Drive(**COUPLE)).pack()[1]
     assert not lanes_fit(np.stack([soft, other_drive]))
-    assert kernel_name(4, np.stack([soft] * 4)) == "advance_lanes"
-    assert kernel_name(4, np.stack([soft] * 4), lanes=False) != "advance_lanes"
+    many = batch_module.LANES_MIN_PER_THREAD * numba.get_num_threads()
+    assert kernel_name(many, np.stack([soft] * many)) == "advance_lanes"
+    assert kernel_name(many, np.stack([soft] * many), lanes=False) != "advance_lanes"
+    assert kernel_name(many - 1, np.stack([soft] * (many - 1))) != "advance_lanes"  # too few
     assert kernel_name(1, soft[None]) == "advance_serial"
 
 
 def test_the_batch_steps_without_lanes_while_they_compile(monkeypatch):
     used = []
-    batch = _batch(4)
+    n = batch_module.LANES_MIN_PER_THREAD * numba.get_num_threads()
+    batch = _batch(n)
     assert batch._kernel == "advance_lanes"
     monkeypatch.setattr(batch, "_step_with", lambda name, d: used.append(name) or 0)
     monkeypatch.setattr(compile_ahead, "busy", lambda name: True)
     batch.advance(0.01)
     monkeypatch.setattr(compile_ahead, "busy", lambda name: False)
     batch.advance(0.01)
-    assert used == [kernel_name(4, batch.iprm, lanes=False), "advance_lanes"]
+    assert used == [kernel_name(n, batch.iprm, lanes=False), "advance_lanes"]
     assert batch_module.KERNELS[used[1]] is advance_lanes
