@@ -7,14 +7,17 @@ zmm / ymm registers and packed vs scalar double instructions.  Then times the st
 the Fig. 9 crawler (N = 1) and prints ns per integrator step and the static flops per step
 (4 right-hand sides, one energy, one contact Jacobian, the stepper's own arithmetic) over
 that time, against a core's peak (``--ghz``, 2 FMA units: 4 flops / cycle scalar,
-32 with AVX-512).
+32 with AVX-512).  The same for the lane kernels (physics/lanes.py), and the stepper in
+lanes against the threaded scalar one on ``--lane-bodies`` Fig. 9 crawlers (phases
+spread): ns per lane-step (an integrator step of one body), same run.
 
-    python benchmarks/roofline.py [--ghz 2.6]
+    python benchmarks/roofline.py [--ghz 2.6] [--json F]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
 import sys
@@ -27,7 +30,7 @@ import numpy as np  # noqa: E402
 from numba.core.caching import NullCache  # noqa: E402
 
 from contractile_gym import paper  # noqa: E402
-from contractile_gym.physics import integrator, layout  # noqa: E402
+from contractile_gym.physics import integrator, lanes, layout  # noqa: E402
 from contractile_gym.physics.batch import BodyBatch  # noqa: E402
 from contractile_gym.physics.dynamics import evaluate  # noqa: E402
 from contractile_gym.physics.jacobian import contact_jacobian  # noqa: E402
@@ -54,9 +57,16 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--ghz", type=float, default=2.6, help="core clock for the peak")
     ap.add_argument("--steps", type=int, default=200, help="timed control steps of 0.02 s")
+    ap.add_argument("--lane-bodies", type=int, default=256, help="bodies of the lanes' batch")
+    ap.add_argument("--json", help="write the numbers to this file")
     args = ap.parse_args(argv)
+    if not 2 <= args.lane_bodies <= 4096 or not 1 <= args.steps <= 10_000:
+        ap.error("--lane-bodies must lie in [2, 4096] and --steps in [1, 10000]")
     fns = {"evaluate": evaluate, "stored_energy": stored_energy,
-           "contact_jacobian": contact_jacobian, "advance_body": integrator.advance_body}
+           "contact_jacobian": contact_jacobian, "advance_body": integrator.advance_body,
+           "lanes._geometry": lanes._geometry, "lanes._field": lanes._field,
+           "lanes._rhs_prescribed": lanes._rhs_prescribed,
+           "lanes._rhs_couple": lanes._rhs_couple}
     for fn in fns.values():
         fn._cache = NullCache()  # compile here, so that IR and assembly can be inspected
     model, y0 = paper.fig9_crawler()
@@ -68,6 +78,11 @@ def main(argv: list[str] | None = None) -> int:
     integrator.advance_body(0.0, 0.02, y0.copy(), prm, iprm, verts, drv, 1e-3, 1e-4, 10**6,
                             np.zeros(integrator.N_COUNTERS, np.int64), np.zeros((5, 10)),
                             np.full(1, integrator.SMOOTH_FORCE, np.int64), *integrator.scratch())
+    block = np.zeros(lanes.N_ROWS * lanes.LANES)
+    block[(lanes.R_Y + layout.Q_CH) * lanes.LANES:] = 1.0  # an admissible block to compile on
+    for kernel in (lanes._geometry, lanes._rhs_prescribed, lanes._rhs_couple):
+        kernel(block)
+    lanes._field(block, 8)
     counts = {name: static_counts(fn) for name, fn in fns.items()}
     print(f"{'function':18} {'FP ops':>7} {'div':>5} {'calls':>24} {'zmm':>4} {'ymm':>4} "
           f"{'packed':>7} {'scalar':>7}")
@@ -96,7 +111,40 @@ def main(argv: list[str] | None = None) -> int:
     print(f"peak of one core at {args.ghz} GHz: {4 * args.ghz:.1f} GFLOP/s scalar FMA, "
           f"{32 * args.ghz:.0f} AVX-512: {100 * gflops / (4 * args.ghz):.0f} % / "
           f"{100 * gflops / (32 * args.ghz):.1f} %")
+
+    # the stepper in lanes against the threaded one on the same bodies, same run
+    out = {"counts": counts, "ns_per_step_n1": ns, "static_flops_per_step": per_step,
+           "lanes": lanes.LANES, "lane_bodies": args.lane_bodies}
+    models, states = [], []
+    for i in range(args.lane_bodies):
+        m, y = paper.fig9_crawler(phase=2 * np.pi * i / args.lane_bodies)
+        models.append(m)
+        states.append(y)
+    for kernel in ("advance_lanes", "advance_parallel"):
+        b = BodyBatch(models, np.stack(states))
+        for _ in range(5):
+            assert b._step_with(kernel, 0.02) == 0
+        c0 = b.counters[:, :2].sum()
+        t0 = time.perf_counter()
+        for _ in range(max(1, args.steps // 10)):
+            assert b._step_with(kernel, 0.02) == 0
+        out[f"ns_per_lane_step_{kernel}"] = 1e9 * (time.perf_counter() - t0) / (
+            b.counters[:, :2].sum() - c0)
+    ratio = out["ns_per_lane_step_advance_parallel"] / out["ns_per_lane_step_advance_lanes"]
+    print(f"\n{args.lane_bodies} Fig. 9 crawlers, {numba_threads()} threads: "
+          f"{out['ns_per_lane_step_advance_lanes']:.0f} ns per body-step in lanes of "
+          f"{lanes.LANES}, {out['ns_per_lane_step_advance_parallel']:.0f} ns without: "
+          f"{ratio:.2f}x")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(out, fh, indent=1)
     return 0
+
+
+def numba_threads() -> int:
+    import numba
+
+    return numba.get_num_threads()
 
 
 if __name__ == "__main__":
