@@ -254,6 +254,24 @@ ENV_SNIPPET = textwrap.dedent("""
 """)
 
 
+# the first native vector env of 64: its first step, and when its batch steps in lanes
+# (until their kernel is cached it steps with the threaded scalar one: batch.py)
+VECTOR_ENV_SNIPPET = textwrap.dedent("""
+    import time; t = time.perf_counter()
+    import json
+    import gymnasium as gym
+    import contractile_gym
+    from contractile_gym.physics import compile_ahead
+    env = gym.make_vec("ContractileCrawl-v0", 64, vectorization_mode="vector_entry_point")
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    start = time.perf_counter() - t
+    while compile_ahead.busy("advance_lanes") and time.perf_counter() - t < 300:
+        env.step(env.action_space.sample())
+    print(json.dumps(dict(start_s=start, lanes_s=time.perf_counter() - t)))
+""")
+
+
 def run_snippet(cache_dir: str, snippet: str = COMPILE_SNIPPET) -> dict[str, float]:
     env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
     t = time.perf_counter()
@@ -262,6 +280,22 @@ def run_snippet(cache_dir: str, snippet: str = COMPILE_SNIPPET) -> dict[str, flo
     result = json.loads(out.stdout.strip().splitlines()[-1])
     result["process_s"] = time.perf_counter() - t
     return result
+
+
+def measure_vector_start(repeats: int) -> dict[str, list[float]]:
+    """Cold and warm start of the first native vector env of 64 (VECTOR_ENV_SNIPPET)."""
+    out: dict[str, list[float]] = {"cold_start_s_all": [], "cold_lanes_s_all": [],
+                                   "warm_start_s_all": []}
+    for _ in range(repeats):
+        cache = tempfile.mkdtemp(prefix="bench_numba_cache_")
+        try:
+            cold = run_snippet(cache, VECTOR_ENV_SNIPPET)
+            out["cold_start_s_all"].append(cold["start_s"])
+            out["cold_lanes_s_all"].append(cold["lanes_s"])
+            out["warm_start_s_all"].append(run_snippet(cache, VECTOR_ENV_SNIPPET)["start_s"])
+        finally:
+            shutil.rmtree(cache, ignore_errors=True)
+    return out
 
 
 def measure_compile(repeats: int) -> dict[str, dict[str, float]]:
@@ -363,6 +397,14 @@ def build_rows(results: dict) -> list[tuple[str, str, str, str]]:
                 rows.append(("   all repeats [s]",
                              ", ".join(f"{v:.2f}" for v in c[f"env_{kind}_start_s_all"]),
                              "", ""))
+    v = results.get("vector_start")
+    if v:
+        for label, key in (("cold cache: native vector env of 64, first step [s]",
+                            "cold_start_s_all"),
+                           ("   ... steps in lanes from [s]", "cold_lanes_s_all"),
+                           ("warm cache: native vector env of 64, first step [s]",
+                            "warm_start_s_all")):
+            rows.append((label, ", ".join(f"{x:.2f}" for x in v[key]), "", ""))
     return rows
 
 
@@ -412,6 +454,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="batch sizes of the Fig. 9 runs")
     ap.add_argument("--no-compile", action="store_true", help="skip the cold/warm start runs")
     ap.add_argument("--no-rigid", action="store_true", help="skip the rigid Fig. 4 run")
+    ap.add_argument("--vector-start", action="store_true",
+                    help="also the cold / warm start of a native vector env of 64 (~1 min each)")
     ap.add_argument("--quick", action="store_true",
                     help="smoke test: 10x shorter runs, 1 repeat")
     ap.add_argument("--json", action="store_true", help="print only a JSON object on stdout")
@@ -460,6 +504,9 @@ def main(argv: list[str] | None = None) -> int:
     if not args.no_compile:
         log(f"start-up: cold and warm numba cache x {repeats} (subprocesses)")
         results["compile"] = measure_compile(repeats)
+    if args.vector_start:
+        log(f"start-up of a native vector env of 64: cold and warm x {repeats}")
+        results["vector_start"] = measure_vector_start(repeats)
 
     tp = results["throughput"]
     results["verdicts"] = {}
