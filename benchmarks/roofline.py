@@ -25,8 +25,11 @@ import tempfile
 import time
 
 os.environ.setdefault("NUMBA_CACHE_DIR", tempfile.mkdtemp(prefix="roofline-"))
+# everything compiles here: no helper process compiling beside the timed runs
+os.environ["CONTRACTILE_GYM_COMPILE_AHEAD"] = "0"
 
 import numpy as np  # noqa: E402
+from numba import njit  # noqa: E402
 from numba.core.caching import NullCache  # noqa: E402
 
 from contractile_gym import paper  # noqa: E402
@@ -120,25 +123,81 @@ def main(argv: list[str] | None = None) -> int:
         m, y = paper.fig9_crawler(phase=2 * np.pi * i / args.lane_bodies)
         models.append(m)
         states.append(y)
-    for kernel in ("advance_lanes", "advance_parallel"):
-        b = BodyBatch(models, np.stack(states))
+    batches = {k: BodyBatch(models, np.stack(states)) for k in ("advance_lanes",
+                                                               "advance_parallel")}
+    for kernel, b in batches.items():
         for _ in range(5):
             assert b._step_with(kernel, 0.02) == 0
-        c0 = b.counters[:, :2].sum()
-        t0 = time.perf_counter()
-        for _ in range(max(1, args.steps // 10)):
-            assert b._step_with(kernel, 0.02) == 0
-        out[f"ns_per_lane_step_{kernel}"] = 1e9 * (time.perf_counter() - t0) / (
-            b.counters[:, :2].sum() - c0)
+    for _ in range(3):  # alternating, the best of 3 each: the host's speed drifts
+        for kernel, b in batches.items():
+            c0 = b.counters[:, :2].sum()
+            t0 = time.perf_counter()
+            for _ in range(max(1, args.steps // 10)):
+                assert b._step_with(kernel, 0.02) == 0
+            ns_step = 1e9 * (time.perf_counter() - t0) / (b.counters[:, :2].sum() - c0)
+            key = f"ns_per_lane_step_{kernel}"
+            out[key] = min(out.get(key, np.inf), ns_step)
+    out.update(time_right_hand_sides(batches["advance_lanes"]))
     ratio = out["ns_per_lane_step_advance_parallel"] / out["ns_per_lane_step_advance_lanes"]
     print(f"\n{args.lane_bodies} Fig. 9 crawlers, {numba_threads()} threads: "
           f"{out['ns_per_lane_step_advance_lanes']:.0f} ns per body-step in lanes of "
           f"{lanes.LANES}, {out['ns_per_lane_step_advance_parallel']:.0f} ns without: "
           f"{ratio:.2f}x")
+    print(f"a right-hand side at these states: {out['ns_per_rhs_lanes']:.0f} ns per body in "
+          f"lanes, {out['ns_per_rhs_scalar']:.0f} ns with evaluate (one thread)")
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(out, fh, indent=1)
     return 0
+
+
+@njit(error_model="numpy")
+def _rhs_scalar(reps, t, state, prm, iprm, verts, drv, ydot):
+    for _ in range(reps):
+        for b in range(state.shape[0]):
+            evaluate(t[b], state[b], prm[b], iprm[b], verts[b], drv[b], ydot[b])
+
+
+@njit(error_model="numpy")
+def _rhs_lanes(reps, t, state, prm, iprm, drv, ydot):
+    w = lanes.LANES
+    block = np.zeros(lanes.N_ROWS * w)
+    for _ in range(reps):
+        for first in range(0, state.shape[0] - w + 1, w):
+            for lane in range(w):  # the copies in and out are part of the cost
+                b = first + lane
+                for i in range(layout.NY):
+                    block[(lanes.R_Y + i) * w + lane] = state[b, i]
+                for i in range(layout.NP):
+                    block[(lanes.R_P + i) * w + lane] = prm[b, i]
+                for i in range(layout.ND):
+                    block[(lanes.R_D + i) * w + lane] = drv[b, i]
+                block[lanes.R_T * w + lane] = t[b]
+            lanes.evaluate_lanes(block, iprm[first])
+            for lane in range(w):
+                for i in range(layout.NY):
+                    ydot[first + lane, i] = block[(lanes.R_YDOT + i) * w + lane]
+
+
+def time_right_hand_sides(b: BodyBatch, reps: int = 200) -> dict:
+    """ns per body of the right-hand side at the batch's states: in lanes, and scalar."""
+    n = len(b) - len(b) % lanes.LANES
+    args = (b.t[:n], b.state[:n], b.prm[:n], b.iprm[:n])
+    ydot = np.zeros((n, layout.NY))
+    out = {}
+    for name, run in (("lanes", lambda k: _rhs_lanes(k, *args, b.drive[:n], ydot)),
+                      ("scalar", lambda k: _rhs_scalar(k, *args, b.verts[:n], b.drive[:n],
+                                                       ydot))):
+        run(1)
+        best = min(_timed(run, reps) for _ in range(5))
+        out[f"ns_per_rhs_{name}"] = 1e9 * best / (reps * n)
+    return out
+
+
+def _timed(run, reps: int) -> float:
+    t0 = time.perf_counter()
+    run(reps)
+    return time.perf_counter() - t0
 
 
 def numba_threads() -> int:

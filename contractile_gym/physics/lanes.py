@@ -4,7 +4,7 @@ A *block* holds LANES bodies component-major: one float64 array in which every q
 is a row of LANES numbers (``block[row * LANES + lane]``).  The kernels loop over the
 lanes innermost, and each loop body is the scalar code of :mod:`dynamics` inlined
 (arithmetic only), so LLVM's loop vectorizer runs it on 4 lanes per instruction (AVX2
-``ymm``; this CPU's 512-bit ``zmm`` code ran slower, benchmarks/README.md "Lanes").
+``ymm``; 512-bit ``zmm`` code, forced, ran slower here: benchmarks/README.md "Lanes").
 The operations of a lane are those of :func:`dynamics.evaluate` in the same order, so the
 results are bit for bit the same (``tests/physics/test_lanes.py``).
 
@@ -22,8 +22,8 @@ What the vectorizer needs, and why the code looks as it does:
   ``switch``, which stops the vectorizer).
 
 Bodies of a block share their integer parameters (``iprm``: shape, exponents, drive
-kind); the float parameters and the drive are per lane.  Soft disks only: the stepper
-takes polygons and rigid bodies one by one (:mod:`integrator`).
+kind); the float parameters and the drive are per lane.  Soft disks only
+(``lane_stepper.lanes_fit``): polygons and rigid bodies take the scalar kernels.
 """
 
 from __future__ import annotations
@@ -51,7 +51,7 @@ from contractile_gym.physics.dynamics import body_matrices, rhs_terms
 from contractile_gym.physics.kinematics import matrix_of
 from contractile_gym.physics.linalg2 import mtv
 
-LANES = 8  # 2 vectors of 4: measured faster than 4 or 16 lanes (benchmarks/README.md)
+LANES = 8  # 2 vectors of 4 a loop: about as fast as 4 or 16 lanes (benchmarks/README.md)
 NM = 25  # a moments tuple flattened: dmin, then 6 each of repulsion, adhesion, damping, friction
 
 # --- rows of a block -------------------------------------------------------------------
@@ -345,8 +345,3 @@ def evaluate_lanes(block, iprm):
         _rhs_couple(block)
     else:
         _rhs_frozen(block)
-
-
-def supports(iprm) -> bool:
-    """Whether bodies with these integer parameters can be stepped in lanes."""
-    return int(iprm[layout.I_SHAPE]) == layout.SHAPE_DISK and int(iprm[layout.I_RIGID]) == 0

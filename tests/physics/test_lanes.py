@@ -30,7 +30,7 @@ from contractile_gym.physics.lanes import (
     evaluate_lanes,
 )
 from contractile_gym.physics.params import BodyModel, Contact, Drive, Material
-from contractile_gym.physics.shapes import disk, square
+from contractile_gym.physics.shapes import disk
 from contractile_gym.physics.state import initial_state
 
 DRIVES = {
@@ -124,12 +124,6 @@ def test_lanes_give_evaluate_bit_for_bit(kind, nu_f):
     np.testing.assert_array_equal(mom_l[ok], mom[ok])
     np.testing.assert_array_equal(ydot_l[ok], ydot[ok])
     assert np.isfinite(ydot[ok]).all() and (ydot[ok] != 0).any()
-
-
-def test_lanes_take_soft_disks_only():
-    assert lanes.supports(BodyModel(shape=disk(1.0)).pack()[1])
-    assert not lanes.supports(BodyModel(shape=square(1.0)).pack()[1])
-    assert not lanes.supports(BodyModel(material=Material(rigid=True)).pack()[1])
 
 
 @pytest.mark.skipif(platform.machine().lower() not in ("x86_64", "amd64"),
