@@ -190,6 +190,8 @@ def _trap_points(q, k):
     """Even number of trapezoidal points for the circle integrands (q = dmin / rho)."""
     # alpha = arccosh(1 + q): distance of the integrand's poles from the real axis.
     alpha = math.log1p(q + math.sqrt(q * (q + 2.0)))
+    if not alpha < math.inf:  # q = inf: the integrand is 0 (the test below would never pass)
+        return 8
     # Relative error ~ 2 C(N+k-1, k-1) exp(-N alpha) amplified by up to (1+q)^2 k^2 for U2.
     extra = math.log(2.0) + 2.0 * math.log1p(q) + 2.0 * math.log(float(k))
     n = 2 * max(4, int(math.ceil(-_TRAP_LOG_TOL / (2.0 * alpha))))

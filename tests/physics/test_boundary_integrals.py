@@ -286,6 +286,20 @@ def test_circle_moments_continuous_at_regime_switch():
                 assert _relerr(above[m], below[m]) < 1e-13
 
 
+def test_circle_moments_of_a_circle_infinitely_far_return():
+    """A state that overflowed to inf must not hang the trapezoidal rule's point count: it
+    returns, U1 and U2 zero, J not finite (so a stepper rejects the stage, as for any
+    non-finite right-hand side)."""
+    import subprocess
+    import sys
+
+    code = ("import math; from contractile_gym.physics.boundary_integrals import "
+            "circle_moments; print(circle_moments(math.inf, 0.5, 8))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, check=True)
+    assert out.stdout.split() == ["(nan,", "0.0,", "0.0)"]
+
+
 def test_circle_moments_invalid_input():
     with pytest.raises(ValueError):
         circle_moments(0.0, 1.0, 2)
