@@ -12,7 +12,9 @@ work (the Jacobian, the 5x5 solves, the error and energy tests) runs lane by lan
 A lane whose body reaches the end of its interval (or fails) writes it back and takes the
 next body from the queue (work_queue.py) at once, so lanes idle only once the queue is
 empty.  A lane with nothing to do in a round (its step already rejected, or no body)
-is evaluated too and its result ignored: the vector code costs the same for all lanes.
+is evaluated too and its result ignored: the vector code costs the same for all lanes;
+only when one or two lanes need a right-hand side are they evaluated one by one
+(:func:`dynamics.evaluate`, the same numbers).
 """
 
 from __future__ import annotations
