@@ -236,24 +236,42 @@ def circle_moments(dmin, rho, k):
         raise ValueError("circle_moments: dmin and rho must be positive")
     if k < 1:
         raise ValueError("circle_moments: k must be >= 1")
-    s = math.sqrt(dmin * (dmin + 2.0 * rho))  # sqrt(A^2 - B^2), no cancellation
-    x = (dmin + rho) / s
+    s, x, inv_s = legendre_start(dmin, rho)
     # Legendre recurrence up to P_{k-1}; keep P_{k-1}, P_{k-2}, P_{k-3}.
-    inv_s = 1.0 / s
     p_km1 = 1.0  # P_0
     p_km2 = 0.0
     p_km3 = 0.0
     pow_k = inv_s  # s^-k, by products (cheaper than pow for these small k)
     for n in range(k - 1):  # P_{n+1} from P_n, P_{n-1}
-        p_next = ((2 * n + 1) * x * p_km1 - n * p_km2) * _reciprocal(n + 1)
+        p_next = legendre_step(n, x, p_km1, p_km2)
         p_km3 = p_km2
         p_km2 = p_km1
         p_km1 = p_next
         pow_k *= inv_s
-    j_k = _TWO_PI * p_km1 * pow_k
     if dmin > _CIRCLE_TRAP_RATIO * rho:
         u1, u2 = _circle_u_trap(dmin, rho, k)
-        return j_k, u1, u2
+        return _TWO_PI * p_km1 * pow_k, u1, u2
+    return circle_from_legendre(dmin, rho, s, k, p_km1, p_km2, p_km3, pow_k)
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def legendre_start(dmin, rho):
+    """(s, x, 1/s) of the circle's Legendre form: s = sqrt(A^2 - B^2), x = A / s."""
+    s = math.sqrt(dmin * (dmin + 2.0 * rho))  # sqrt(A^2 - B^2), no cancellation
+    return s, (dmin + rho) / s, 1.0 / s
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def legendre_step(n, x, p_n, p_nm1):
+    """P_{n+1}(x) from P_n and P_{n-1} (the three-term recurrence)."""
+    return ((2 * n + 1) * x * p_n - n * p_nm1) * _reciprocal(n + 1)
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def circle_from_legendre(dmin, rho, s, k, p_km1, p_km2, p_km3, pow_k):
+    """:func:`circle_moments`' (J, U1, U2) from P_{k-1}, P_{k-2}, P_{k-3} and s^-k
+    (the differences of the docstring, for dmin <= rho)."""
+    j_k = _TWO_PI * p_km1 * pow_k
     pow_km1 = pow_k * s  # s^-(k-1)
     j_km1 = _TWO_PI * p_km2 * pow_km1 if k >= 2 else _TWO_PI
     inv_rho = 1.0 / rho

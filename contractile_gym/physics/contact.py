@@ -26,7 +26,7 @@ from contractile_gym.physics.linalg2 import mtv
 
 
 @njit(cache=True, error_model="numpy")
-def _disk_geometry(prm, dc, ax, ay):
+def disk_geometry(prm, dc, ax, ay):
     """(dmin, rho, ex, ey) of a disk: nearest distance, rho = R |a|, nearest direction."""
     rad = prm[layout.P_RADIUS]
     na = math.sqrt(ax * ax + ay * ay)
@@ -63,7 +63,7 @@ def disk_moments_from(rad, j0, u1, u2, ex, ey):
 def boundary_moments(prm, iprm, verts, dc, ax, ay, k):
     """(I0, I1x, I1y, I2xx, I2xy, I2yy) of d^-k over the reference boundary."""
     if iprm[layout.I_SHAPE] == layout.SHAPE_DISK:
-        dmin, rho, ex, ey = _disk_geometry(prm, dc, ax, ay)
+        dmin, rho, ex, ey = disk_geometry(prm, dc, ax, ay)
         return _disk_moments(prm[layout.P_RADIUS], dmin, rho, ex, ey, k)
     nv = iprm[layout.I_NVERT]
     i0 = i1x = i1y = i2xx = i2xy = i2yy = 0.0
@@ -142,7 +142,7 @@ def field_moments(prm, iprm, verts, dc, ax, ay):
     """
     if iprm[layout.I_SHAPE] == layout.SHAPE_DISK:  # the geometry once for all fields
         rad = prm[layout.P_RADIUS]
-        dmin, rho, ex, ey = _disk_geometry(prm, dc, ax, ay)
+        dmin, rho, ex, ey = disk_geometry(prm, dc, ax, ay)
         m_rep = _disk_moments(rad, dmin, rho, ex, ey, iprm[layout.I_NU_R])
         m_adh = m_damp = m_fric = ZERO_MOMENTS
         if prm[layout.P_BETA_A] != 0.0:

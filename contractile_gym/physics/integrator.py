@@ -37,7 +37,7 @@ from numba import njit, prange
 from contractile_gym.physics import layout
 from contractile_gym.physics.borrow import borrowed
 from contractile_gym.physics.drives import MODE_COUPLE, drive_mode
-from contractile_gym.physics.dynamics import evaluate
+from contractile_gym.physics.dynamics import INADMISSIBLE, evaluate
 from contractile_gym.physics.jacobian import contact_free, contact_jacobian, smooth_jacobian
 from contractile_gym.physics.observation import stored_energy
 from contractile_gym.physics.work_queue import claim_next
@@ -298,6 +298,21 @@ def energy_magnitude(prm, iprm):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def begin_call(t, t_end, h, y, prm, iprm, verts, drv, tol, atol, f0):
+    """What a call of the stepper does first: the absolute tolerances into ``atol``, the
+    input checks, f(y) into ``f0``.  Returns ``(ok, moments, e_cur, ecap, e_mag)``: y's
+    contact moments and stored energy, the energy test's bound and round-off scale."""
+    absolute_tolerances(prm, iprm, tol, atol)
+    if not _finite(y, layout.NY) or not (h > 0.0) or not math.isfinite(t_end):
+        return False, INADMISSIBLE, 0.0, 0.0, 0.0
+    moments = evaluate(t, y, prm, iprm, verts, drv, f0)
+    if not moments[0] > 0.0 or not _finite(f0, layout.NY):
+        return False, moments, 0.0, 0.0, 0.0
+    return (True, moments, stored_energy(t, y, prm, iprm, verts, drv),
+            energy_step_tolerance(prm, tol), energy_magnitude(prm, iprm))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def trial_step(t, t_end, h):
     """(hh, last, hg): the step to try from t, whether it ends the call, and hh gamma."""
     hh = h
@@ -493,17 +508,11 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
     ndof = 3 if iprm[layout.I_RIGID] == 1 else 5
     k, yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, smat, lin, prm_free = scratch_views(
         buf, ndof)
-    absolute_tolerances(prm, iprm, tol, atol)
+    ok, moments, e_cur, ecap, e_mag = begin_call(t, t_end, h, y, prm, iprm, verts, drv, tol,
+                                                 atol, f0)
+    if not ok:
+        return t, h, layout.STATUS_BAD_INPUT
     couple = drive_mode(iprm[layout.I_DRIVE]) == MODE_COUPLE
-
-    if not _finite(y, ny) or not (h > 0.0) or not math.isfinite(t_end):
-        return t, h, layout.STATUS_BAD_INPUT
-    moments = evaluate(t, y, prm, iprm, verts, drv, f0)
-    if not moments[0] > 0.0 or not _finite(f0, ny):
-        return t, h, layout.STATUS_BAD_INPUT
-    e_cur = stored_energy(t, y, prm, iprm, verts, drv)
-    ecap = energy_step_tolerance(prm, tol)
-    e_mag = energy_magnitude(prm, iprm)
 
     steps = 0
     just_rejected = False  # no growth right after a rejection (avoids accept/reject cycles)

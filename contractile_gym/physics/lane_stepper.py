@@ -38,11 +38,9 @@ from contractile_gym.physics.integrator import (
     C,
     _failures,
     _finite,
-    absolute_tolerances,
     accepted_step,
+    begin_call,
     energy_error,
-    energy_magnitude,
-    energy_step_tolerance,
     error_estimate,
     factor_step_matrix,
     refresh_jacobian,
@@ -159,22 +157,19 @@ def _start(lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h, counters, 
     ages[lane] = smooth_age[b]
     _zero_lane(sc, lane)  # as integrator.scratch gives it
     k, yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, smat, lin, prm_free = _views(sc, lane)
-    absolute_tolerances(prm[b], iprm[b], tol, atol)
     li[lane, I_BODY] = b
     lf[lane, F_T] = t[b]
     lf[lane, F_T_END] = t_end[b]
     lf[lane, F_H] = h[b]
-    if not _finite(y, layout.NY) or not (h[b] > 0.0) or not math.isfinite(t_end[b]):
-        li[lane, I_STATUS] = layout.STATUS_BAD_INPUT
-        return False
-    moments = evaluate(t[b], y, prm[b], iprm[b], verts[b], drive[b], f0)
-    if not moments[0] > 0.0 or not _finite(f0, layout.NY):
+    ok, moments, e_cur, ecap, e_mag = begin_call(t[b], t_end[b], h[b], y, prm[b], iprm[b],
+                                                 verts[b], drive[b], tol, atol, f0)
+    if not ok:
         li[lane, I_STATUS] = layout.STATUS_BAD_INPUT
         return False
     _store_moments(lmom[lane], moments)
-    lf[lane, F_E_CUR] = stored_energy(t[b], y, prm[b], iprm[b], verts[b], drive[b])
-    lf[lane, F_ECAP] = energy_step_tolerance(prm[b], tol)
-    lf[lane, F_EMAG] = energy_magnitude(prm[b], iprm[b])
+    lf[lane, F_E_CUR] = e_cur
+    lf[lane, F_ECAP] = ecap
+    lf[lane, F_EMAG] = e_mag
     li[lane, I_STEPS] = 0
     li[lane, I_JUST_REJECTED] = 0
     li[lane, I_FRESH] = 0

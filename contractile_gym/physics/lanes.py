@@ -28,8 +28,6 @@ kind); the float parameters and the drive are per lane.  Soft disks only
 
 from __future__ import annotations
 
-import math
-
 from numba import njit
 
 from contractile_gym.physics import layout
@@ -37,9 +35,11 @@ from contractile_gym.physics.boundary_integrals import (
     _CIRCLE_TRAP_RATIO,
     _TWO_PI,
     _circle_u_trap,
-    _reciprocal,
+    circle_from_legendre,
+    legendre_start,
+    legendre_step,
 )
-from contractile_gym.physics.contact import disk_moments_from
+from contractile_gym.physics.contact import disk_geometry, disk_moments_from, support_frame
 from contractile_gym.physics.drives import (
     MODE_COUPLE,
     MODE_FROZEN,
@@ -49,7 +49,6 @@ from contractile_gym.physics.drives import (
 )
 from contractile_gym.physics.dynamics import body_matrices, rhs_terms
 from contractile_gym.physics.kinematics import matrix_of
-from contractile_gym.physics.linalg2 import mtv
 
 LANES = 8  # 2 vectors of 4 a loop: about as fast as 4 or 16 lanes (benchmarks/README.md)
 NM = 25  # a moments tuple flattened: dmin, then 6 each of repulsion, adhesion, damping, friction
@@ -148,64 +147,46 @@ def _geometry(block):
         _put_four(block, R_MATS + 4, lane, u)
         _put_four(block, R_MATS + 8, lane, pm)
         _put_four(block, R_MATS + 12, lane, pd)
-        # contact.support_frame, min_distance and _disk_geometry, in their order
-        n = (prm[layout.P_NX], prm[layout.P_NY])
-        dc = (y[layout.Q_X] - prm[layout.P_OX]) * n[0] + (y[layout.Q_Y] - prm[layout.P_OY]) * n[1]
-        a = mtv(pm, n)
-        na = math.sqrt(a[0] * a[0] + a[1] * a[1])
-        rho = prm[layout.P_RADIUS] * na
+        n, tau, dc, a = support_frame(prm, (y[layout.Q_X], y[layout.Q_Y]), pm)
+        # a disk's min_distance is _disk_geometry's dmin (the same operations)
+        dmin, rho, ex, ey = disk_geometry(prm, dc, a[0], a[1])
         # a soft body with chi <= 0 is inadmissible (dynamics.INADMISSIBLE)
-        block[R_MOM * LANES + lane] = dc - rho if y[layout.Q_CH] > 0.0 else -1.0
+        block[R_MOM * LANES + lane] = dmin if y[layout.Q_CH] > 0.0 else -1.0
         block[R_GEO * LANES + lane] = rho
-        block[(R_GEO + 1) * LANES + lane] = -a[0] / na
-        block[(R_GEO + 2) * LANES + lane] = -a[1] / na
+        block[(R_GEO + 1) * LANES + lane] = ex
+        block[(R_GEO + 2) * LANES + lane] = ey
 
 
 @njit(cache=True, error_model="numpy")
 def _field(block, k):
-    """Disk moments of d^-k of every lane into the R_FIELD rows
-    (boundary_integrals.circle_moments and contact._disk_moments, lane by lane in order)."""
+    """Disk moments of d^-k of every lane into the R_FIELD rows: circle_moments and
+    contact._disk_moments with the lanes innermost (the same functions, in order)."""
     leg = R_LEG * LANES
     for lane in range(LANES):
-        dmin = block[R_MOM * LANES + lane]
-        rho = block[R_GEO * LANES + lane]
-        s = math.sqrt(dmin * (dmin + 2.0 * rho))
-        inv_s = 1.0 / s
+        s, x, inv_s = legendre_start(block[R_MOM * LANES + lane], block[R_GEO * LANES + lane])
         block[leg + lane] = s
-        block[leg + LANES + lane] = (dmin + rho) / s
+        block[leg + LANES + lane] = x
         block[leg + 2 * LANES + lane] = inv_s
         block[leg + 3 * LANES + lane] = 1.0  # P_0
         block[leg + 4 * LANES + lane] = 0.0
         block[leg + 5 * LANES + lane] = 0.0
         block[leg + 6 * LANES + lane] = inv_s
     for n in range(k - 1):  # P_{n+1} from P_n, P_{n-1}
-        rec = _reciprocal(n + 1)
         for lane in range(LANES):
-            x = block[leg + LANES + lane]
             p_km1 = block[leg + 3 * LANES + lane]
             p_km2 = block[leg + 4 * LANES + lane]
             block[leg + 5 * LANES + lane] = p_km2
             block[leg + 4 * LANES + lane] = p_km1
-            block[leg + 3 * LANES + lane] = ((2 * n + 1) * x * p_km1 - n * p_km2) * rec
+            block[leg + 3 * LANES + lane] = legendre_step(n, block[leg + LANES + lane], p_km1,
+                                                          p_km2)
             block[leg + 6 * LANES + lane] *= block[leg + 2 * LANES + lane]
     for lane in range(LANES):
-        dmin = block[R_MOM * LANES + lane]
-        rho = block[R_GEO * LANES + lane]
-        s = block[leg + lane]
-        pow_k = block[leg + 6 * LANES + lane]
-        j_k = _TWO_PI * block[leg + 3 * LANES + lane] * pow_k
-        pow_km1 = pow_k * s
-        j_km1 = _TWO_PI * block[leg + 4 * LANES + lane] * pow_km1 if k >= 2 else _TWO_PI
-        inv_rho = 1.0 / rho
-        u1_k = (j_km1 - dmin * j_k) * inv_rho
-        if k >= 2:
-            j_km2 = _TWO_PI * block[leg + 5 * LANES + lane] * pow_km1 * s if k >= 3 else _TWO_PI
-            u1_km1 = (j_km2 - dmin * j_km1) * inv_rho
-        else:
-            u1_km1 = _TWO_PI
-        u2_k = (u1_km1 - dmin * u1_k) * inv_rho
+        j_k, u1, u2 = circle_from_legendre(
+            block[R_MOM * LANES + lane], block[R_GEO * LANES + lane], block[leg + lane], k,
+            block[leg + 3 * LANES + lane], block[leg + 4 * LANES + lane],
+            block[leg + 5 * LANES + lane], block[leg + 6 * LANES + lane])
         _put_six(block, R_FIELD, lane, disk_moments_from(
-            block[(R_P + layout.P_RADIUS) * LANES + lane], j_k, u1_k, u2_k,
+            block[(R_P + layout.P_RADIUS) * LANES + lane], j_k, u1, u2,
             block[(R_GEO + 1) * LANES + lane], block[(R_GEO + 2) * LANES + lane]))
     # far from the support circle_moments takes the trapezoidal rule: lane by lane
     for lane in range(LANES):
