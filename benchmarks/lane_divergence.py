@@ -5,12 +5,19 @@ steps as its slowest lane; each body alone costs its own count.  This measures b
 the native vector env (random actions, default tol) and prints the lockstep efficiency
 mean(steps) / mean(max over a block of W steps), the fraction of lane-steps doing work.
 
-    python benchmarks/lane_divergence.py [--envs 64] [--steps 200] [--width 8]
+It also models the lane stepper as built (physics/lane_stepper.py: ``--lanes`` lanes, a
+lane taking the next body as soon as its own is done, a call over when all are): the
+share of busy lane-rounds with the bodies in their order, in the order of the steps they
+took in the previous call (most first), and in the order of their true steps (the best
+any order can do); and the correlation of a body's steps in two successive calls.
+
+    python benchmarks/lane_divergence.py [--envs 64] [--steps 200] [--width 8] [--lanes 8]
 """
 
 from __future__ import annotations
 
 import argparse
+import heapq
 import json
 
 import gymnasium as gym
@@ -42,29 +49,65 @@ def lockstep_efficiency(steps: np.ndarray, width: int) -> float:
     return float(blocks.mean() / blocks.max(axis=2).mean())
 
 
+def refill_rounds(work: np.ndarray, order, lanes: int) -> int:
+    """Rounds until every body is done, each lane taking the next body when free."""
+    free = [0] * lanes  # the round at which each lane is free
+    heapq.heapify(free)
+    for i in order:
+        heapq.heappush(free, heapq.heappop(free) + int(work[i]))
+    return max(free)
+
+
+def refill_usage(steps: np.ndarray, lanes: int) -> dict[str, float]:
+    """Busy share of the lane-rounds of a call, by the order the bodies are taken in."""
+    lanes = min(lanes, steps.shape[1])
+    orders = {
+        "as numbered": lambda k: range(steps.shape[1]),
+        "most steps in the previous call first": lambda k: np.argsort(
+            -(steps[k - 1] if k else np.zeros(steps.shape[1])), kind="stable"),
+        "most steps first (known in advance)": lambda k: np.argsort(-steps[k], kind="stable"),
+    }
+    out = {}
+    for name, order in orders.items():
+        rounds = sum(refill_rounds(steps[k], order(k), lanes) for k in range(len(steps)))
+        out[name] = float(steps.sum() / (rounds * lanes))
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--envs", type=int, default=64)
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--width", type=int, nargs="+", default=[4, 8, 16])
+    ap.add_argument("--lanes", type=int, default=8, help="lanes of the refill model")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", metavar="FILE")
     args = ap.parse_args(argv)
+    if not (1 <= args.envs <= 4096 and 2 <= args.steps <= 100_000 and 1 <= args.lanes <= 64
+            and all(1 <= w <= args.envs for w in args.width)):
+        ap.error("need 1 <= envs <= 4096, 2 <= steps <= 100000, 1 <= lanes <= 64, "
+                 "1 <= width <= envs")
     rows = []
     for env_id in ("ContractileCrawl-v0", "ContractileJump-v0"):
         s = per_body_steps(env_id, args.envs, args.steps, args.seed)
         pct = np.percentile(s, [50, 90, 99])
         row = {"env": env_id, "mean_steps": float(s.mean()), "p50": pct[0], "p90": pct[1],
                "p99": pct[2], "max": float(s.max()),
-               "efficiency": {w: lockstep_efficiency(s, w) for w in args.width}}
+               "efficiency": {w: lockstep_efficiency(s, w) for w in args.width},
+               "refill_usage": refill_usage(s, args.lanes),
+               "lag1_correlation": float(np.corrcoef(s[:-1].ravel(), s[1:].ravel())[0, 1])}
         rows.append(row)
         eff = ", ".join(f"W={w}: {e:.2f}" for w, e in row["efficiency"].items())
         print(f"{env_id}: integrator steps per body and env step mean {row['mean_steps']:.1f}, "
               f"p50/p90/p99/max {pct[0]:.0f}/{pct[1]:.0f}/{pct[2]:.0f}/{row['max']:.0f}; "
               f"lockstep efficiency {eff}")
+        usage = ", ".join(f"{k} {v:.2f}" for k, v in row["refill_usage"].items())
+        print(f"  {args.lanes} lanes with refill, busy share of the lane-rounds: {usage}; "
+              f"a body's steps in successive calls: r = {row['lag1_correlation']:.3f}")
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump({"envs": args.envs, "steps": args.steps, "rows": rows}, fh, indent=1)
+            json.dump({"envs": args.envs, "steps": args.steps, "lanes": args.lanes,
+                       "rows": rows}, fh, indent=1)
     return 0
 
 

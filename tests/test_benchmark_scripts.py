@@ -13,6 +13,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 import defect_split  # noqa: E402
 import env_overhead  # noqa: E402
 import jit_profile  # noqa: E402
+import lane_divergence  # noqa: E402
 import step_parts  # noqa: E402
 import trajectory_error  # noqa: E402
 
@@ -96,3 +97,17 @@ def test_jit_profile_names_jit_samples_and_groups_them():
     groups = jit_profile.group(shares)
     assert groups["reference counting (NRT_incref / NRT_decref)"] == pytest.approx(100 / 6)
     assert groups["Python, NumPy, Gymnasium"] == pytest.approx(100 / 6)
+
+
+def test_the_refilled_lanes_model_counts_rounds_as_the_lane_stepper_takes_bodies():
+    """Each lane takes the next body when its own is done; a call lasts until all are."""
+    import numpy as np
+
+    work = np.array([1, 1, 1, 5])
+    assert lane_divergence.refill_rounds(work, range(4), 2) == 6  # 1+1+... then 5 waits
+    assert lane_divergence.refill_rounds(work, [3, 0, 1, 2], 2) == 5  # the long one first
+    steps = np.array([[1, 1, 1, 5], [5, 1, 1, 1]])
+    usage = lane_divergence.refill_usage(steps, 2)
+    assert usage["as numbered"] == pytest.approx(16 / (2 * (6 + 5)))
+    assert usage["most steps first (known in advance)"] == pytest.approx(16 / (2 * (5 + 5)))
+    assert max(usage.values()) == usage["most steps first (known in advance)"]
