@@ -146,7 +146,7 @@ def _to_block(block, row, lane, v, n):
 
 @njit(cache=True, error_model="numpy")
 def _start(lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h, counters, smooth_age,
-           block, lf, li, lmom, ys, counts, ages, sc, piv):
+           block, lf, li, lmom, ys, counts, ages, sc):
     """Put body b into the lane as advance_body starts it; False if it cannot start
     (its status is then set, as advance_body's would be)."""
     y = ys[lane]
@@ -202,7 +202,7 @@ FEW_LANES = 2
 
 
 @njit(cache=True, error_model="numpy")
-def _evaluate(block, li, open_lanes, iprm, verts, ys, sc):
+def _evaluate(block, li, open_lanes, iprm, verts, sc):
     """The right-hand side at the block's states of the lanes whose step goes on (I_OK):
     in vectors for all lanes, or, when only a few need it, lane by lane with
     dynamics.evaluate (the same numbers; the tail of a call, when the queue is empty)."""
@@ -299,7 +299,7 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
                     break  # the lane stays empty
                 if not _start(lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h,
                               counters, smooth_age, block, lf, li, lmom, ys, counts, ages,
-                              sc, piv):
+                              sc):
                     _finish(lane, t, h, status, state, counters, smooth_age, lf, li, ys,
                             counts, ages)
             b = li[lane, I_BODY]
@@ -336,7 +336,7 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
             return
         # 2. stages 1-3: the right-hand sides in lanes, then each lane's solve
         for s in range(1, 4):
-            _evaluate(block, li, open_lanes, iprm, verts, ys, sc)
+            _evaluate(block, li, open_lanes, iprm, verts, sc)
             for lane in range(open_lanes):
                 if li[lane, I_OK] == 0:
                     continue
@@ -375,7 +375,7 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
                 block[R_T * LANES + lane] = lf[lane, F_T] + lf[lane, F_HH]
                 passed += 1
         if passed > 0:
-            _evaluate(block, li, open_lanes, iprm, verts, ys, sc)
+            _evaluate(block, li, open_lanes, iprm, verts, sc)
         # 4. each lane: the new state's energy test, then accept or reject
         for lane in range(open_lanes):
             b = li[lane, I_BODY]
