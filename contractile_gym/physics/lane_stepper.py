@@ -35,23 +35,35 @@ from contractile_gym.physics.integrator import (
     COUNT_REJECTED,
     H_MIN,
     N_COUNTERS,
-    C,
     _failures,
-    _finite,
     accepted_step,
     begin_call,
     energy_error,
-    error_estimate,
-    factor_step_matrix,
     refresh_jacobian,
     rejected_step,
-    stage_increment,
-    stage_value,
     trial_step,
+)
+from contractile_gym.physics.lane_algebra import (
+    N_STEP_ROWS,
+    NDOF,
+    S_ATOL,
+    S_ERR,
+    S_F0,
+    S_FOK,
+    S_HG,
+    S_HH,
+    S_JAC,
+    S_OK,
+    S_TL,
+    S_Y0,
+    S_YNEW,
+    error_estimate_lanes,
+    factor_step_matrix_lanes,
+    stage_increment_lanes,
+    stage_value_lanes,
 )
 from contractile_gym.physics.lanes import (
     LANES,
-    N_ROWS,
     NM,
     R_D,
     R_MOM,
@@ -79,41 +91,39 @@ def lanes_fit(iprm: np.ndarray) -> bool:
                 and iprm[0, layout.I_RIGID] == 0 and (iprm == iprm[0]).all())
 
 
-# each lane's scratch: advance_body's (integrator.scratch_views, ndof 5), one array per
-# kind with the lane first, so that a lane's view is an index, not a reshape
+# each lane's scratch for what stays scalar (the Jacobian's refresh, a right-hand side
+# evaluated alone, the energy test): one array per kind with the lane first, so that a
+# lane's view is an index, not a reshape; the step's own numbers are rows of the block
 @njit(cache=True, error_model="numpy", inline="always")
 def _lane_scratch():
     ny = layout.NY
     nq = layout.NQ
-    return (np.zeros((LANES, 4, ny)), np.zeros((LANES, ny)), np.zeros((LANES, ny)),
+    return (np.zeros((LANES, ny)), np.zeros((LANES, ny)), np.zeros((LANES, ny)),
             np.zeros((LANES, ny)), np.zeros((LANES, ny)), np.zeros((LANES, ny)),
-            np.zeros((LANES, ny)), np.zeros((LANES, ny)), np.zeros((LANES, nq, 2 * nq)),
-            np.zeros((LANES, nq, 2 * nq)), np.zeros((LANES, nq, nq)), np.zeros((LANES, 4, nq)),
-            np.zeros((LANES, layout.NP)))
+            np.zeros((LANES, ny)), np.zeros((LANES, nq, 2 * nq)),
+            np.zeros((LANES, nq, 2 * nq)), np.zeros((LANES, layout.NP)))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _borrow_scratch(sc):
     return (borrowed(sc[0]), borrowed(sc[1]), borrowed(sc[2]), borrowed(sc[3]),
             borrowed(sc[4]), borrowed(sc[5]), borrowed(sc[6]), borrowed(sc[7]),
-            borrowed(sc[8]), borrowed(sc[9]), borrowed(sc[10]), borrowed(sc[11]),
-            borrowed(sc[12]))
+            borrowed(sc[8]), borrowed(sc[9]))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _views(sc, lane):
-    """(k, yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, smat, lin, prm_free) of a lane."""
+    """(yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, prm_free) of a lane."""
     return (sc[0][lane], sc[1][lane], sc[2][lane], sc[3][lane], sc[4][lane], sc[5][lane],
-            sc[6][lane], sc[7][lane], sc[8][lane], sc[9][lane], sc[10][lane], sc[11][lane],
-            sc[12][lane])
+            sc[6][lane], sc[7][lane], sc[8][lane], sc[9][lane])
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _zero_lane(sc, lane):
-    for a in (sc[1], sc[2], sc[3], sc[4], sc[5], sc[6], sc[7], sc[12]):
+    for a in (sc[0], sc[1], sc[2], sc[3], sc[4], sc[5], sc[6], sc[9]):
         for i in range(a.shape[1]):
             a[lane, i] = 0.0
-    for a in (sc[0], sc[8], sc[9], sc[10], sc[11]):
+    for a in (sc[7], sc[8]):
         for i in range(a.shape[1]):
             for j in range(a.shape[2]):
                 a[lane, i, j] = 0.0
@@ -144,6 +154,33 @@ def _to_block(block, row, lane, v, n):
         block[(row + i) * LANES + lane] = v[i]
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _from_block(block, row, lane, v, n):
+    for i in range(n):
+        v[i] = block[(row + i) * LANES + lane]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _copy_rows(block, src, dst, lane, n):
+    for i in range(n):
+        block[(dst + i) * LANES + lane] = block[(src + i) * LANES + lane]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _finite_rows(block, row, lane, n):
+    for i in range(n):
+        if not math.isfinite(block[(row + i) * LANES + lane]):
+            return False
+    return True
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _mark_open(block, li):
+    """S_OK: 1.0 for the lanes whose step goes on (I_OK), for the vector phases' selects."""
+    for lane in range(LANES):
+        block[S_OK * LANES + lane] = 1.0 if li[lane, I_OK] != 0 else 0.0
+
+
 @njit(cache=True, error_model="numpy")
 def _start(lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h, counters, smooth_age,
            block, lf, li, lmom, ys, counts, ages, sc):
@@ -156,7 +193,7 @@ def _start(lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h, counters, 
         counts[lane, i] = counters[b, i]
     ages[lane] = smooth_age[b]
     _zero_lane(sc, lane)  # as integrator.scratch gives it
-    k, yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, smat, lin, prm_free = _views(sc, lane)
+    yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, prm_free = _views(sc, lane)
     li[lane, I_BODY] = b
     lf[lane, F_T] = t[b]
     lf[lane, F_T_END] = t_end[b]
@@ -177,6 +214,9 @@ def _start(lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h, counters, 
     # the block's per-body rows, and an admissible state for the rounds it sits out
     _to_block(block, R_Y, lane, y, layout.NY)
     block[R_T * LANES + lane] = t[b]
+    _to_block(block, S_Y0, lane, y, layout.NY)
+    _to_block(block, S_F0, lane, f0, layout.NY)
+    _to_block(block, S_ATOL, lane, atol, layout.NY)
     _to_block(block, R_P, lane, prm[b], layout.NP)
     _to_block(block, R_D, lane, drive[b], layout.ND)
     return True
@@ -216,8 +256,7 @@ def _evaluate(block, li, open_lanes, iprm, verts, sc):
         if li[lane, I_OK] == 0:
             continue
         b = li[lane, I_BODY]
-        k, yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, smat, lin, prm_free = (
-            _views(sc, lane))
+        yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, prm_free = _views(sc, lane)
         for i in range(layout.NY):
             yst[i] = block[(R_Y + i) * LANES + lane]  # (the stage value or the new state)
         _evaluate_one(block, lane, yst, iprm[b], verts[b], f)
@@ -243,7 +282,7 @@ def _evaluate_one(block, lane, y, iprm, verts, f):
 
 @njit(cache=True, error_model="numpy")
 def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters,
-         max_steps, jac_smooth, smooth_age, block, lf, li, lmom, ys, counts, ages, sc, piv):
+         max_steps, jac_smooth, smooth_age, block, lf, li, lmom, ys, counts, ages, sc):
     """Step bodies from the queue in the lanes until the queue is empty and every lane
     is done.  ``fill``: how many lanes to fill at the start (the rest as bodies end)."""
     # borrowed: the caller holds all of these for the call (no reference counting)
@@ -267,7 +306,6 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
     counts = borrowed(counts)
     ages = borrowed(ages)
     sc = _borrow_scratch(sc)
-    piv = borrowed(piv)
     n = state.shape[0]
     ny = layout.NY
     couple = drive_mode(iprm[0, layout.I_DRIVE]) == MODE_COUPLE
@@ -307,55 +345,48 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
             if b == NO_BODY:
                 continue
             busy += 1
-            y = ys[lane]
-            k, yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, smat, lin, prm_free = (
-                _views(sc, lane))
+            yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, prm_free = _views(sc, lane)
             tl = lf[lane, F_T]
             hh, last, hg = trial_step(tl, lf[lane, F_T_END], lf[lane, F_H])
             lf[lane, F_HH] = hh
             lf[lane, F_HG] = hg
             li[lane, I_LAST] = last
+            block[S_TL * LANES + lane] = tl
+            block[S_HH * LANES + lane] = hh
+            block[S_HG * LANES + lane] = hg
             ok = True
             if li[lane, I_FRESH] == 0:
-                ok = refresh_jacobian(tl, y, prm[b], iprm[b], verts[b], drive[b],
-                                      _moments_of(lmom[lane]), hg, 5, jac_smooth[b],
+                ok = refresh_jacobian(tl, ys[lane], prm[b], iprm[b], verts[b], drive[b],
+                                      _moments_of(lmom[lane]), hg, NDOF, jac_smooth[b],
                                       ages[lane:lane + 1], jac, jac_contact, prm_free, fs0, yst,
                                       fs)
                 li[lane, I_FRESH] = ok
-            if ok:
-                ok = factor_step_matrix(jac, smat, piv[lane], hg, 5)
-            if ok:
-                for i in range(ny):
-                    f[i] = f0[i]
-                stage_increment(0, hh, hg, f, k, jac, smat, piv[lane], 5, lin)
-                stage_value(1, y, k, yst)
-                _to_block(block, R_Y, lane, yst, ny)
-                block[R_T * LANES + lane] = tl + C[1] * hh
+                for i in range(NDOF):
+                    _to_block(block, S_JAC + i * 2 * NDOF, lane, jac[i], 2 * NDOF)
             li[lane, I_OK] = ok
         if busy == 0:
             return
-        # 2. stages 1-3: the right-hand sides in lanes, then each lane's solve
+        # the step matrices, and stage 0 (from f(y)): in lanes
+        factor_step_matrix_lanes(block)
+        for lane in range(LANES):
+            if block[S_FOK * LANES + lane] == 0.0:
+                li[lane, I_OK] = 0
+        _mark_open(block, li)
+        stage_increment_lanes(block, 0)
+        stage_value_lanes(block, 1)
+        # 2. stages 1-3: the right-hand sides, then the increments, in lanes
         for s in range(1, 4):
             _evaluate(block, li, open_lanes, iprm, verts, sc)
             for lane in range(open_lanes):
-                if li[lane, I_OK] == 0:
-                    continue
-                k, yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, smat, lin, prm_free = (
-                    _views(sc, lane))
-                ok = block[R_MOM * LANES + lane] > 0.0
-                if ok:
-                    for i in range(ny):
-                        f[i] = block[(R_YDOT + i) * LANES + lane]
-                    ok = _finite(f, ny)
-                if ok:
-                    hh = lf[lane, F_HH]
-                    stage_increment(s, hh, lf[lane, F_HG], f, k, jac, smat, piv[lane], 5, lin)
-                    if s < 3:
-                        stage_value(s + 1, ys[lane], k, yst)
-                        _to_block(block, R_Y, lane, yst, ny)
-                        block[R_T * LANES + lane] = lf[lane, F_T] + C[s + 1] * hh
-                li[lane, I_OK] = ok
+                if li[lane, I_OK] != 0:
+                    li[lane, I_OK] = (block[R_MOM * LANES + lane] > 0.0
+                                      and _finite_rows(block, R_YDOT, lane, ny))
+            _mark_open(block, li)
+            stage_increment_lanes(block, s)
+            if s < 3:
+                stage_value_lanes(block, s + 1)
         # 3. the error test; where it passes, the new state goes into the block
+        error_estimate_lanes(block, tol, couple)
         passed = 0
         for lane in range(open_lanes):
             if li[lane, I_BODY] == NO_BODY:
@@ -364,14 +395,12 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
             lf[lane, F_ERR_TEST] = math.inf  # err before the energy test (the counters)
             if li[lane, I_OK] == 0:
                 continue
-            k, yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, smat, lin, prm_free = (
-                _views(sc, lane))
-            err = error_estimate(ys[lane], k, ynew, atol, tol, couple)
+            err = block[S_ERR * LANES + lane]
             lf[lane, F_ERR] = err
             ok = math.isfinite(err)
             li[lane, I_OK] = ok
             if ok and err <= 1.0:
-                _to_block(block, R_Y, lane, ynew, ny)
+                _copy_rows(block, S_YNEW, R_Y, lane, ny)
                 block[R_T * LANES + lane] = lf[lane, F_T] + lf[lane, F_HH]
                 passed += 1
         if passed > 0:
@@ -382,23 +411,20 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
             if b == NO_BODY:
                 continue
             y = ys[lane]
-            k, yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, smat, lin, prm_free = (
-                _views(sc, lane))
+            yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, prm_free = _views(sc, lane)
             ok = li[lane, I_OK] != 0
             err = lf[lane, F_ERR]
             err_error_test = lf[lane, F_ERR_TEST]
             hh = lf[lane, F_HH]
             tl = lf[lane, F_T]
             if ok and err <= 1.0:
-                ok = block[R_MOM * LANES + lane] > 0.0
-                if ok:
-                    for i in range(ny):
-                        f[i] = block[(R_YDOT + i) * LANES + lane]
-                    ok = _finite(f, ny)
+                ok = block[R_MOM * LANES + lane] > 0.0 and _finite_rows(block, R_YDOT, lane,
+                                                                        ny)
                 e_cur = lf[lane, F_E_CUR]
                 e_new = e_cur
                 err_error_test = err
                 if ok:
+                    _from_block(block, S_YNEW, lane, ynew, ny)
                     e_new = stored_energy(tl + hh, ynew, prm[b], iprm[b], verts[b], drive[b])
                     ok = math.isfinite(e_new)
                 if ok:
@@ -414,7 +440,8 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
                     lf[lane, F_T] = lf[lane, F_T_END] if last else tl + hh
                     for i in range(ny):
                         y[i] = ynew[i]
-                        f0[i] = f[i]
+                    _to_block(block, S_Y0, lane, ynew, ny)
+                    _copy_rows(block, R_YDOT, S_F0, lane, ny)
                     li[lane, I_STEPS] += 1
                     counts[lane, COUNT_ACCEPTED] += 1
                     if err > err_error_test:
@@ -435,7 +462,7 @@ def advance_in_lanes(next_body, fill, t, t_end, state, prm, iprm, verts, drive, 
                      status, counters, max_steps, jac_smooth, smooth_age):
     """One worker: LANES lanes fed from the queue ``next_body`` (its arrays allocated here,
     so that :func:`_run`'s borrowed views stay valid)."""
-    block = np.zeros(N_ROWS * LANES)
+    block = np.zeros(N_STEP_ROWS * LANES)
     lf = np.zeros((LANES, NF))
     li = np.zeros((LANES, NIL), np.int64)
     lmom = np.zeros((LANES, NM))
@@ -443,10 +470,9 @@ def advance_in_lanes(next_body, fill, t, t_end, state, prm, iprm, verts, drive, 
     counts = np.zeros((LANES, N_COUNTERS), np.int64)
     ages = np.zeros(LANES, np.int64)
     sc = _lane_scratch()
-    piv = np.zeros((LANES, layout.NQ), np.int64)
     _run(next_body, min(max(fill, 1), LANES), t, t_end, state, prm, iprm, verts, drive, tol,
          h, status, counters, max_steps, jac_smooth, smooth_age, block, lf, li, lmom, ys,
-         counts, ages, sc, piv)
+         counts, ages, sc)
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
