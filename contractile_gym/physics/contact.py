@@ -254,11 +254,22 @@ def contact_potential(prm, iprm, verts, p0, pm):
     if not min_distance(prm, iprm, verts, dc, a[0], a[1]) > 0.0:
         return math.inf
     kr = iprm[layout.I_NU_R]
-    w = (prm[layout.P_ALPHA_R] + prm[layout.P_BETA_R]) / (kr - 1.0) * boundary_moments(
-        prm, iprm, verts, dc, a[0], a[1], kr - 1
-    )[0]
-    beta_a = prm[layout.P_BETA_A]
-    if beta_a != 0.0:
+    w = repulsion_potential(prm, kr, boundary_moments(prm, iprm, verts, dc, a[0], a[1],
+                                                      kr - 1)[0])
+    if prm[layout.P_BETA_A] != 0.0:
         ka = iprm[layout.I_NU_A]
-        w -= beta_a / (ka - 1.0) * boundary_moments(prm, iprm, verts, dc, a[0], a[1], ka - 1)[0]
+        w -= adhesion_potential(prm, ka, boundary_moments(prm, iprm, verts, dc, a[0], a[1],
+                                                          ka - 1)[0])
     return w
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def repulsion_potential(prm, kr, i0):
+    """The potential of repulsion and adhesion's repulsive part, from I0 of d^-(kr-1)."""
+    return (prm[layout.P_ALPHA_R] + prm[layout.P_BETA_R]) / (kr - 1.0) * i0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def adhesion_potential(prm, ka, i0):
+    """Minus the potential of adhesion's attraction, from I0 of d^-(ka-1)."""
+    return prm[layout.P_BETA_A] / (ka - 1.0) * i0

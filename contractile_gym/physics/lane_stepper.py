@@ -66,12 +66,14 @@ from contractile_gym.physics.lanes import (
     LANES,
     NM,
     R_D,
+    R_E,
     R_MOM,
     R_P,
     R_T,
     R_Y,
     R_YDOT,
     evaluate_lanes,
+    stored_energy_lanes,
 )
 from contractile_gym.physics.observation import stored_energy
 from contractile_gym.physics.work_queue import claim_next
@@ -245,13 +247,15 @@ FEW_LANES = 2
 def _evaluate(block, li, open_lanes, iprm, verts, sc):
     """The right-hand side at the block's states of the lanes whose step goes on (I_OK):
     in vectors for all lanes, or, when only a few need it, lane by lane with
-    dynamics.evaluate (the same numbers; the tail of a call, when the queue is empty)."""
+    dynamics.evaluate (the same numbers; the tail of a call, when the queue is empty).
+    Returns whether it was in vectors (the block then holds what stored_energy_lanes
+    needs)."""
     need = 0
     for lane in range(open_lanes):
         need += li[lane, I_OK] != 0
     if need > FEW_LANES:
         evaluate_lanes(block, iprm[0])
-        return
+        return True
     for lane in range(open_lanes):
         if li[lane, I_OK] == 0:
             continue
@@ -260,6 +264,7 @@ def _evaluate(block, li, open_lanes, iprm, verts, sc):
         for i in range(layout.NY):
             yst[i] = block[(R_Y + i) * LANES + lane]  # (the stage value or the new state)
         _evaluate_one(block, lane, yst, iprm[b], verts[b], f)
+    return False
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -403,8 +408,12 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
                 _copy_rows(block, S_YNEW, R_Y, lane, ny)
                 block[R_T * LANES + lane] = lf[lane, F_T] + lf[lane, F_HH]
                 passed += 1
+        # the new states' right-hand sides and, in vectors, their energies
+        in_lanes = False
         if passed > 0:
-            _evaluate(block, li, open_lanes, iprm, verts, sc)
+            in_lanes = _evaluate(block, li, open_lanes, iprm, verts, sc)
+            if in_lanes:
+                stored_energy_lanes(block, iprm[0])
         # 4. each lane: the new state's energy test, then accept or reject
         for lane in range(open_lanes):
             b = li[lane, I_BODY]
@@ -425,7 +434,11 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
                 err_error_test = err
                 if ok:
                     _from_block(block, S_YNEW, lane, ynew, ny)
-                    e_new = stored_energy(tl + hh, ynew, prm[b], iprm[b], verts[b], drive[b])
+                    if in_lanes:
+                        e_new = block[R_E * LANES + lane]
+                    else:
+                        e_new = stored_energy(tl + hh, ynew, prm[b], iprm[b], verts[b],
+                                              drive[b])
                     ok = math.isfinite(e_new)
                 if ok:
                     err = energy_error(err, e_new, e_cur, y, ynew, hh, lf[lane, F_ECAP],

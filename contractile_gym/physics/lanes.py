@@ -39,7 +39,13 @@ from contractile_gym.physics.boundary_integrals import (
     legendre_start,
     legendre_step,
 )
-from contractile_gym.physics.contact import disk_geometry, disk_moments_from, support_frame
+from contractile_gym.physics.contact import (
+    adhesion_potential,
+    disk_geometry,
+    disk_moments_from,
+    repulsion_potential,
+    support_frame,
+)
 from contractile_gym.physics.drives import (
     MODE_COUPLE,
     MODE_FROZEN,
@@ -49,6 +55,7 @@ from contractile_gym.physics.drives import (
 )
 from contractile_gym.physics.dynamics import body_matrices, rhs_terms
 from contractile_gym.physics.kinematics import matrix_of
+from contractile_gym.physics.observation import energy_from
 
 LANES = 8  # 2 vectors of 4 a loop: about as fast as 4 or 16 lanes (benchmarks/README.md)
 NM = 25  # a moments tuple flattened: dmin, then 6 each of repulsion, adhesion, damping, friction
@@ -65,7 +72,8 @@ R_LEG = R_GEO + 3  # scratch: the Legendre recurrence (s, x, 1/s, P_{n}, P_{n-1}
 R_FIELD = R_LEG + 7  # scratch: the moments of one exponent (6 rows)
 R_DRIVE = R_FIELD + 6  # scratch: a prescribed G and X (8 rows)
 R_MATS = R_DRIVE + 8  # scratch: R, U, P, dP/dt of the state (16 rows; sin and cos once)
-N_ROWS = R_MATS + 16
+R_E = R_MATS + 16  # out (stored_energy_lanes): K + U + Phi + W of the state
+N_ROWS = R_E + 1
 M_REP = R_MOM + 1
 M_ADH = M_REP + 6
 M_DAMP = M_ADH + 6
@@ -326,3 +334,52 @@ def evaluate_lanes(block, iprm):
         _rhs_couple(block)
     else:
         _rhs_frozen(block)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _energy_lanes(block, prescribed):
+    for lane in range(LANES):
+        y = _state(block, lane)
+        if prescribed:
+            g = _four(block, R_DRIVE, lane)
+        else:
+            g = matrix_of(y[layout.G_TH], y[layout.G_KA], y[layout.G_CH])
+        block[R_E * LANES + lane] = energy_from(
+            y, _params(block, lane), False, _four(block, R_MATS + 8, lane),
+            _four(block, R_MATS + 12, lane), g, block[R_E * LANES + lane])
+
+
+@njit(cache=True, error_model="numpy")
+def _energy_prescribed(block):
+    _energy_lanes(block, True)
+
+
+@njit(cache=True, error_model="numpy")
+def _energy_shape(block):
+    _energy_lanes(block, False)
+
+
+@njit(cache=True, error_model="numpy")
+def stored_energy_lanes(block, iprm):
+    """:func:`observation.stored_energy` of every lane into the R_E row, right after
+    :func:`evaluate_lanes` at the same states and times (it takes their P, dP/dt, a
+    prescribed G and the disk's geometry from the block).  Meaningful where that
+    evaluation found the state admissible (R_MOM > 0)."""
+    kr = iprm[layout.I_NU_R]
+    _field(block, kr - 1)  # contact.contact_potential: I0 of d^-(nu-1)
+    for lane in range(LANES):
+        block[R_E * LANES + lane] = repulsion_potential(
+            _params(block, lane), kr, block[R_FIELD * LANES + lane])
+    beta_a = R_P + layout.P_BETA_A
+    if _any_nonzero(block, beta_a):
+        ka = iprm[layout.I_NU_A]
+        _field(block, ka - 1)
+        for lane in range(LANES):
+            w = block[R_E * LANES + lane]
+            w_adh = w - adhesion_potential(_params(block, lane), ka,
+                                           block[R_FIELD * LANES + lane])
+            block[R_E * LANES + lane] = w_adh if block[beta_a * LANES + lane] != 0.0 else w
+    if drive_mode(iprm[layout.I_DRIVE]) == MODE_PRESCRIBED:
+        _energy_prescribed(block)
+    else:
+        _energy_shape(block)

@@ -27,6 +27,20 @@ from contractile_gym.physics.linalg2 import IDENTITY, ddot, inv, mm
 from contractile_gym.physics.material import strain_energy_density
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def energy_from(y, prm, rigid, pm, pd, g, w):
+    """K + U + Phi + W of a state row from its P and dP/dt, its relaxed shape g (soft
+    bodies) and its contact potential w: what :func:`stored_energy` and the lanes
+    (lanes.stored_energy_lanes) share."""
+    mass = prm[layout.P_MASS]
+    e = (0.5 * mass * (y[layout.V_X] ** 2 + y[layout.V_Y] ** 2)
+         + 0.5 * ddot(pd, mm(pd, euler_tensor(prm))))
+    e += -mass * (prm[layout.P_GX] * y[layout.Q_X] + prm[layout.P_GY] * y[layout.Q_Y])
+    if not rigid:
+        e += prm[layout.P_VOL] * strain_energy_density(mm(pm, inv(g)), prm[layout.P_C1])
+    return e + w
+
+
 @njit(cache=True, error_model="numpy")
 def stored_energy(t, y, prm, iprm, verts, drv):
     """K + U + Phi + W of a state row (the integrator's energy-balance test uses it).
@@ -35,19 +49,15 @@ def stored_energy(t, y, prm, iprm, verts, drv):
     """
     rigid = iprm[layout.I_RIGID] == 1
     r, u, pm, pd = body_matrices(y, rigid)
-    p0 = (y[layout.Q_X], y[layout.Q_Y])
-    mass = prm[layout.P_MASS]
-    e = (0.5 * mass * (y[layout.V_X] ** 2 + y[layout.V_Y] ** 2)
-         + 0.5 * ddot(pd, mm(pd, euler_tensor(prm))))
-    e += -mass * (prm[layout.P_GX] * p0[0] + prm[layout.P_GY] * p0[1])
+    g = IDENTITY
     if not rigid:
         kind = iprm[layout.I_DRIVE]
         if drive_mode(kind) == MODE_PRESCRIBED:
             g = prescribed_contraction(t, kind, drv)[0]
         else:
             g = matrix_of(y[layout.G_TH], y[layout.G_KA], y[layout.G_CH])
-        e += prm[layout.P_VOL] * strain_energy_density(mm(pm, inv(g)), prm[layout.P_C1])
-    return e + contact_potential(prm, iprm, verts, p0, pm)
+    w = contact_potential(prm, iprm, verts, (y[layout.Q_X], y[layout.Q_Y]), pm)
+    return energy_from(y, prm, rigid, pm, pd, g, w)
 
 
 @njit(cache=True, error_model="numpy")

@@ -1,4 +1,5 @@
-"""The lane right-hand side (physics/lanes.py) against dynamics.evaluate, bit for bit.
+"""The lane right-hand side and stored energy (physics/lanes.py) against dynamics.evaluate
+and observation.stored_energy, bit for bit.
 
 Every lane must get the very numbers the scalar evaluate gives its state: the stepper in
 lanes is then the scalar stepper, body by body.  The states cover the disk's regimes
@@ -22,13 +23,16 @@ from contractile_gym.physics.lanes import (
     N_ROWS,
     NM,
     R_D,
+    R_E,
     R_MOM,
     R_P,
     R_T,
     R_Y,
     R_YDOT,
     evaluate_lanes,
+    stored_energy_lanes,
 )
+from contractile_gym.physics.observation import stored_energy
 from contractile_gym.physics.params import BodyModel, Contact, Drive, Material
 from contractile_gym.physics.shapes import disk
 from contractile_gym.physics.state import initial_state
@@ -43,8 +47,9 @@ DRIVES = {
 
 
 @njit(cache=False, error_model="numpy")
-def _scalar(t, state, prm, iprm, verts, drv, ydot, mom):
+def _scalar(t, state, prm, iprm, verts, drv, ydot, mom, energy):
     for b in range(state.shape[0]):
+        energy[b] = stored_energy(t[b], state[b], prm[b], iprm[b], verts[b], drv[b])
         m = evaluate(t[b], state[b], prm[b], iprm[b], verts[b], drv[b], ydot[b])
         mom[b, 0] = m[0]
         for j, part in enumerate((m[1], m[2], m[3], m[4])):
@@ -53,7 +58,7 @@ def _scalar(t, state, prm, iprm, verts, drv, ydot, mom):
 
 
 @njit(cache=False, error_model="numpy")
-def _in_lanes(t, state, prm, iprm, drv, ydot, mom):
+def _in_lanes(t, state, prm, iprm, drv, ydot, mom, energy):
     block = np.zeros(N_ROWS * LANES)
     for first in range(0, state.shape[0], LANES):
         for lane in range(LANES):
@@ -66,8 +71,10 @@ def _in_lanes(t, state, prm, iprm, drv, ydot, mom):
                 block[(R_D + i) * LANES + lane] = drv[b, i]
             block[R_T * LANES + lane] = t[b]
         evaluate_lanes(block, iprm[first])
+        stored_energy_lanes(block, iprm[first])
         for lane in range(LANES):
             b = first + lane
+            energy[b] = block[R_E * LANES + lane]
             for i in range(layout.NY):
                 ydot[b, i] = block[(R_YDOT + i) * LANES + lane]
             for i in range(NM):
@@ -114,8 +121,9 @@ def test_lanes_give_evaluate_bit_for_bit(kind, nu_f):
     n = len(t)
     ydot, mom = np.zeros((n, layout.NY)), np.zeros((n, NM))
     ydot_l, mom_l = np.zeros((n, layout.NY)), np.zeros((n, NM))
-    _scalar(t, state, prm, iprm, verts, drv, ydot, mom)
-    _in_lanes(t, state, prm, iprm, drv, ydot_l, mom_l)
+    energy, energy_l = np.zeros(n), np.zeros(n)
+    _scalar(t, state, prm, iprm, verts, drv, ydot, mom, energy)
+    _in_lanes(t, state, prm, iprm, drv, ydot_l, mom_l, energy_l)
     np.testing.assert_array_equal(mom_l[:, 0], mom[:, 0])  # dmin (<= 0: inadmissible)
     ok = mom[:, 0] > 0
     assert 0 < ok.sum() < n  # both kinds of lanes were there
@@ -124,6 +132,9 @@ def test_lanes_give_evaluate_bit_for_bit(kind, nu_f):
     np.testing.assert_array_equal(mom_l[ok], mom[ok])
     np.testing.assert_array_equal(ydot_l[ok], ydot[ok])
     assert np.isfinite(ydot[ok]).all() and (ydot[ok] != 0).any()
+    # the stored energy (stored_energy_lanes), the adhesion's term on and off by lane
+    np.testing.assert_array_equal(energy_l[ok], energy[ok])
+    assert np.isfinite(energy[ok]).all()
 
 
 @pytest.mark.skipif(platform.machine().lower() not in ("x86_64", "amd64"),
@@ -132,7 +143,7 @@ def test_the_right_hand_side_is_vectorized():
     """The lane loops compile to packed double instructions: a call or a branch that
     stayed in them (see lanes.py) would make LLVM leave them scalar, silently."""
     for kernel in (lanes._rhs_couple, lanes._rhs_prescribed, lanes._rhs_frozen,
-                   lanes._geometry):
+                   lanes._geometry, lanes._energy_prescribed, lanes._energy_shape):
         fresh = njit(error_model="numpy")(kernel.py_func)  # numba shows no cached code
         fresh.compile((types.float64[::1],))
         asm = "".join(fresh.inspect_asm().values())
