@@ -82,7 +82,7 @@ _RECIPROCALS = np.ascontiguousarray(1.0 / np.arange(1, 65, dtype=np.float64))
 _THREE_PI = 3.0 * math.pi
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _reciprocal(n):
     """1.0 / n for an integer n >= 1 (from a table while it lasts)."""
     return _RECIPROCALS[n - 1] if n <= _RECIPROCALS.shape[0] else 1.0 / n
@@ -298,9 +298,7 @@ def circle_moments3(dmin, rho, k):
         raise ValueError("circle_moments3: needs 0 < dmin <= rho")
     if k < 1:
         raise ValueError("circle_moments3: k must be >= 1")
-    s = math.sqrt(dmin * (dmin + 2.0 * rho))
-    x = (dmin + rho) / s
-    inv_s = 1.0 / s
+    s, x, inv_s = legendre_start(dmin, rho)
     # J_m = 2 pi s^-m P_{m-1}(x), J_0 = 2 pi; keep J_{k-3}, ..., J_k (unused below J_0)
     j3 = j2 = j1 = 0.0
     j0 = _TWO_PI  # J_0
@@ -311,10 +309,15 @@ def circle_moments3(dmin, rho, k):
         j3, j2, j1 = j2, j1, j0
         s_pow *= inv_s
         j0 = _TWO_PI * p_cur * s_pow
-        n = m - 1
-        p_next = ((2 * n + 1) * x * p_cur - n * p_prev) * _reciprocal(n + 1)
+        p_next = legendre_step(m - 1, x, p_cur, p_prev)
         p_prev = p_cur
         p_cur = p_next
+    return circle3_from(dmin, rho, k, j0, j1, j2, j3)
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def circle3_from(dmin, rho, k, j0, j1, j2, j3):
+    """:func:`circle_moments3` from J_k, J_{k-1}, J_{k-2}, J_{k-3} (the lanes share it)."""
     # U1_m = (J_{m-1} - dmin J_m) / rho, U1_0 = 2 pi; same for U2 (U2_0 = 3 pi), U3 (5 pi)
     inv_rho = 1.0 / rho
     u1_k = (j1 - dmin * j0) * inv_rho

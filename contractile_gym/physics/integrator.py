@@ -260,7 +260,7 @@ def scratch():
 
 
 @njit(cache=True, error_model="numpy")
-def _zero(jac, ndof):
+def zero_jacobian(jac, ndof):
     for i in range(ndof):
         for j in range(2 * ndof):
             jac[i, j] = 0.0
@@ -323,11 +323,9 @@ def trial_step(t, t_end, h):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def refresh_jacobian(t, y, prm, iprm, verts, drv, moments, hg, ndof, jac_smooth, smooth_age,
-                     jac, jac_contact, prm_free, fs0, yst, fs):
-    """The step matrix's Jacobian at y (its smooth part refreshed where due); False if the
-    contact part is not finite."""
-    ok = True
+def refresh_smooth_part(t, y, prm, iprm, verts, drv, hg, ndof, jac_smooth, smooth_age,
+                        prm_free, fs0, yst, fs):
+    """The smooth part of the Jacobian at y, recomputed where it is due."""
     age = smooth_age[0]
     if age >= SMOOTH_REFRESH_MAX or (
             age >= SMOOTH_REFRESH
@@ -337,13 +335,34 @@ def refresh_jacobian(t, y, prm, iprm, verts, drv, moments, hg, ndof, jac_smooth,
             smooth_jacobian(t, y, fs0, prm_free, iprm, verts, drv, ndof, yst, fs,
                             jac_smooth)
         smooth_age[0] = 0
-    if contact_weight(y, prm, iprm, moments, hg) < MATRIX_NEGLIGIBLE:
-        _zero(jac_contact, ndof)  # in flight: the fields are too weak to matter
-    else:
-        ok = contact_jacobian(y, prm, iprm, verts, moments, ndof, jac_contact)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def contact_negligible(y, prm, iprm, moments, hg):
+    """Whether the contact part may be left out of the step matrix (in flight)."""
+    return contact_weight(y, prm, iprm, moments, hg) < MATRIX_NEGLIGIBLE
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def sum_of_parts(jac_contact, jac_smooth, ndof, jac):
     for i in range(ndof):
         for j in range(2 * ndof):
             jac[i, j] = jac_contact[i, j] + jac_smooth[i, j]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def refresh_jacobian(t, y, prm, iprm, verts, drv, moments, hg, ndof, jac_smooth, smooth_age,
+                     jac, jac_contact, prm_free, fs0, yst, fs):
+    """The step matrix's Jacobian at y (its smooth part refreshed where due); False if the
+    contact part is not finite."""
+    ok = True
+    refresh_smooth_part(t, y, prm, iprm, verts, drv, hg, ndof, jac_smooth, smooth_age,
+                        prm_free, fs0, yst, fs)
+    if contact_negligible(y, prm, iprm, moments, hg):
+        zero_jacobian(jac_contact, ndof)  # in flight: the fields are too weak to matter
+    else:
+        ok = contact_jacobian(y, prm, iprm, verts, moments, ndof, jac_contact)
+    sum_of_parts(jac_contact, jac_smooth, ndof, jac)
     return ok
 
 

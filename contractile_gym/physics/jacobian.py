@@ -52,6 +52,8 @@ SMOOTH_FD_STEP = 1e-7  # relative to the coordinate (or 1)
 CONTACT_COEFFICIENTS = (layout.P_ALPHA_R, layout.P_BETA_R, layout.P_BETA_A, layout.P_BETA_D,
                         layout.P_BETA_F)
 ZERO2 = (0.0, 0.0, 0.0, 0.0)
+NO_SLOPES = (ZERO_MOMENTS, ZERO_MOMENTS, ZERO_MOMENTS)  # of a field that is off
+ZERO_COLUMN = (0.0, 0.0, 0.0, 0.0, 0.0)
 
 
 @njit(cache=True, error_model="numpy")
@@ -84,6 +86,12 @@ def _disk_field_slopes(rad, dmin, rho, e, k):
     odd powers of s integrate to zero; c = 1 - u, s^2 = 2u - u^2.
     """
     j, u1, u2, u3 = circle_moments3(dmin, rho, k + 1)
+    return field_slopes_from(rad, e, k, j, u1, u2, u3)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def field_slopes_from(rad, e, k, j, u1, u2, u3):
+    """:func:`_disk_field_slopes` from circle_moments3 of exponent k + 1, (J, U1, U2, U3)."""
     c1 = j - u1
     c2 = j - 2.0 * u1 + u2
     s2 = 2.0 * u1 - u2
@@ -112,14 +120,30 @@ def _disk_field_slopes(rad, dmin, rho, e, k):
     )
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def nearest_direction(a):
+    """The unit direction e of the disk's point nearest the support, from a = P^T n."""
+    na = math.sqrt(a[0] * a[0] + a[1] * a[1])
+    return (-a[0] / na, -a[1] / na)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def slopes_of_fields(rep, adh, damp, fric):
+    """The fields' slopes as three moments tuples: d/d(dc), d/d(ax), d/d(ay)."""
+    return (
+        (0.0, rep[0], adh[0], damp[0], fric[0]),
+        (0.0, rep[1], adh[1], damp[1], fric[1]),
+        (0.0, rep[2], adh[2], damp[2], fric[2]),
+    )
+
+
 @njit(cache=True, error_model="numpy")
 def _disk_slopes(prm, iprm, dmin, rho, a):
     """Analytic d(moments)/d(dc), d/d(ax), d/d(ay) of a disk (as three moments tuples)."""
     rad = prm[layout.P_RADIUS]
-    na = math.sqrt(a[0] * a[0] + a[1] * a[1])
-    e = (-a[0] / na, -a[1] / na)
+    e = nearest_direction(a)
     rep = _disk_field_slopes(rad, dmin, rho, e, iprm[layout.I_NU_R])
-    adh = damp = fric = (ZERO_MOMENTS, ZERO_MOMENTS, ZERO_MOMENTS)
+    adh = damp = fric = NO_SLOPES
     if prm[layout.P_BETA_A] != 0.0:
         adh = _disk_field_slopes(rad, dmin, rho, e, iprm[layout.I_NU_A])
     if prm[layout.P_BETA_D] != 0.0:
@@ -129,11 +153,7 @@ def _disk_slopes(prm, iprm, dmin, rho, a):
             fric = damp
         else:
             fric = _disk_field_slopes(rad, dmin, rho, e, iprm[layout.I_NU_F])
-    return (
-        (0.0, rep[0], adh[0], damp[0], fric[0]),
-        (0.0, rep[1], adh[1], damp[1], fric[1]),
-        (0.0, rep[2], adh[2], damp[2], fric[2]),
-    )
+    return slopes_of_fields(rep, adh, damp, fric)
 
 
 @njit(cache=True, error_model="numpy")
@@ -180,17 +200,44 @@ def _store(jac, col, acc, ndof):
         jac[i, col] = acc[i]
 
 
-@njit(cache=True, error_model="numpy")
-def contact_jacobian(y, prm, iprm, verts, moments, ndof, jac):
-    """Fill ``jac`` with d(accelerations)/d(q, qdot) of the contact wrench at y.
+@njit(cache=True, error_model="numpy", inline="always")
+def _shape_columns(k, y, prm, moments, r, pd, n, dp, w_dc, w_ax, w_ay, w_static, mass_terms):
+    """The columns of shape coordinate k (0 theta, 1 kappa, 2 chi): d/dq_k, d/dqdot_k.
+    a = P^T n changes by dP_k^T n; dP/dt changes with q at fixed qdot."""
+    inv_mass, rigid, d_th, d_ka, d_ch, kinv = mass_terms
+    zero_v = (0.0, 0.0)
+    if k == 0:
+        dpd = mm(ROT90, pd)  # P = R(theta) U: d/dtheta = J (.)
+    else:  # dP/dt = R (thd J U + dU/dt); only U11 = (1 + ka^2) / ch is nonlinear
+        ka = y[layout.Q_KA]
+        ch = y[layout.Q_CH]
+        kad = y[layout.V_KA]
+        chd = y[layout.V_CH]
+        if k == 1:
+            du = stretch_dka(ka, ch)
+            dud11 = 2.0 * kad / ch - 2.0 * ka * chd / (ch * ch)
+        else:
+            du = stretch_dch(ka, ch)
+            dud11 = -2.0 * ka * kad / (ch * ch) + 2.0 * (1.0 + ka * ka) * chd / (ch * ch * ch)
+        thd = y[layout.V_TH]
+        jdu = mm(ROT90, du)
+        dpd = mm(r, (thd * jdu[0] + dud11, thd * jdu[1], thd * jdu[2], thd * jdu[3]))
+    da = mtv(dp, n)
+    dw = _combine(0.0, w_dc, da[0], w_ax, da[1], w_ay, _wrench6(prm, moments, zero_v, dpd),
+                  w_static)
+    c_q = _accelerations(dw, inv_mass, rigid, d_th, d_ka, d_ch, kinv)
+    dw = _combine(0.0, w_dc, 0.0, w_ax, 0.0, w_ay, _wrench6(prm, moments, zero_v, dp), w_static)
+    return c_q, _accelerations(dw, inv_mass, rigid, d_th, d_ka, d_ch, kinv)
 
-    ``moments`` are y's contact moments (``contact.contact_moments``, dmin > 0).
-    Returns False if a perturbed moment evaluation is not finite.
-    """
-    rigid = ndof == 3
-    r, u, pm, pd = body_matrices(y, rigid)
+
+@njit(cache=True, error_model="numpy", inline="always")
+def jacobian_columns(y, prm, rigid, moments, slopes, r, u, pd, n):
+    """``(ok, columns)``: the contact wrench's d(accelerations)/d(q_x, q_y, q_th, q_ka,
+    q_ch, v_x, v_y, v_th, v_ka, v_ch) at y from the moments' slopes along dc, ax, ay (the
+    chain rule of :func:`contact_jacobian`; a rigid body's kappa and chi columns are
+    zero).  ok is False where the slopes' wrenches are not finite."""
+    s_dc, s_ax, s_ay = slopes
     d_th, d_ka, d_ch = tangents(y, r, u, rigid)
-    n, tau, dc, a = support_frame(prm, (y[layout.Q_X], y[layout.Q_Y]), pm)
     v0 = (y[layout.V_X], y[layout.V_Y])
     eul = euler_tensor(prm)
     m_th = mm(d_th, eul)
@@ -205,63 +252,75 @@ def contact_jacobian(y, prm, iprm, verts, moments, ndof, jac):
             (ddot(d_ka, m_th), ddot(d_ka, m_ka), ddot(d_ka, m_ch)),
             (ddot(d_ch, m_th), ddot(d_ch, m_ka), ddot(d_ch, m_ch)),
         )
-    inv_mass = 1.0 / prm[layout.P_MASS]
-
-    # moments along dc, ax, ay
-    rho = prm[layout.P_RADIUS] * math.sqrt(a[0] * a[0] + a[1] * a[1])
-    if iprm[layout.I_SHAPE] == layout.SHAPE_DISK and moments[0] <= rho:
-        s_dc, s_ax, s_ay = _disk_slopes(prm, iprm, moments[0], rho, a)
-    else:  # forward differences, one boundary integral per field and direction
-        hd = MOMENT_FD_STEP * moments[0]
-        ha = hd / prm[layout.P_LENGTH]
-        s_dc = _slopes(field_moments(prm, iprm, verts, dc + hd, a[0], a[1]), moments, 1.0 / hd)
-        s_ax = _slopes(field_moments(prm, iprm, verts, dc, a[0] + ha, a[1]), moments, 1.0 / ha)
-        s_ay = _slopes(field_moments(prm, iprm, verts, dc, a[0], a[1] + ha), moments, 1.0 / ha)
+    mass_terms = (1.0 / prm[layout.P_MASS], rigid, d_th, d_ka, d_ch, kinv)
+    inv_mass = mass_terms[0]
     zero_v = (0.0, 0.0)
     w_dc = _wrench6(prm, s_dc, v0, pd)
     w_ax = _wrench6(prm, s_ax, v0, pd)
     w_ay = _wrench6(prm, s_ay, v0, pd)
-    if not (math.isfinite(w_dc[0] + w_dc[2] + w_dc[5]) and math.isfinite(w_ax[2] + w_ax[5])
-            and math.isfinite(w_ay[2] + w_ay[5])):
-        return False
+    ok = (math.isfinite(w_dc[0] + w_dc[2] + w_dc[5]) and math.isfinite(w_ax[2] + w_ax[5])
+          and math.isfinite(w_ay[2] + w_ay[5]))
     w_static = _wrench6(prm, moments, zero_v, ZERO2)  # repulsion and adhesion alone
-
     # translation: only dc changes, along n; dP/dt does not depend on p0
-    for k in range(2):
-        dw = _combine(n[k], w_dc, 0.0, w_ax, 0.0, w_ay, w_static, w_static)
-        _store(jac, k, _accelerations(dw, inv_mass, rigid, d_th, d_ka, d_ch, kinv), ndof)
-        e = (1.0, 0.0) if k == 0 else (0.0, 1.0)
-        dw = _combine(0.0, w_dc, 0.0, w_ax, 0.0, w_ay, _wrench6(prm, moments, e, ZERO2), w_static)
-        _store(jac, ndof + k, _accelerations(dw, inv_mass, rigid, d_th, d_ka, d_ch, kinv), ndof)
+    dw = _combine(n[0], w_dc, 0.0, w_ax, 0.0, w_ay, w_static, w_static)
+    c_qx = _accelerations(dw, inv_mass, rigid, d_th, d_ka, d_ch, kinv)
+    dw = _combine(0.0, w_dc, 0.0, w_ax, 0.0, w_ay, _wrench6(prm, moments, (1.0, 0.0), ZERO2),
+                  w_static)
+    c_vx = _accelerations(dw, inv_mass, rigid, d_th, d_ka, d_ch, kinv)
+    dw = _combine(n[1], w_dc, 0.0, w_ax, 0.0, w_ay, w_static, w_static)
+    c_qy = _accelerations(dw, inv_mass, rigid, d_th, d_ka, d_ch, kinv)
+    dw = _combine(0.0, w_dc, 0.0, w_ax, 0.0, w_ay, _wrench6(prm, moments, (0.0, 1.0), ZERO2),
+                  w_static)
+    c_vy = _accelerations(dw, inv_mass, rigid, d_th, d_ka, d_ch, kinv)
+    c_qth, c_vth = _shape_columns(0, y, prm, moments, r, pd, n, d_th, w_dc, w_ax, w_ay,
+                                  w_static, mass_terms)
+    if rigid:
+        c_qka = c_vka = c_qch = c_vch = ZERO_COLUMN
+    else:
+        c_qka, c_vka = _shape_columns(1, y, prm, moments, r, pd, n, d_ka, w_dc, w_ax, w_ay,
+                                      w_static, mass_terms)
+        c_qch, c_vch = _shape_columns(2, y, prm, moments, r, pd, n, d_ch, w_dc, w_ax, w_ay,
+                                      w_static, mass_terms)
+    return ok, (c_qx, c_qy, c_qth, c_qka, c_qch, c_vx, c_vy, c_vth, c_vka, c_vch)
 
-    # shape coordinates: a = P^T n changes by dP_i^T n; dP/dt changes with q at fixed qdot
-    for k in range(ndof - 2):
-        if k == 0:
-            dp = d_th
-            dpd = mm(ROT90, pd)  # P = R(theta) U: d/dtheta = J (.)
-        else:  # dP/dt = R (thd J U + dU/dt); only U11 = (1 + ka^2) / ch is nonlinear
-            ka = y[layout.Q_KA]
-            ch = y[layout.Q_CH]
-            kad = y[layout.V_KA]
-            chd = y[layout.V_CH]
-            if k == 1:
-                dp = d_ka
-                du = stretch_dka(ka, ch)
-                dud11 = 2.0 * kad / ch - 2.0 * ka * chd / (ch * ch)
-            else:
-                dp = d_ch
-                du = stretch_dch(ka, ch)
-                dud11 = -2.0 * ka * kad / (ch * ch) + 2.0 * (1.0 + ka * ka) * chd / (ch * ch * ch)
-            thd = y[layout.V_TH]
-            jdu = mm(ROT90, du)
-            dpd = mm(r, (thd * jdu[0] + dud11, thd * jdu[1], thd * jdu[2], thd * jdu[3]))
-        da = mtv(dp, n)
-        dw = _combine(0.0, w_dc, da[0], w_ax, da[1], w_ay,
-                      _wrench6(prm, moments, zero_v, dpd), w_static)
-        _store(jac, 2 + k, _accelerations(dw, inv_mass, rigid, d_th, d_ka, d_ch, kinv), ndof)
-        dw = _combine(0.0, w_dc, 0.0, w_ax, 0.0, w_ay, _wrench6(prm, moments, zero_v, dp),
-                      w_static)
-        _store(jac, ndof + 2 + k, _accelerations(dw, inv_mass, rigid, d_th, d_ka, d_ch, kinv), ndof)
+
+@njit(cache=True, error_model="numpy")
+def contact_jacobian(y, prm, iprm, verts, moments, ndof, jac):
+    """Fill ``jac`` with d(accelerations)/d(q, qdot) of the contact wrench at y.
+
+    ``moments`` are y's contact moments (``contact.contact_moments``, dmin > 0).
+    Returns False if a perturbed moment evaluation is not finite.
+    """
+    rigid = ndof == 3
+    r, u, pm, pd = body_matrices(y, rigid)
+    n, tau, dc, a = support_frame(prm, (y[layout.Q_X], y[layout.Q_Y]), pm)
+    # moments along dc, ax, ay
+    rho = prm[layout.P_RADIUS] * math.sqrt(a[0] * a[0] + a[1] * a[1])
+    if iprm[layout.I_SHAPE] == layout.SHAPE_DISK and moments[0] <= rho:
+        slopes = _disk_slopes(prm, iprm, moments[0], rho, a)
+    else:  # forward differences, one boundary integral per field and direction
+        hd = MOMENT_FD_STEP * moments[0]
+        ha = hd / prm[layout.P_LENGTH]
+        slopes = (
+            _slopes(field_moments(prm, iprm, verts, dc + hd, a[0], a[1]), moments, 1.0 / hd),
+            _slopes(field_moments(prm, iprm, verts, dc, a[0] + ha, a[1]), moments, 1.0 / ha),
+            _slopes(field_moments(prm, iprm, verts, dc, a[0], a[1] + ha), moments, 1.0 / ha),
+        )
+    ok, cols = jacobian_columns(y, prm, rigid, moments, slopes, r, u, pd, n)
+    if not ok:
+        return False
+    # columns q_x, q_y, q_th (, q_ka, q_ch), then the rates'
+    _store(jac, 0, cols[0], ndof)
+    _store(jac, 1, cols[1], ndof)
+    _store(jac, 2, cols[2], ndof)
+    _store(jac, ndof, cols[5], ndof)
+    _store(jac, ndof + 1, cols[6], ndof)
+    _store(jac, ndof + 2, cols[7], ndof)
+    if not rigid:
+        _store(jac, 3, cols[3], ndof)
+        _store(jac, 4, cols[4], ndof)
+        _store(jac, ndof + 3, cols[8], ndof)
+        _store(jac, ndof + 4, cols[9], ndof)
     return True
 
 

@@ -38,13 +38,16 @@ from contractile_gym.physics.integrator import (
     _failures,
     accepted_step,
     begin_call,
+    contact_negligible,
     energy_error,
-    refresh_jacobian,
+    refresh_smooth_part,
     rejected_step,
+    sum_of_parts,
     trial_step,
+    zero_jacobian,
 )
+from contractile_gym.physics.jacobian import contact_jacobian
 from contractile_gym.physics.lane_algebra import (
-    N_STEP_ROWS,
     NDOF,
     S_ATOL,
     S_ERR,
@@ -61,6 +64,14 @@ from contractile_gym.physics.lane_algebra import (
     factor_step_matrix_lanes,
     stage_increment_lanes,
     stage_value_lanes,
+)
+from contractile_gym.physics.lane_jacobian import (
+    J_MOM0,
+    J_NEAR,
+    J_OK,
+    J_OUT,
+    N_BLOCK_ROWS,
+    contact_jacobian_lanes,
 )
 from contractile_gym.physics.lanes import (
     LANES,
@@ -81,8 +92,8 @@ from contractile_gym.physics.work_queue import claim_next
 # a lane's scalars between the phases of a step (columns of `lf` and `li`)
 F_T, F_T_END, F_H, F_HH, F_HG, F_E_CUR, F_ECAP, F_EMAG, F_ERR, F_ERR_TEST = range(10)
 NF = 10
-I_BODY, I_STEPS, I_JUST_REJECTED, I_FRESH, I_LAST, I_OK, I_STATUS = range(7)
-NIL = 7
+I_BODY, I_STEPS, I_JUST_REJECTED, I_FRESH, I_LAST, I_OK, I_STATUS, I_CONTACT = range(8)
+NIL = 8
 NO_BODY = -1
 
 
@@ -177,6 +188,17 @@ def _finite_rows(block, row, lane, n):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _refreshed(block, li, lane, jac_contact, jac_smooth, jac, ok):
+    """The end of a lane's integrator.refresh_jacobian: jac = the sum of the parts, into
+    the block's S_JAC rows; the lane's step goes on if ok."""
+    sum_of_parts(jac_contact, jac_smooth, NDOF, jac)
+    for i in range(NDOF):
+        _to_block(block, S_JAC + i * 2 * NDOF, lane, jac[i], 2 * NDOF)
+    li[lane, I_FRESH] = ok
+    li[lane, I_OK] = ok
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _mark_open(block, li):
     """S_OK: 1.0 for the lanes whose step goes on (I_OK), for the vector phases' selects."""
     for lane in range(LANES):
@@ -206,6 +228,7 @@ def _start(lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h, counters, 
         li[lane, I_STATUS] = layout.STATUS_BAD_INPUT
         return False
     _store_moments(lmom[lane], moments)
+    _to_block(block, J_MOM0, lane, lmom[lane], NM)
     lf[lane, F_E_CUR] = e_cur
     lf[lane, F_ECAP] = ecap
     lf[lane, F_EMAG] = e_mag
@@ -320,6 +343,7 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
     while True:
         # 1. each lane: the next body where its own is done, then its step up to stage 1
         busy = 0
+        contact = 0  # lanes whose Jacobian needs its contact part
         for lane in range(open_lanes):
             while True:
                 if li[lane, I_BODY] != NO_BODY:
@@ -359,18 +383,40 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
             block[S_TL * LANES + lane] = tl
             block[S_HH * LANES + lane] = hh
             block[S_HG * LANES + lane] = hg
-            ok = True
-            if li[lane, I_FRESH] == 0:
-                ok = refresh_jacobian(tl, ys[lane], prm[b], iprm[b], verts[b], drive[b],
-                                      _moments_of(lmom[lane]), hg, NDOF, jac_smooth[b],
-                                      ages[lane:lane + 1], jac, jac_contact, prm_free, fs0, yst,
-                                      fs)
-                li[lane, I_FRESH] = ok
-                for i in range(NDOF):
-                    _to_block(block, S_JAC + i * 2 * NDOF, lane, jac[i], 2 * NDOF)
-            li[lane, I_OK] = ok
+            li[lane, I_OK] = 1
+            li[lane, I_CONTACT] = 0
+            if li[lane, I_FRESH] == 0:  # integrator.refresh_jacobian, in two parts
+                refresh_smooth_part(tl, ys[lane], prm[b], iprm[b], verts[b], drive[b], hg,
+                                    NDOF, jac_smooth[b], ages[lane:lane + 1], prm_free, fs0,
+                                    yst, fs)
+                if contact_negligible(ys[lane], prm[b], iprm[b], _moments_of(lmom[lane]), hg):
+                    zero_jacobian(jac_contact, NDOF)  # in flight
+                    _refreshed(block, li, lane, jac_contact, jac_smooth[b], jac, True)
+                else:
+                    li[lane, I_CONTACT] = 1
+                    contact += 1
         if busy == 0:
             return
+        # the contact parts: in lanes near the support (unless only a few lanes need one),
+        # else by forward differences, lane by lane
+        if contact > 0:
+            in_lanes = contact > FEW_LANES
+            if in_lanes:
+                contact_jacobian_lanes(block, iprm[0])
+            for lane in range(open_lanes):
+                if li[lane, I_CONTACT] == 0:
+                    continue
+                b = li[lane, I_BODY]
+                yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, prm_free = _views(sc, lane)
+                if in_lanes and block[J_NEAR * LANES + lane] != 0.0:
+                    ok = block[J_OK * LANES + lane] != 0.0
+                    for i in range(NDOF):
+                        _from_block(block, J_OUT + i * 2 * NDOF, lane, jac_contact[i],
+                                    2 * NDOF)
+                else:
+                    ok = contact_jacobian(ys[lane], prm[b], iprm[b], verts[b],
+                                          _moments_of(lmom[lane]), NDOF, jac_contact)
+                _refreshed(block, li, lane, jac_contact, jac_smooth[b], jac, ok)
         # the step matrices, and stage 0 (from f(y)): in lanes
         factor_step_matrix_lanes(block)
         for lane in range(LANES):
@@ -446,6 +492,7 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
                 if ok and err <= 1.0:
                     for i in range(NM):
                         lmom[lane, i] = block[(R_MOM + i) * LANES + lane]
+                    _copy_rows(block, R_MOM, J_MOM0, lane, NM)
                     lf[lane, F_E_CUR] = e_new
                     li[lane, I_FRESH] = 0
                     ages[lane] += 1
@@ -475,7 +522,7 @@ def advance_in_lanes(next_body, fill, t, t_end, state, prm, iprm, verts, drive, 
                      status, counters, max_steps, jac_smooth, smooth_age):
     """One worker: LANES lanes fed from the queue ``next_body`` (its arrays allocated here,
     so that :func:`_run`'s borrowed views stay valid)."""
-    block = np.zeros(N_STEP_ROWS * LANES)
+    block = np.zeros(N_BLOCK_ROWS * LANES)
     lf = np.zeros((LANES, NF))
     li = np.zeros((LANES, NIL), np.int64)
     lmom = np.zeros((LANES, NM))

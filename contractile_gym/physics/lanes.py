@@ -170,7 +170,10 @@ def _field(block, k):
     """Disk moments of d^-k of every lane into the R_FIELD rows: circle_moments and
     contact._disk_moments with the lanes innermost (the same functions, in order)."""
     leg = R_LEG * LANES
-    for lane in range(LANES):
+    # a lane count the compiler does not know: it then vectorizes these short loops
+    # instead of unrolling them into scalar code
+    lanes = min(LANES, block.shape[0])
+    for lane in range(lanes):
         s, x, inv_s = legendre_start(block[R_MOM * LANES + lane], block[R_GEO * LANES + lane])
         block[leg + lane] = s
         block[leg + LANES + lane] = x
@@ -180,7 +183,7 @@ def _field(block, k):
         block[leg + 5 * LANES + lane] = 0.0
         block[leg + 6 * LANES + lane] = inv_s
     for n in range(k - 1):  # P_{n+1} from P_n, P_{n-1}
-        for lane in range(LANES):
+        for lane in range(lanes):
             p_km1 = block[leg + 3 * LANES + lane]
             p_km2 = block[leg + 4 * LANES + lane]
             block[leg + 5 * LANES + lane] = p_km2
@@ -188,7 +191,7 @@ def _field(block, k):
             block[leg + 3 * LANES + lane] = legendre_step(n, block[leg + LANES + lane], p_km1,
                                                           p_km2)
             block[leg + 6 * LANES + lane] *= block[leg + 2 * LANES + lane]
-    for lane in range(LANES):
+    for lane in range(lanes):
         j_k, u1, u2 = circle_from_legendre(
             block[R_MOM * LANES + lane], block[R_GEO * LANES + lane], block[leg + lane], k,
             block[leg + 3 * LANES + lane], block[leg + 4 * LANES + lane],

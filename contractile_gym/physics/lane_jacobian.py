@@ -1,0 +1,224 @@
+"""The contact part of the step matrix's Jacobian for LANES soft disks at once, in lanes.
+
+:func:`jacobian.contact_jacobian` of every lane of a block (lanes.py, lane_algebra.py),
+where the disk is near the support (dmin <= rho: the analytic slopes of the moments).
+Each lane gets the scalar function's bits (``tests/physics/test_lane_jacobian.py``):
+
+* the circle integrals of the slopes (:func:`boundary_integrals.circle_moments3`, one
+  per field exponent) run the Legendre recurrence with the lanes innermost, as lanes.py
+  does for the moments themselves;
+* the chain rule (:func:`jacobian.jacobian_columns`) runs in one loop over the lanes,
+  inlined; a field that is off in a lane gets zero slopes by a select.
+
+A lane far from the support (its slopes by forward differences) is left to the scalar
+function: J_NEAR says which lanes the results here are for.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from contractile_gym.physics import layout
+from contractile_gym.physics.boundary_integrals import (
+    _TWO_PI,
+    circle3_from,
+    legendre_start,
+    legendre_step,
+)
+from contractile_gym.physics.contact import support_frame
+from contractile_gym.physics.dynamics import body_matrices
+from contractile_gym.physics.jacobian import (
+    NO_SLOPES,
+    field_slopes_from,
+    jacobian_columns,
+    nearest_direction,
+    slopes_of_fields,
+)
+from contractile_gym.physics.lane_algebra import N_STEP_ROWS, NDOF, S_Y0
+from contractile_gym.physics.lanes import LANES, NM, R_P, _four, _params, _put_four, _six
+
+# --- rows after the stepper's (lane_algebra.py) -----------------------------------------
+J_MOM0 = N_STEP_ROWS  # the moments of y (NM rows: dmin, then the fields')
+J_MATS = J_MOM0 + NM  # R, U, P, dP/dt of y (16 rows)
+J_GEO = J_MATS + 16  # rho and the nearest direction e (3 rows)
+J_LEG = J_GEO + 3  # the recurrence: s, x, 1/s, P_{m-2}, P_{m-1}, s^-m, J_m .. J_{m-3}
+J_C3 = J_LEG + 10  # (J, U1, U2, U3) of the slopes of repulsion, adhesion, damping, friction
+J_C3_NEW = J_C3 + 16  # circle_moments3 as _circle3 computes it (4 rows)
+J_OUT = J_C3_NEW + 4  # out: the contact Jacobian, row-major (NDOF x 2 NDOF rows)
+J_OK = J_OUT + 2 * NDOF * NDOF  # out: 1.0 where its wrenches are finite
+J_NEAR = J_OK + 1  # out: 1.0 where the disk is near the support (the results hold there)
+N_BLOCK_ROWS = J_NEAR + 1
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _at(row, lane):
+    return np.uint64(row * LANES + lane)  # unsigned: no wraparound select (lane_algebra)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _state0(block, lane):
+    o = S_Y0 * LANES + lane
+    return (block[o], block[o + LANES], block[o + 2 * LANES], block[o + 3 * LANES],
+            block[o + 4 * LANES], block[o + 5 * LANES], block[o + 6 * LANES],
+            block[o + 7 * LANES], block[o + 8 * LANES], block[o + 9 * LANES],
+            block[o + 10 * LANES], block[o + 11 * LANES], block[o + 12 * LANES],
+            block[o + 13 * LANES], block[o + 14 * LANES])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _moments0(block, lane):
+    return (block[_at(J_MOM0, lane)], _six(block, J_MOM0 + 1, lane),
+            _six(block, J_MOM0 + 7, lane), _six(block, J_MOM0 + 13, lane),
+            _six(block, J_MOM0 + 19, lane))
+
+
+@njit(cache=True, error_model="numpy")
+def _frame(block):
+    """y's matrices, rho and nearest direction (contact_jacobian's start) into the rows."""
+    for lane in range(LANES):
+        y = _state0(block, lane)
+        prm = _params(block, lane)
+        r, u, pm, pd = body_matrices(y, False)
+        _put_four(block, J_MATS, lane, r)
+        _put_four(block, J_MATS + 4, lane, u)
+        _put_four(block, J_MATS + 8, lane, pm)
+        _put_four(block, J_MATS + 12, lane, pd)
+        n, tau, dc, a = support_frame(prm, (y[layout.Q_X], y[layout.Q_Y]), pm)
+        rho = prm[layout.P_RADIUS] * math.sqrt(a[0] * a[0] + a[1] * a[1])
+        e = nearest_direction(a)
+        block[_at(J_GEO, lane)] = rho
+        block[_at(J_GEO + 1, lane)] = e[0]
+        block[_at(J_GEO + 2, lane)] = e[1]
+        block[_at(J_NEAR, lane)] = 1.0 if block[_at(J_MOM0, lane)] <= rho else 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def _circle3(block, k):
+    """circle_moments3(dmin, rho, k) of every lane into the J_C3_NEW rows."""
+    # a lane count the compiler does not know: it then vectorizes the short lane loops
+    # instead of unrolling them (which leaves them scalar)
+    lanes = min(LANES, block.shape[0])
+    for lane in range(lanes):
+        s, x, inv_s = legendre_start(block[_at(J_MOM0, lane)], block[_at(J_GEO, lane)])
+        block[_at(J_LEG, lane)] = s
+        block[_at(J_LEG + 1, lane)] = x
+        block[_at(J_LEG + 2, lane)] = inv_s
+        block[_at(J_LEG + 3, lane)] = 0.0  # P_{m-2}
+        block[_at(J_LEG + 4, lane)] = 1.0  # P_{m-1}
+        block[_at(J_LEG + 5, lane)] = 1.0  # s^-m
+        block[_at(J_LEG + 6, lane)] = _TWO_PI  # J_0
+        block[_at(J_LEG + 7, lane)] = 0.0
+        block[_at(J_LEG + 8, lane)] = 0.0
+        block[_at(J_LEG + 9, lane)] = 0.0
+    for m in range(1, k + 1):
+        for lane in range(lanes):
+            block[_at(J_LEG + 9, lane)] = block[_at(J_LEG + 8, lane)]
+            block[_at(J_LEG + 8, lane)] = block[_at(J_LEG + 7, lane)]
+            block[_at(J_LEG + 7, lane)] = block[_at(J_LEG + 6, lane)]
+            s_pow = block[_at(J_LEG + 5, lane)] * block[_at(J_LEG + 2, lane)]
+            block[_at(J_LEG + 5, lane)] = s_pow
+            p_cur = block[_at(J_LEG + 4, lane)]
+            block[_at(J_LEG + 6, lane)] = _TWO_PI * p_cur * s_pow
+            p_next = legendre_step(m - 1, block[_at(J_LEG + 1, lane)], p_cur,
+                                   block[_at(J_LEG + 3, lane)])
+            block[_at(J_LEG + 3, lane)] = p_cur
+            block[_at(J_LEG + 4, lane)] = p_next
+    for lane in range(lanes):
+        _put_four(block, J_C3_NEW, lane, circle3_from(
+            block[_at(J_MOM0, lane)], block[_at(J_GEO, lane)], k, block[_at(J_LEG + 6, lane)],
+            block[_at(J_LEG + 7, lane)], block[_at(J_LEG + 8, lane)],
+            block[_at(J_LEG + 9, lane)]))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _field_slopes(block, lane, on, k, row, rad, e):
+    j, u1, u2, u3 = _four(block, row, lane)
+    return field_slopes_from(rad, e, k, j, u1, u2, u3) if on else NO_SLOPES
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _put_column(block, lane, col, c):
+    o = J_OUT + col
+    block[_at(o, lane)] = c[0]
+    block[_at(o + 2 * NDOF, lane)] = c[1]
+    block[_at(o + 4 * NDOF, lane)] = c[2]
+    block[_at(o + 6 * NDOF, lane)] = c[3]
+    block[_at(o + 8 * NDOF, lane)] = c[4]
+
+
+@njit(cache=True, error_model="numpy")
+def _columns(block, k_rep, k_adh, k_damp, k_fric):
+    """jacobian_columns of every lane from the slopes' circle integrals into J_OUT."""
+    for lane in range(LANES):
+        y = _state0(block, lane)
+        prm = _params(block, lane)
+        rad = prm[layout.P_RADIUS]
+        e = (block[_at(J_GEO + 1, lane)], block[_at(J_GEO + 2, lane)])
+        rep = _field_slopes(block, lane, True, k_rep, J_C3, rad, e)
+        adh = _field_slopes(block, lane, prm[layout.P_BETA_A] != 0.0, k_adh, J_C3 + 4, rad, e)
+        damp = _field_slopes(block, lane, prm[layout.P_BETA_D] != 0.0, k_damp, J_C3 + 8, rad,
+                             e)
+        fric = _field_slopes(block, lane, prm[layout.P_BETA_F] != 0.0, k_fric, J_C3 + 12,
+                             rad, e)
+        n = (prm[layout.P_NX], prm[layout.P_NY])
+        ok, cols = jacobian_columns(y, prm, False, _moments0(block, lane),
+                                    slopes_of_fields(rep, adh, damp, fric),
+                                    _four(block, J_MATS, lane), _four(block, J_MATS + 4, lane),
+                                    _four(block, J_MATS + 12, lane), n)
+        _put_column(block, lane, 0, cols[0])
+        _put_column(block, lane, 1, cols[1])
+        _put_column(block, lane, 2, cols[2])
+        _put_column(block, lane, 3, cols[3])
+        _put_column(block, lane, 4, cols[4])
+        _put_column(block, lane, 5, cols[5])
+        _put_column(block, lane, 6, cols[6])
+        _put_column(block, lane, 7, cols[7])
+        _put_column(block, lane, 8, cols[8])
+        _put_column(block, lane, 9, cols[9])
+        block[_at(J_OK, lane)] = 1.0 if ok else 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _circle3_into(block, k, out):
+    _circle3(block, k)
+    for i in range(4):
+        for lane in range(LANES):
+            block[_at(out + i, lane)] = block[_at(J_C3_NEW + i, lane)]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _any_on(block, coefficient):
+    for lane in range(LANES):
+        if block[_at(R_P + coefficient, lane)] != 0.0:
+            return True
+    return False
+
+
+@njit(cache=True, error_model="numpy")
+def contact_jacobian_lanes(block, iprm):
+    """:func:`jacobian.contact_jacobian` (ndof 5) of every lane at its y (S_Y0, with its
+    moments in J_MOM0) into J_OUT; J_OK 1.0 where it is finite.  Holds where J_NEAR is
+    1.0: the lanes are soft disks sharing ``iprm``."""
+    k_rep = iprm[layout.I_NU_R]
+    k_adh = iprm[layout.I_NU_A]
+    k_damp = iprm[layout.I_NU_D]
+    k_fric = iprm[layout.I_NU_F]
+    _frame(block)
+    _circle3_into(block, k_rep + 1, J_C3)
+    if _any_on(block, layout.P_BETA_A):
+        _circle3_into(block, k_adh + 1, J_C3 + 4)
+    # friction with damping's exponent: the same integrals (contact_jacobian shares them)
+    shared = k_fric == k_damp
+    fric_on = _any_on(block, layout.P_BETA_F)
+    if _any_on(block, layout.P_BETA_D) or (shared and fric_on):
+        _circle3_into(block, k_damp + 1, J_C3 + 8)
+    if fric_on and not shared:
+        _circle3_into(block, k_fric + 1, J_C3 + 12)
+    elif fric_on:
+        for i in range(4):
+            for lane in range(LANES):
+                block[_at(J_C3 + 12 + i, lane)] = block[_at(J_C3 + 8 + i, lane)]
+    _columns(block, k_rep, k_adh, k_damp, k_fric)
