@@ -7,9 +7,10 @@ zmm / ymm registers and packed vs scalar double instructions.  Then times the st
 the Fig. 9 crawler (N = 1) and prints ns per integrator step and the static flops per step
 (4 right-hand sides, one energy, one contact Jacobian, the stepper's own arithmetic) over
 that time, against a core's peak (``--ghz``, 2 FMA units: 4 flops / cycle scalar,
-32 with AVX-512).  The same for the lane kernels (physics/lanes.py), and the stepper in
-lanes against the threaded scalar one on ``--lane-bodies`` Fig. 9 crawlers (phases
-spread): ns per lane-step (an integrator step of one body), same run.
+32 with AVX-512).  The same for the lane kernels (physics/lanes.py, lane_algebra.py,
+lane_jacobian.py), and the stepper in lanes against the threaded scalar one on
+``--lane-bodies`` Fig. 9 crawlers (phases spread): ns per lane-step (an integrator step
+of one body), same run.
 
     python benchmarks/roofline.py [--ghz 2.6] [--json F]
 """
@@ -33,7 +34,13 @@ from numba import njit  # noqa: E402
 from numba.core.caching import NullCache  # noqa: E402
 
 from contractile_gym import paper  # noqa: E402
-from contractile_gym.physics import integrator, lanes, layout  # noqa: E402
+from contractile_gym.physics import (  # noqa: E402
+    integrator,
+    lane_algebra,
+    lane_jacobian,
+    lanes,
+    layout,
+)
 from contractile_gym.physics.batch import BodyBatch  # noqa: E402
 from contractile_gym.physics.dynamics import evaluate  # noqa: E402
 from contractile_gym.physics.jacobian import contact_jacobian  # noqa: E402
@@ -69,7 +76,13 @@ def main(argv: list[str] | None = None) -> int:
            "contact_jacobian": contact_jacobian, "advance_body": integrator.advance_body,
            "lanes._geometry": lanes._geometry, "lanes._field": lanes._field,
            "lanes._rhs_prescribed": lanes._rhs_prescribed,
-           "lanes._rhs_couple": lanes._rhs_couple}
+           "lanes._rhs_couple": lanes._rhs_couple,
+           "lanes._energy_prescribed": lanes._energy_prescribed,
+           "lane_algebra.factor_step_matrix_lanes": lane_algebra.factor_step_matrix_lanes,
+           "lane_algebra.stage_increment_lanes": lane_algebra.stage_increment_lanes,
+           "lane_algebra.error_estimate_lanes": lane_algebra.error_estimate_lanes,
+           "lane_jacobian._circle3": lane_jacobian._circle3,
+           "lane_jacobian._columns": lane_jacobian._columns}
     for fn in fns.values():
         fn._cache = NullCache()  # compile here, so that IR and assembly can be inspected
     model, y0 = paper.fig9_crawler()
@@ -81,17 +94,22 @@ def main(argv: list[str] | None = None) -> int:
     integrator.advance_body(0.0, 0.02, y0.copy(), prm, iprm, verts, drv, 1e-3, 1e-4, 10**6,
                             np.zeros(integrator.N_COUNTERS, np.int64), np.zeros((5, 10)),
                             np.full(1, integrator.SMOOTH_FORCE, np.int64), *integrator.scratch())
-    block = np.zeros(lanes.N_ROWS * lanes.LANES)
+    block = np.zeros(lane_jacobian.N_BLOCK_ROWS * lanes.LANES)
     block[(lanes.R_Y + layout.Q_CH) * lanes.LANES:] = 1.0  # an admissible block to compile on
-    for kernel in (lanes._geometry, lanes._rhs_prescribed, lanes._rhs_couple):
+    for kernel in (lanes._geometry, lanes._rhs_prescribed, lanes._rhs_couple,
+                   lanes._energy_prescribed, lane_algebra.factor_step_matrix_lanes):
         kernel(block)
     lanes._field(block, 8)
+    lane_algebra.stage_increment_lanes(block, 1)
+    lane_algebra.error_estimate_lanes(block, 1e-3, False)
+    lane_jacobian._circle3(block, 9)
+    lane_jacobian._columns(block, 8, 6, 2, 2)
     counts = {name: static_counts(fn) for name, fn in fns.items()}
-    print(f"{'function':18} {'FP ops':>7} {'div':>5} {'calls':>24} {'zmm':>4} {'ymm':>4} "
+    print(f"{'function':38} {'FP ops':>7} {'div':>5} {'calls':>24} {'zmm':>4} {'ymm':>4} "
           f"{'packed':>7} {'scalar':>7}")
     for name, c in counts.items():
         calls = " ".join(f"{k}{v}" for k, v in c["calls"].items() if v)
-        print(f"{name:18} {c['flops']:7d} {c['fdiv']:5d} {calls:>24} {c['zmm']:4d} "
+        print(f"{name:38} {c['flops']:7d} {c['fdiv']:5d} {calls:>24} {c['zmm']:4d} "
               f"{c['ymm']:4d} {c['packed']:7d} {c['scalar']:7d}")
     # advance_body's own count includes what was inlined into it; the callees are calls
     per_step = (4 * counts["evaluate"]["flops"] + counts["stored_energy"]["flops"]

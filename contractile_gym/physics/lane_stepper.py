@@ -77,6 +77,7 @@ from contractile_gym.physics.lanes import (
     LANES,
     NM,
     R_D,
+    R_DRIVE_KEY,
     R_E,
     R_MOM,
     R_P,
@@ -523,6 +524,7 @@ def advance_in_lanes(next_body, fill, t, t_end, state, prm, iprm, verts, drive, 
     """One worker: LANES lanes fed from the queue ``next_body`` (its arrays allocated here,
     so that :func:`_run`'s borrowed views stay valid)."""
     block = np.zeros(N_BLOCK_ROWS * LANES)
+    block[R_DRIVE_KEY * LANES:(R_DRIVE_KEY + 1) * LANES] = np.nan  # no drive known yet
     lf = np.zeros((LANES, NF))
     li = np.zeros((LANES, NIL), np.int64)
     lmom = np.zeros((LANES, NM))

@@ -70,10 +70,11 @@ R_MOM = R_YDOT + layout.NY  # out: the moments (NM rows: dmin, m_rep, m_adh, m_d
 R_GEO = R_MOM + NM  # scratch: the disk's rho, ex, ey
 R_LEG = R_GEO + 3  # scratch: the Legendre recurrence (s, x, 1/s, P_{n}, P_{n-1}, P_{n-2}, s^-n)
 R_FIELD = R_LEG + 7  # scratch: the moments of one exponent (6 rows)
-R_DRIVE = R_FIELD + 6  # scratch: a prescribed G and X (8 rows)
+R_DRIVE = R_FIELD + 6  # a prescribed G and X (8 rows), kept for their R_DRIVE_KEY
 R_MATS = R_DRIVE + 8  # scratch: R, U, P, dP/dt of the state (16 rows; sin and cos once)
 R_E = R_MATS + 16  # out (stored_energy_lanes): K + U + Phi + W of the state
-N_ROWS = R_E + 1
+R_DRIVE_KEY = R_E + 1  # the time and drive parameters R_DRIVE holds G and X of (1 + ND rows)
+N_ROWS = R_DRIVE_KEY + 1 + layout.ND
 M_REP = R_MOM + 1
 M_ADH = M_REP + 6
 M_DAMP = M_ADH + 6
@@ -253,13 +254,32 @@ def _moments(block, k_rep, k_adh, k_damp, k_fric):
     _keep_field(block, M_FRIC, beta_f)
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _drive_known(block, lane):
+    """Whether R_DRIVE holds G and X of the lane's time and drive (a step's last stage and
+    its new state share their time: t + 1.0 hh = t + hh)."""
+    if block[R_DRIVE_KEY * LANES + lane] != block[R_T * LANES + lane]:
+        return False
+    for i in range(layout.ND):
+        if block[(R_DRIVE_KEY + 1 + i) * LANES + lane] != block[(R_D + i) * LANES + lane]:
+            return False
+    return True
+
+
 @njit(cache=True, error_model="numpy")
 def _prescribed_drive(block, kind):
-    """G(t) and X of a prescribed drive, lane by lane (branches and library calls)."""
+    """G(t) and X of a prescribed drive, lane by lane (branches and library calls), where
+    R_DRIVE does not hold them already."""
     for lane in range(LANES):
-        g, x = prescribed_contraction(block[R_T * LANES + lane], kind, _drive(block, lane))
+        if _drive_known(block, lane):
+            continue
+        t = block[R_T * LANES + lane]
+        g, x = prescribed_contraction(t, kind, _drive(block, lane))
         _put_four(block, R_DRIVE, lane, g)
         _put_four(block, R_DRIVE + 4, lane, x)
+        block[R_DRIVE_KEY * LANES + lane] = t
+        for i in range(layout.ND):
+            block[(R_DRIVE_KEY + 1 + i) * LANES + lane] = block[(R_D + i) * LANES + lane]
 
 
 @njit(cache=True, error_model="numpy", inline="always")

@@ -150,3 +150,43 @@ def test_the_right_hand_side_is_vectorized():
         packed = asm.count("vmulpd") + asm.count("vaddpd") + asm.count("vdivpd")
         scalar = asm.count("vmulsd") + asm.count("vaddsd") + asm.count("vdivsd")
         assert packed > 4 * scalar, (kernel, packed, scalar)
+
+
+def test_a_prescribed_drive_is_reused_only_at_its_time_and_parameters():
+    """R_DRIVE is kept for the time and drive row it was computed at (a step's last stage
+    and its new state share the time); a lane whose time or drive differs recomputes it."""
+    t, state, prm, iprm, verts, drv = _bodies("contraction_rate", 2, np.random.default_rng(3),
+                                              n=LANES)
+    block = np.zeros(N_ROWS * LANES)
+    block[lanes.R_DRIVE_KEY * LANES:(lanes.R_DRIVE_KEY + 1) * LANES] = np.nan
+    for lane in range(LANES):
+        block[(R_Y + np.arange(layout.NY)) * LANES + lane] = state[lane]
+        block[(R_P + np.arange(layout.NP)) * LANES + lane] = prm[lane]
+        block[(R_D + np.arange(layout.ND)) * LANES + lane] = drv[lane]
+        block[R_T * LANES + lane] = t[lane]
+
+    def ydot_of(lane):
+        return block[(R_YDOT + np.arange(layout.NY)) * LANES + lane].copy()
+
+    def scalar(lane, t_lane, drv_lane):
+        f = np.zeros(layout.NY)
+        m = evaluate(t_lane, state[lane], prm[lane], iprm[lane], verts[lane], drv_lane, f)
+        return f, m[0] > 0.0
+
+    evaluate_lanes(block, iprm[0])
+    ok = [lane for lane in range(LANES) if scalar(lane, t[lane], drv[lane])[1]]
+    assert len(ok) >= 4
+    for lane in ok:
+        np.testing.assert_array_equal(ydot_of(lane), scalar(lane, t[lane], drv[lane])[0])
+    block[lanes.R_DRIVE * LANES:(lanes.R_DRIVE + 8) * LANES] *= 1.01  # kept values: marked
+    first, second, kept = ok[0], ok[1], ok[2:]
+    drv_new = drv[first].copy()
+    drv_new[layout.DR_X12] += 0.1
+    block[(R_D + layout.DR_X12) * LANES + first] = drv_new[layout.DR_X12]  # a new drive
+    block[R_T * LANES + second] += 1e-3  # a new time
+    evaluate_lanes(block, iprm[0])
+    np.testing.assert_array_equal(ydot_of(first), scalar(first, t[first], drv_new)[0])
+    np.testing.assert_array_equal(ydot_of(second), scalar(second, t[second] + 1e-3,
+                                                          drv[second])[0])
+    for lane in kept:  # the same time and drive: the kept (marked) G and X
+        assert (ydot_of(lane) != scalar(lane, t[lane], drv[lane])[0]).any()
