@@ -21,7 +21,7 @@ from numba import njit
 
 from contractile_gym.physics import layout
 from contractile_gym.physics.integrator import ALPHA, B_HAT, GAMMAS, B, C
-from contractile_gym.physics.lanes import LANES, N_ROWS, R_T, R_Y, R_YDOT
+from contractile_gym.physics.lanes import LANES, N_ROWS, R_MOM, R_T, R_Y, R_YDOT
 
 NDOF = 5  # a soft body's generalized coordinates
 NYL = layout.NY
@@ -44,7 +44,8 @@ S_FOK = S_OK + 1  # out: 1.0 where the step matrix is regular
 S_BIG = S_FOK + 1  # scratch of the pivot search
 S_ACC = S_BIG + 1  # scratch of a stage value
 S_ERR = S_ACC + 1  # out: the error estimate's norm
-N_STEP_ROWS = S_ERR + 1
+S_ADM = S_ERR + 1  # out (admissible_lanes): 1.0 where the right-hand side is admissible
+N_STEP_ROWS = S_ADM + 1
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -258,3 +259,17 @@ def error_estimate_lanes(block, tol, couple):
                  - (block[_at(S_YNEW + d, lane)] - block[_at(S_Y0 + d, lane)]))
         block[_at(S_ERR, lane)] = max(err, abs(e_net) / (block[_at(S_ATOL + w, lane)]
                                                          + tol * abs(d_net)))
+
+
+@njit(cache=True, error_model="numpy")
+def admissible_lanes(block):
+    """S_ADM 1.0 where the right-hand side in the block is admissible: dmin > 0 and every
+    component of dy/dt finite (the stepper's test after each evaluation, for all lanes;
+    f - f is 0 for a finite f and NaN otherwise, so the sum is 0 exactly if all are)."""
+    for lane in range(LANES):
+        acc = 0.0
+        for i in range(NYL):
+            f = block[_at(R_YDOT + i, lane)]
+            acc += f - f
+        ok = acc == 0.0 and block[_at(R_MOM, lane)] > 0.0
+        block[_at(S_ADM, lane)] = 1.0 if ok else 0.0

@@ -49,6 +49,7 @@ from contractile_gym.physics.integrator import (
 from contractile_gym.physics.jacobian import contact_jacobian
 from contractile_gym.physics.lane_algebra import (
     NDOF,
+    S_ADM,
     S_ATOL,
     S_ERR,
     S_F0,
@@ -60,6 +61,7 @@ from contractile_gym.physics.lane_algebra import (
     S_TL,
     S_Y0,
     S_YNEW,
+    admissible_lanes,
     error_estimate_lanes,
     factor_step_matrix_lanes,
     stage_increment_lanes,
@@ -181,20 +183,25 @@ def _copy_rows(block, src, dst, lane, n):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _finite_rows(block, row, lane, n):
-    for i in range(n):
-        if not math.isfinite(block[(row + i) * LANES + lane]):
-            return False
-    return True
-
-
-@njit(cache=True, error_model="numpy", inline="always")
 def _refreshed(block, li, lane, jac_contact, jac_smooth, jac, ok):
     """The end of a lane's integrator.refresh_jacobian: jac = the sum of the parts, into
     the block's S_JAC rows; the lane's step goes on if ok."""
     sum_of_parts(jac_contact, jac_smooth, NDOF, jac)
     for i in range(NDOF):
         _to_block(block, S_JAC + i * 2 * NDOF, lane, jac[i], 2 * NDOF)
+    li[lane, I_FRESH] = ok
+    li[lane, I_OK] = ok
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _refreshed_from_lanes(block, li, lane, jac_smooth, ok):
+    """:func:`_refreshed` with the contact part in the block (J_OUT, contact_jacobian_lanes):
+    the sum straight into S_JAC."""
+    for i in range(NDOF):
+        for j in range(2 * NDOF):
+            c = i * 2 * NDOF + j
+            block[(S_JAC + c) * LANES + lane] = (block[(J_OUT + c) * LANES + lane]
+                                                 + jac_smooth[i, j])
     li[lane, I_FRESH] = ok
     li[lane, I_OK] = ok
 
@@ -410,14 +417,12 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
                 b = li[lane, I_BODY]
                 yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, prm_free = _views(sc, lane)
                 if in_lanes and block[J_NEAR * LANES + lane] != 0.0:
-                    ok = block[J_OK * LANES + lane] != 0.0
-                    for i in range(NDOF):
-                        _from_block(block, J_OUT + i * 2 * NDOF, lane, jac_contact[i],
-                                    2 * NDOF)
+                    _refreshed_from_lanes(block, li, lane, jac_smooth[b],
+                                          block[J_OK * LANES + lane] != 0.0)
                 else:
                     ok = contact_jacobian(ys[lane], prm[b], iprm[b], verts[b],
                                           _moments_of(lmom[lane]), NDOF, jac_contact)
-                _refreshed(block, li, lane, jac_contact, jac_smooth[b], jac, ok)
+                    _refreshed(block, li, lane, jac_contact, jac_smooth[b], jac, ok)
         # the step matrices, and stage 0 (from f(y)): in lanes
         factor_step_matrix_lanes(block)
         for lane in range(LANES):
@@ -429,10 +434,10 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
         # 2. stages 1-3: the right-hand sides, then the increments, in lanes
         for s in range(1, 4):
             _evaluate(block, li, open_lanes, iprm, verts, sc)
+            admissible_lanes(block)
             for lane in range(open_lanes):
                 if li[lane, I_OK] != 0:
-                    li[lane, I_OK] = (block[R_MOM * LANES + lane] > 0.0
-                                      and _finite_rows(block, R_YDOT, lane, ny))
+                    li[lane, I_OK] = block[S_ADM * LANES + lane] != 0.0
             _mark_open(block, li)
             stage_increment_lanes(block, s)
             if s < 3:
@@ -459,6 +464,7 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
         in_lanes = False
         if passed > 0:
             in_lanes = _evaluate(block, li, open_lanes, iprm, verts, sc)
+            admissible_lanes(block)
             if in_lanes:
                 stored_energy_lanes(block, iprm[0])
         # 4. each lane: the new state's energy test, then accept or reject
@@ -474,8 +480,7 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
             hh = lf[lane, F_HH]
             tl = lf[lane, F_T]
             if ok and err <= 1.0:
-                ok = block[R_MOM * LANES + lane] > 0.0 and _finite_rows(block, R_YDOT, lane,
-                                                                        ny)
+                ok = block[S_ADM * LANES + lane] != 0.0
                 e_cur = lf[lane, F_E_CUR]
                 e_new = e_cur
                 err_error_test = err

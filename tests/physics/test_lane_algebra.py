@@ -10,6 +10,7 @@ from contractile_gym.physics import integrator, lane_algebra, layout
 from contractile_gym.physics.lane_algebra import (
     N_STEP_ROWS,
     NDOF,
+    S_ADM,
     S_ATOL,
     S_ERR,
     S_F0,
@@ -24,12 +25,13 @@ from contractile_gym.physics.lane_algebra import (
     S_TL,
     S_Y0,
     S_YNEW,
+    admissible_lanes,
     error_estimate_lanes,
     factor_step_matrix_lanes,
     stage_increment_lanes,
     stage_value_lanes,
 )
-from contractile_gym.physics.lanes import LANES, R_T, R_Y, R_YDOT
+from contractile_gym.physics.lanes import LANES, R_MOM, R_T, R_Y, R_YDOT
 
 NY = layout.NY
 
@@ -160,15 +162,33 @@ def test_the_error_estimate_is_that_of_one_lane_alone(couple):
     assert not np.isfinite(block[S_YNEW * LANES + 5])
 
 
+def test_admissible_lanes_is_the_steppers_test():
+    """dmin > 0 and every component of dy/dt finite (integrator._finite), lane by lane."""
+    rng = np.random.default_rng(5)
+    block, _, _ = _filled_block(rng)
+    block[R_MOM * LANES:(R_MOM + 1) * LANES] = [1e-3, 2e-3, -1.0, 0.0, 1e-3, 1e-3, 1e-3, 5.0]
+    block[(R_YDOT + 4) * LANES + 4] = np.inf
+    block[(R_YDOT + 14) * LANES + 5] = np.nan
+    block[(R_YDOT + 0) * LANES + 6] = -np.inf
+    block[(R_YDOT + 3) * LANES + 7] = 1e308  # large, finite
+    admissible_lanes(block)
+    for lane in range(LANES):
+        f = _get(block, R_YDOT, lane, NY)
+        expected = block[R_MOM * LANES + lane] > 0.0 and integrator._finite(f, NY)
+        assert (block[S_ADM * LANES + lane] == 1.0) == expected, lane
+    assert block[S_ADM * LANES:(S_ADM + 1) * LANES].tolist() == [1, 1, 0, 0, 0, 0, 0, 1]
+
+
 @pytest.mark.parametrize("kernel", [factor_step_matrix_lanes, stage_increment_lanes,
-                                    stage_value_lanes, error_estimate_lanes])
+                                    stage_value_lanes, error_estimate_lanes,
+                                    admissible_lanes])
 def test_the_step_phases_are_vectorized(kernel):
     """Their lane loops compile to packed double instructions (a branch or call in a lane
     loop, or an alias the compiler cannot rule out, leaves scalar code)."""
     fresh = njit(error_model="numpy")(kernel.py_func)  # numba shows no cached code
     if kernel is error_estimate_lanes:
         fresh.compile("(float64[::1], float64, boolean)")
-    elif kernel is factor_step_matrix_lanes:
+    elif kernel in (factor_step_matrix_lanes, admissible_lanes):
         fresh.compile("(float64[::1],)")
     else:
         fresh.compile("(float64[::1], int64)")
