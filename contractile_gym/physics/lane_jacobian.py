@@ -38,7 +38,16 @@ from contractile_gym.physics.jacobian import (
     slopes_of_fields,
 )
 from contractile_gym.physics.lane_algebra import N_STEP_ROWS, NDOF, S_Y0
-from contractile_gym.physics.lanes import LANES, NM, R_P, _four, _params, _put_four, _six
+from contractile_gym.physics.lanes import (
+    LANES,
+    NM,
+    R_P,
+    _four,
+    _params,
+    _put_four,
+    _six,
+    state_at,
+)
 
 # --- rows after the stepper's (lane_algebra.py) -----------------------------------------
 J_MOM0 = N_STEP_ROWS  # the moments of y (NM rows: dmin, then the fields')
@@ -59,16 +68,6 @@ def _at(row, lane):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _state0(block, lane):
-    o = S_Y0 * LANES + lane
-    return (block[o], block[o + LANES], block[o + 2 * LANES], block[o + 3 * LANES],
-            block[o + 4 * LANES], block[o + 5 * LANES], block[o + 6 * LANES],
-            block[o + 7 * LANES], block[o + 8 * LANES], block[o + 9 * LANES],
-            block[o + 10 * LANES], block[o + 11 * LANES], block[o + 12 * LANES],
-            block[o + 13 * LANES], block[o + 14 * LANES])
-
-
-@njit(cache=True, error_model="numpy", inline="always")
 def _moments0(block, lane):
     return (block[_at(J_MOM0, lane)], _six(block, J_MOM0 + 1, lane),
             _six(block, J_MOM0 + 7, lane), _six(block, J_MOM0 + 13, lane),
@@ -79,7 +78,7 @@ def _moments0(block, lane):
 def _frame(block):
     """y's matrices, rho and nearest direction (contact_jacobian's start) into the rows."""
     for lane in range(LANES):
-        y = _state0(block, lane)
+        y = state_at(block, S_Y0, lane)
         prm = _params(block, lane)
         r, u, pm, pd = body_matrices(y, False)
         _put_four(block, J_MATS, lane, r)
@@ -153,7 +152,7 @@ def _put_column(block, lane, col, c):
 def _columns(block, k_rep, k_adh, k_damp, k_fric):
     """jacobian_columns of every lane from the slopes' circle integrals into J_OUT."""
     for lane in range(LANES):
-        y = _state0(block, lane)
+        y = state_at(block, S_Y0, lane)
         prm = _params(block, lane)
         rad = prm[layout.P_RADIUS]
         e = (block[_at(J_GEO + 1, lane)], block[_at(J_GEO + 2, lane)])

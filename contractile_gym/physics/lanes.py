@@ -83,7 +83,13 @@ M_FRIC = M_DAMP + 6
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _state(block, lane):
-    o = R_Y * LANES + lane
+    return state_at(block, R_Y, lane)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def state_at(block, row, lane):
+    """The NY-tuple of a lane's state held in the NY rows from ``row``."""
+    o = row * LANES + lane
     return (block[o], block[o + LANES], block[o + 2 * LANES], block[o + 3 * LANES],
             block[o + 4 * LANES], block[o + 5 * LANES], block[o + 6 * LANES],
             block[o + 7 * LANES], block[o + 8 * LANES], block[o + 9 * LANES],

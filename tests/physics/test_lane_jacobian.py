@@ -23,6 +23,7 @@ from contractile_gym.physics.lane_jacobian import (
     N_BLOCK_ROWS,
     contact_jacobian_lanes,
 )
+from contractile_gym.physics.lane_stepper import _moments_of, _store_moments
 from contractile_gym.physics.lanes import LANES, NM, R_P
 from tests.physics.test_lanes import DRIVES, _bodies
 
@@ -35,10 +36,7 @@ def _moments_rows(state, prm, iprm, verts, out):
         y = state[b]
         pm = body_matrices(y, False)[2]
         m = contact_moments(prm[b], iprm[b], verts[b], (y[layout.Q_X], y[layout.Q_Y]), pm)
-        out[b, 0] = m[0]
-        for j, part in enumerate((m[1], m[2], m[3], m[4])):
-            for i in range(6):
-                out[b, 1 + 6 * j + i] = part[i]
+        _store_moments(out[b], m)
 
 
 @njit(cache=False, error_model="numpy")
@@ -46,10 +44,7 @@ def _scalar(state, prm, iprm, verts, moments, admissible, jac, ok):
     for b in range(state.shape[0]):
         if not admissible[b]:
             continue
-        m = moments[b]
-        mom = (m[0], (m[1], m[2], m[3], m[4], m[5], m[6]), (m[7], m[8], m[9], m[10], m[11], m[12]),
-               (m[13], m[14], m[15], m[16], m[17], m[18]),
-               (m[19], m[20], m[21], m[22], m[23], m[24]))
+        mom = _moments_of(moments[b])
         ok[b] = contact_jacobian(state[b], prm[b], iprm[b], verts[b], mom, NDOF, jac[b])
 
 

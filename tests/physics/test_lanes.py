@@ -18,6 +18,7 @@ from numba import njit, types
 
 from contractile_gym.physics import lanes, layout
 from contractile_gym.physics.dynamics import evaluate
+from contractile_gym.physics.lane_stepper import _store_moments
 from contractile_gym.physics.lanes import (
     LANES,
     N_ROWS,
@@ -51,10 +52,7 @@ def _scalar(t, state, prm, iprm, verts, drv, ydot, mom, energy):
     for b in range(state.shape[0]):
         energy[b] = stored_energy(t[b], state[b], prm[b], iprm[b], verts[b], drv[b])
         m = evaluate(t[b], state[b], prm[b], iprm[b], verts[b], drv[b], ydot[b])
-        mom[b, 0] = m[0]
-        for j, part in enumerate((m[1], m[2], m[3], m[4])):
-            for i in range(6):
-                mom[b, 1 + 6 * j + i] = part[i]
+        _store_moments(mom[b], m)
 
 
 @njit(cache=False, error_model="numpy")
