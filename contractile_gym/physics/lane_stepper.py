@@ -1,20 +1,23 @@
-"""The stepper of :mod:`integrator` for LANES bodies at once, their right-hand sides in lanes.
+"""The stepper of :mod:`integrator` for LANES bodies at once, the step's arithmetic in lanes.
 
 Each lane holds one body and takes its own steps: its own step size, its own accept or
 reject, its own Jacobian refreshes, with the same functions as
 :func:`integrator.advance_body` in the same order, so every body's result is bit for bit
 the one advance_body gives (``tests/physics/test_lane_stepper.py``).  The lanes go in
-lockstep only where that pays: an integrator step evaluates the right-hand side at
-three stage values and at the new state, and each of those four evaluations is one call
-of :func:`lanes.evaluate_lanes` for all lanes, vectorized.  Between them each lane's own
-work (the Jacobian, the 5x5 solves, the error and energy tests) runs lane by lane.
+lockstep through a step, each phase one vectorized call for all of them: the contact
+part of the Jacobian (lane_jacobian.py), the step matrix and its LU factors, the stage
+increments and values and the error estimate (lane_algebra.py), the right-hand sides at
+the three stage values and at the new state and the new state's energy (lanes.py).  The
+rows of the block hold each lane's step data between the phases.  What is control
+(refills, the trial step, the smooth Jacobian every few steps, accept or reject) runs lane
+by lane in between.
 
 A lane whose body reaches the end of its interval (or fails) writes it back and takes the
 next body from the queue (work_queue.py) at once, so lanes idle only once the queue is
-empty.  A lane with nothing to do in a round (its step already rejected, or no body)
-is evaluated too and its result ignored: the vector code costs the same for all lanes;
-only when one or two lanes need a right-hand side are they evaluated one by one
-(:func:`dynamics.evaluate`, the same numbers).
+empty.  A lane with nothing to do in a phase (its step already rejected, or no body) is
+computed too and its result ignored: the vector code costs the same for all lanes; only
+when one or two lanes need a right-hand side or a contact Jacobian are they computed one
+by one (:func:`dynamics.evaluate`, :func:`jacobian.contact_jacobian`: the same numbers).
 """
 
 from __future__ import annotations

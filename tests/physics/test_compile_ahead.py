@@ -52,8 +52,11 @@ def test_no_helper_starts_for_a_kernel_compiled_here():
 
     model, y0 = paper.fig9_crawler()
     batch.BodyBatch([model], y0[None]).advance(1e-4)  # compiled (or loaded) here
+    # a helper an earlier env started may still be compiling (the lanes take longest)
+    before = set(compile_ahead.pending())
     batch.compile_ahead_for(1)
-    assert compile_ahead.pending() == ()
+    after = set(compile_ahead.pending())
+    assert after == before and "advance_serial" not in after
 
 
 def test_the_helper_reports_each_kernel_once_it_is_cached(capsys):
