@@ -68,7 +68,8 @@ def _at(row, lane):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _moments0(block, lane):
+def y_moments(block, lane):
+    """The moments tuple of the lane's y (the J_MOM0 rows)."""
     return (block[_at(J_MOM0, lane)], _six(block, J_MOM0 + 1, lane),
             _six(block, J_MOM0 + 7, lane), _six(block, J_MOM0 + 13, lane),
             _six(block, J_MOM0 + 19, lane))
@@ -163,7 +164,7 @@ def _columns(block, k_rep, k_adh, k_damp, k_fric):
         fric = _field_slopes(block, lane, prm[layout.P_BETA_F] != 0.0, k_fric, J_C3 + 12,
                              rad, e)
         n = (prm[layout.P_NX], prm[layout.P_NY])
-        ok, cols = jacobian_columns(y, prm, False, _moments0(block, lane),
+        ok, cols = jacobian_columns(y, prm, False, y_moments(block, lane),
                                     slopes_of_fields(rep, adh, damp, fric),
                                     _four(block, J_MATS, lane), _four(block, J_MATS + 4, lane),
                                     _four(block, J_MATS + 12, lane), n)

@@ -77,6 +77,7 @@ from contractile_gym.physics.lane_jacobian import (
     J_OUT,
     N_BLOCK_ROWS,
     contact_jacobian_lanes,
+    y_moments,
 )
 from contractile_gym.physics.lanes import (
     LANES,
@@ -149,22 +150,15 @@ def _zero_lane(sc, lane):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _store_moments(row, moments):
+def _moments_to_block(block, row, lane, moments):
+    """A moments tuple into the block's NM rows from ``row``."""
     dmin, m_rep, m_adh, m_damp, m_fric = moments
-    row[0] = dmin
+    block[row * LANES + lane] = dmin
     for i in range(6):
-        row[1 + i] = m_rep[i]
-        row[7 + i] = m_adh[i]
-        row[13 + i] = m_damp[i]
-        row[19 + i] = m_fric[i]
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _moments_of(row):
-    return (row[0], (row[1], row[2], row[3], row[4], row[5], row[6]),
-            (row[7], row[8], row[9], row[10], row[11], row[12]),
-            (row[13], row[14], row[15], row[16], row[17], row[18]),
-            (row[19], row[20], row[21], row[22], row[23], row[24]))
+        block[(row + 1 + i) * LANES + lane] = m_rep[i]
+        block[(row + 7 + i) * LANES + lane] = m_adh[i]
+        block[(row + 13 + i) * LANES + lane] = m_damp[i]
+        block[(row + 19 + i) * LANES + lane] = m_fric[i]
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -218,7 +212,7 @@ def _mark_open(block, li):
 
 @njit(cache=True, error_model="numpy")
 def _start(lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h, counters, smooth_age,
-           block, lf, li, lmom, ys, counts, ages, sc):
+           block, lf, li, ys, counts, ages, sc):
     """Put body b into the lane as advance_body starts it; False if it cannot start
     (its status is then set, as advance_body's would be)."""
     y = ys[lane]
@@ -238,8 +232,7 @@ def _start(lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h, counters, 
     if not ok:
         li[lane, I_STATUS] = layout.STATUS_BAD_INPUT
         return False
-    _store_moments(lmom[lane], moments)
-    _to_block(block, J_MOM0, lane, lmom[lane], NM)
+    _moments_to_block(block, J_MOM0, lane, moments)
     lf[lane, F_E_CUR] = e_cur
     lf[lane, F_ECAP] = ecap
     lf[lane, F_EMAG] = e_mag
@@ -311,17 +304,14 @@ def _evaluate_one(block, lane, y, iprm, verts, f):
     for i in range(layout.ND):
         drv[i] = block[(R_D + i) * LANES + lane]
     moments = evaluate(block[R_T * LANES + lane], y, prm, iprm, verts, drv, f)
-    m = np.empty(NM)
-    _store_moments(m, moments)
-    for i in range(NM):
-        block[(R_MOM + i) * LANES + lane] = m[i]
+    _moments_to_block(block, R_MOM, lane, moments)
     for i in range(layout.NY):
         block[(R_YDOT + i) * LANES + lane] = f[i]
 
 
 @njit(cache=True, error_model="numpy")
 def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters,
-         max_steps, jac_smooth, smooth_age, block, lf, li, lmom, ys, counts, ages, sc):
+         max_steps, jac_smooth, smooth_age, block, lf, li, ys, counts, ages, sc):
     """Step bodies from the queue in the lanes until the queue is empty and every lane
     is done.  ``fill``: how many lanes to fill at the start (the rest as bodies end)."""
     # borrowed: the caller holds all of these for the call (no reference counting)
@@ -340,7 +330,6 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
     block = borrowed(block)
     lf = borrowed(lf)
     li = borrowed(li)
-    lmom = borrowed(lmom)
     ys = borrowed(ys)
     counts = borrowed(counts)
     ages = borrowed(ages)
@@ -376,7 +365,7 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
                 if b >= n:
                     break  # the lane stays empty
                 if not _start(lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h,
-                              counters, smooth_age, block, lf, li, lmom, ys, counts, ages,
+                              counters, smooth_age, block, lf, li, ys, counts, ages,
                               sc):
                     _finish(lane, t, h, status, state, counters, smooth_age, lf, li, ys,
                             counts, ages)
@@ -400,7 +389,7 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
                 refresh_smooth_part(tl, ys[lane], prm[b], iprm[b], verts[b], drive[b], hg,
                                     NDOF, jac_smooth[b], ages[lane:lane + 1], prm_free, fs0,
                                     yst, fs)
-                if contact_negligible(ys[lane], prm[b], iprm[b], _moments_of(lmom[lane]), hg):
+                if contact_negligible(ys[lane], prm[b], iprm[b], y_moments(block, lane), hg):
                     zero_jacobian(jac_contact, NDOF)  # in flight
                     _refreshed(block, li, lane, jac_contact, jac_smooth[b], jac, True)
                 else:
@@ -424,7 +413,7 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
                                           block[J_OK * LANES + lane] != 0.0)
                 else:
                     ok = contact_jacobian(ys[lane], prm[b], iprm[b], verts[b],
-                                          _moments_of(lmom[lane]), NDOF, jac_contact)
+                                          y_moments(block, lane), NDOF, jac_contact)
                     _refreshed(block, li, lane, jac_contact, jac_smooth[b], jac, ok)
         # the step matrices, and stage 0 (from f(y)): in lanes
         factor_step_matrix_lanes(block)
@@ -499,8 +488,6 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
                     err = energy_error(err, e_new, e_cur, y, ynew, hh, lf[lane, F_ECAP],
                                        lf[lane, F_EMAG])
                 if ok and err <= 1.0:
-                    for i in range(NM):
-                        lmom[lane, i] = block[(R_MOM + i) * LANES + lane]
                     _copy_rows(block, R_MOM, J_MOM0, lane, NM)
                     lf[lane, F_E_CUR] = e_new
                     li[lane, I_FRESH] = 0
@@ -535,13 +522,12 @@ def advance_in_lanes(next_body, fill, t, t_end, state, prm, iprm, verts, drive, 
     block[R_DRIVE_KEY * LANES:(R_DRIVE_KEY + 1) * LANES] = np.nan  # no drive known yet
     lf = np.zeros((LANES, NF))
     li = np.zeros((LANES, NIL), np.int64)
-    lmom = np.zeros((LANES, NM))
     ys = np.zeros((LANES, layout.NY))
     counts = np.zeros((LANES, N_COUNTERS), np.int64)
     ages = np.zeros(LANES, np.int64)
     sc = _lane_scratch()
     _run(next_body, min(max(fill, 1), LANES), t, t_end, state, prm, iprm, verts, drive, tol,
-         h, status, counters, max_steps, jac_smooth, smooth_age, block, lf, li, lmom, ys,
+         h, status, counters, max_steps, jac_smooth, smooth_age, block, lf, li, ys,
          counts, ages, sc)
 
 

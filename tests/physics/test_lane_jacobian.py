@@ -23,9 +23,8 @@ from contractile_gym.physics.lane_jacobian import (
     N_BLOCK_ROWS,
     contact_jacobian_lanes,
 )
-from contractile_gym.physics.lane_stepper import _moments_of, _store_moments
 from contractile_gym.physics.lanes import LANES, NM, R_P
-from tests.physics.test_lanes import DRIVES, _bodies
+from tests.physics.test_lanes import DRIVES, _bodies, moments_of, store_moments
 
 NDOF = 5
 
@@ -36,7 +35,7 @@ def _moments_rows(state, prm, iprm, verts, out):
         y = state[b]
         pm = body_matrices(y, False)[2]
         m = contact_moments(prm[b], iprm[b], verts[b], (y[layout.Q_X], y[layout.Q_Y]), pm)
-        _store_moments(out[b], m)
+        store_moments(out[b], m)
 
 
 @njit(cache=False, error_model="numpy")
@@ -44,7 +43,7 @@ def _scalar(state, prm, iprm, verts, moments, admissible, jac, ok):
     for b in range(state.shape[0]):
         if not admissible[b]:
             continue
-        mom = _moments_of(moments[b])
+        mom = moments_of(moments[b])
         ok[b] = contact_jacobian(state[b], prm[b], iprm[b], verts[b], mom, NDOF, jac[b])
 
 

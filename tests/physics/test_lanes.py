@@ -18,7 +18,6 @@ from numba import njit, types
 
 from contractile_gym.physics import lanes, layout
 from contractile_gym.physics.dynamics import evaluate
-from contractile_gym.physics.lane_stepper import _store_moments
 from contractile_gym.physics.lanes import (
     LANES,
     N_ROWS,
@@ -48,11 +47,32 @@ DRIVES = {
 
 
 @njit(cache=False, error_model="numpy")
+def store_moments(row, moments):
+    """A moments tuple (dmin, then four fields' six moments) into a row of NM numbers."""
+    dmin, m_rep, m_adh, m_damp, m_fric = moments
+    row[0] = dmin
+    for i in range(6):
+        row[1 + i] = m_rep[i]
+        row[7 + i] = m_adh[i]
+        row[13 + i] = m_damp[i]
+        row[19 + i] = m_fric[i]
+
+
+@njit(cache=False, error_model="numpy")
+def moments_of(row):
+    """The moments tuple of such a row."""
+    return (row[0], (row[1], row[2], row[3], row[4], row[5], row[6]),
+            (row[7], row[8], row[9], row[10], row[11], row[12]),
+            (row[13], row[14], row[15], row[16], row[17], row[18]),
+            (row[19], row[20], row[21], row[22], row[23], row[24]))
+
+
+@njit(cache=False, error_model="numpy")
 def _scalar(t, state, prm, iprm, verts, drv, ydot, mom, energy):
     for b in range(state.shape[0]):
         energy[b] = stored_energy(t[b], state[b], prm[b], iprm[b], verts[b], drv[b])
         m = evaluate(t[b], state[b], prm[b], iprm[b], verts[b], drv[b], ydot[b])
-        _store_moments(mom[b], m)
+        store_moments(mom[b], m)
 
 
 @njit(cache=False, error_model="numpy")
