@@ -22,6 +22,7 @@ from contractile_gym.physics.integrator import (
 from contractile_gym.physics.lane_stepper import LANES, advance_lanes, lanes_fit
 from contractile_gym.physics.observation import observe_parallel, observe_serial
 from contractile_gym.physics.params import BodyModel
+from contractile_gym.physics.work_queue import claim_order
 
 # env episodes at 1e-3: energy residual within ~1e-3 of the mechanical energy for any action
 # pattern (benchmarks/energy_audit.py); use 1e-4..1e-6 for physics
@@ -127,10 +128,13 @@ class BodyBatch:
         args = (self.t, self._t_end, self.state, self.prm, self.iprm, self.verts, self.drive,
                 self.tol, self.h, self.status, self.counters, self.max_steps, self.jac_smooth,
                 self.jac_age)
-        if name != "advance_lanes":
-            return KERNELS[name](*args)
+        if name == "advance_serial":
+            return advance_serial(*args)
+        order = claim_order(self.state, self.prm)  # the likely longest bodies first
+        if name == "advance_parallel":
+            return advance_parallel(*args, order)
         fill = min(LANES, -(-len(self) // numba.get_num_threads()))  # spread over the threads
-        return advance_lanes(*args, fill)
+        return advance_lanes(*args, order, fill)
 
     def reset_body(self, body: int, state: np.ndarray, t: float = 0.0) -> None:
         """Restart one body from ``state`` at time ``t``: fresh step size, status,

@@ -40,7 +40,7 @@ from contractile_gym.physics.drives import MODE_COUPLE, drive_mode
 from contractile_gym.physics.dynamics import INADMISSIBLE, evaluate
 from contractile_gym.physics.jacobian import contact_free, contact_jacobian, smooth_jacobian
 from contractile_gym.physics.observation import stored_energy
-from contractile_gym.physics.work_queue import claim_next
+from contractile_gym.physics.work_queue import claim_body
 
 GAMMA = 0.435866521508459
 ALPHA = np.array((
@@ -654,24 +654,25 @@ def advance_serial(t, t_end, state, prm, iprm, verts, drive, tol, h, status, cou
 
 @njit(cache=True, error_model="numpy", parallel=True)
 def advance_parallel(t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters,
-                     max_steps, jac_smooth, smooth_age):
+                     max_steps, jac_smooth, smooth_age, order):
     """Advance every body b from t[b] to t_end[b], bodies spread over threads.
 
     Each thread takes the next body from a shared counter (work_queue.py) rather than a
     fixed block of them: the bodies' step counts in a call differ several-fold (an impact
-    takes hundreds of steps).  Each body is advanced by the same code either way.
+    takes hundreds of steps), in ``order`` (a permutation of the bodies:
+    work_queue.claim_order).  Each body is advanced by the same code either way.
     """
     n = state.shape[0]
     next_body = np.zeros(1, np.int64)
     # one worker per body: each thread's first worker drains the counter, its others
     # find it empty (the thread count itself is not a constant numba can cache)
     for _ in prange(n):
-        b = claim_next(next_body)
+        b = claim_body(next_body, order)
         while b < n:
             if status[b] == layout.STATUS_OK:
                 _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status,
                              counters, max_steps, jac_smooth, smooth_age, True)
-            b = claim_next(next_body)
+            b = claim_body(next_body, order)
     return _failures(status)
 
 

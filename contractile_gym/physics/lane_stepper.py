@@ -94,7 +94,7 @@ from contractile_gym.physics.lanes import (
     stored_energy_lanes,
 )
 from contractile_gym.physics.observation import stored_energy
-from contractile_gym.physics.work_queue import claim_next
+from contractile_gym.physics.work_queue import claim_body
 
 # a lane's scalars between the phases of a step (columns of `lf` and `li`)
 F_T, F_T_END, F_H, F_HH, F_HG, F_E_CUR, F_ECAP, F_EMAG, F_ERR, F_ERR_TEST = range(10)
@@ -310,11 +310,12 @@ def _evaluate_one(block, lane, y, iprm, verts, f):
 
 
 @njit(cache=True, error_model="numpy")
-def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters,
+def _run(next_body, order, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters,
          max_steps, jac_smooth, smooth_age, block, lf, li, ys, counts, ages, sc):
-    """Step bodies from the queue in the lanes until the queue is empty and every lane
-    is done.  ``fill``: how many lanes to fill at the start (the rest as bodies end)."""
+    """Step bodies from the queue (in ``order``) in the lanes until the queue is empty and
+    every lane is done.  ``fill``: how many lanes to fill at the start (the rest as bodies end)."""
     # borrowed: the caller holds all of these for the call (no reference counting)
+    order = borrowed(order)
     t = borrowed(t)
     t_end = borrowed(t_end)
     state = borrowed(state)
@@ -359,9 +360,9 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
                         break  # it steps on
                     _finish(lane, t, h, status, state, counters, smooth_age, lf, li, ys,
                             counts, ages)
-                b = claim_next(next_body)
+                b = claim_body(next_body, order)
                 while b < n and status[b] != layout.STATUS_OK:
-                    b = claim_next(next_body)
+                    b = claim_body(next_body, order)
                 if b >= n:
                     break  # the lane stays empty
                 if not _start(lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h,
@@ -514,8 +515,8 @@ def _run(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h, stat
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def advance_in_lanes(next_body, fill, t, t_end, state, prm, iprm, verts, drive, tol, h,
-                     status, counters, max_steps, jac_smooth, smooth_age):
+def advance_in_lanes(next_body, order, fill, t, t_end, state, prm, iprm, verts, drive, tol,
+                     h, status, counters, max_steps, jac_smooth, smooth_age):
     """One worker: LANES lanes fed from the queue ``next_body`` (its arrays allocated here,
     so that :func:`_run`'s borrowed views stay valid)."""
     block = np.zeros(N_BLOCK_ROWS * LANES)
@@ -526,16 +527,17 @@ def advance_in_lanes(next_body, fill, t, t_end, state, prm, iprm, verts, drive, 
     counts = np.zeros((LANES, N_COUNTERS), np.int64)
     ages = np.zeros(LANES, np.int64)
     sc = _lane_scratch()
-    _run(next_body, min(max(fill, 1), LANES), t, t_end, state, prm, iprm, verts, drive, tol,
+    _run(next_body, order, min(max(fill, 1), LANES), t, t_end, state, prm, iprm, verts, drive, tol,
          h, status, counters, max_steps, jac_smooth, smooth_age, block, lf, li, ys,
          counts, ages, sc)
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
 def advance_lanes(t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters,
-                  max_steps, jac_smooth, smooth_age, lane_fill):
+                  max_steps, jac_smooth, smooth_age, order, lane_fill):
     """:func:`integrator.advance_parallel` in lanes: every body b from t[b] to t_end[b];
-    returns the failed count.  The bodies must fit (:func:`lanes_fit`).  ``lane_fill``:
+    returns the failed count.  The bodies must fit (:func:`lanes_fit`); they are claimed in
+    ``order`` (a permutation: work_queue.claim_order).  ``lane_fill``:
     lanes a worker fills (1..LANES; bodies / threads spreads a small batch over the
     threads)."""
     n = state.shape[0]
@@ -545,6 +547,6 @@ def advance_lanes(t, t_end, state, prm, iprm, verts, drive, tol, h, status, coun
     # find it empty (the thread count itself is not a constant numba can cache)
     for _ in prange((n + fill - 1) // fill):
         if next_body[0] < n:  # only a shortcut: the queue decides
-            advance_in_lanes(next_body, fill, t, t_end, state, prm, iprm, verts, drive,
+            advance_in_lanes(next_body, order, fill, t, t_end, state, prm, iprm, verts, drive,
                              tol, h, status, counters, max_steps, jac_smooth, smooth_age)
     return _failures(status)

@@ -5,13 +5,21 @@ of a batch need very different numbers of integrator steps in a control interval
 impact takes hundreds, a smooth stretch a few dozen), so with equal blocks one thread
 waits for the other.  Instead, each thread takes the next body from a counter with an
 atomic fetch-and-add until none is left: a thread is never idle while a body waits.
+
+What holds up the end of a call is a long body claimed last.  So the bodies are claimed in
+an order (:func:`claim_order`): those moving fastest toward the support first, since an
+impact within the interval is what makes a body take many steps.  The order changes no
+result: every body is advanced by the same code whichever thread or lane takes it.
 """
 
 from __future__ import annotations
 
-from numba import types
+import numpy as np
+from numba import njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
+
+from contractile_gym.physics import layout
 
 
 @intrinsic
@@ -29,3 +37,25 @@ def claim_next(typingctx, counter):
         return builder.atomic_rmw("add", ptr, one, "monotonic")
 
     return types.int64(counter), codegen
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def claim_body(counter, order):
+    """The next body of ``order`` (a permutation of the bodies); ``len(order)`` once all
+    are claimed."""
+    k = claim_next(counter)
+    n = order.shape[0]
+    return order[k] if k < n else n
+
+
+def claim_order(state: np.ndarray, prm: np.ndarray) -> np.ndarray:
+    """The bodies by their speed toward the support, fastest first (int64, a permutation;
+    ties in body order).  In the envs' random-action runs the bodies' step counts in a
+    control interval correlate with their velocity normal to the support (-0.42) more than
+    with anything else tried (the previous interval's count: -0.05); claiming the fastest
+    first raised the simulated lane occupancy at N = 64 from 0.63 to 0.79, against 0.82
+    with the step counts known beforehand (benchmarks/README.md)."""
+    toward = -(state[:, layout.V_X] * prm[:, layout.P_NX]
+               + state[:, layout.V_Y] * prm[:, layout.P_NY])
+    toward = np.where(np.isfinite(toward), toward, -np.inf)  # a bad body: last
+    return np.argsort(-toward, kind="stable").astype(np.int64)

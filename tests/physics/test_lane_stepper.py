@@ -63,16 +63,18 @@ def test_lanes_step_each_body_as_the_scalar_stepper(kind):
     assert (scalar[4][:, 0] > 20).all()  # every body took steps
 
 
-@pytest.mark.parametrize("fill", [1, 3, LANES])
-def test_any_lane_count_gives_the_same_bits(fill):
+@pytest.mark.parametrize("fill, reverse", [(1, False), (3, True), (LANES, False),
+                                           (LANES, True)])
+def test_any_lane_count_and_claim_order_give_the_same_bits(fill, reverse):
     batch, reference = _batch(11), _batch(11)
     _run(reference, "advance_serial", calls=2)
     b = batch
+    order = np.arange(11, dtype=np.int64)[::-1 if reverse else 1].copy()
     for _ in range(2):
         b._t_end[:] = b.t + 0.02
         assert advance_lanes(b.t, b._t_end, b.state, b.prm, b.iprm, b.verts, b.drive, b.tol,
                              b.h, b.status, b.counters, b.max_steps, b.jac_smooth, b.jac_age,
-                             fill) == 0
+                             order, fill) == 0
     np.testing.assert_array_equal(batch.state, reference.state)
     np.testing.assert_array_equal(batch.counters, reference.counters)
 

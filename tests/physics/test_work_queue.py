@@ -49,3 +49,29 @@ def test_other_counters_are_refused():
 
     with pytest.raises(TypingError):
         claim(np.zeros(1, np.int32))
+
+
+def test_claim_body_follows_the_order_then_says_none_is_left():
+    from contractile_gym.physics.work_queue import claim_body
+
+    @njit
+    def claim_all(order):
+        c = np.zeros(1, np.int64)
+        return [claim_body(c, order) for _ in range(order.shape[0] + 2)]
+
+    assert claim_all(np.array([2, 0, 3, 1], np.int64)) == [2, 0, 3, 1, 4, 4]
+
+
+def test_claim_order_puts_the_fastest_toward_the_support_first():
+    from contractile_gym.physics import layout
+    from contractile_gym.physics.work_queue import claim_order
+
+    state = np.zeros((5, layout.NY))
+    prm = np.zeros((5, layout.NP))
+    prm[:, layout.P_NY] = 1.0  # a floor
+    prm[4, [layout.P_NX, layout.P_NY]] = (-1.0, 0.0)  # a wall on the right
+    state[:, layout.V_Y] = [-1.0, 2.0, -3.0, np.nan, 0.0]
+    state[4, layout.V_X] = 5.0  # toward its wall, fastest of all
+    order = claim_order(state, prm)
+    assert order.dtype == np.int64
+    np.testing.assert_array_equal(order, [4, 2, 0, 1, 3])  # a non-finite body last
