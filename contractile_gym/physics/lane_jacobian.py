@@ -12,6 +12,9 @@ Each lane gets the scalar function's bits (``tests/physics/test_lane_jacobian.py
 
 A lane far from the support (its slopes by forward differences) is left to the scalar
 function: J_NEAR says which lanes the results here are for.
+
+:func:`assemble_jacobian_lanes` then sums the contact part and the smooth one into the
+step's Jacobian (integrator.sum_of_parts) in the lanes marked J_SUM.
 """
 
 from __future__ import annotations
@@ -37,7 +40,7 @@ from contractile_gym.physics.jacobian import (
     nearest_direction,
     slopes_of_fields,
 )
-from contractile_gym.physics.lane_algebra import N_STEP_ROWS, NDOF, S_Y0
+from contractile_gym.physics.lane_algebra import N_STEP_ROWS, NDOF, S_JAC, S_Y0
 from contractile_gym.physics.lanes import (
     LANES,
     NM,
@@ -59,7 +62,10 @@ J_C3_NEW = J_C3 + 16  # circle_moments3 as _circle3 computes it (4 rows)
 J_OUT = J_C3_NEW + 4  # out: the contact Jacobian, row-major (NDOF x 2 NDOF rows)
 J_OK = J_OUT + 2 * NDOF * NDOF  # out: 1.0 where its wrenches are finite
 J_NEAR = J_OK + 1  # out: 1.0 where the disk is near the support (the results hold there)
-N_BLOCK_ROWS = J_NEAR + 1
+J_SMOOTH = J_NEAR + 1  # the lane's smooth part of the Jacobian, its body's jac_smooth
+J_SUM = J_SMOOTH + 2 * NDOF * NDOF  # 1.0: the step's Jacobian is assembled from its parts
+J_NO_CONTACT = J_SUM + 1  # 1.0: its contact part is zero (in flight), else in J_OUT
+N_BLOCK_ROWS = J_NO_CONTACT + 1
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -222,3 +228,16 @@ def contact_jacobian_lanes(block, iprm):
             for lane in range(LANES):
                 block[_at(J_C3 + 12 + i, lane)] = block[_at(J_C3 + 8 + i, lane)]
     _columns(block, k_rep, k_adh, k_damp, k_fric)
+
+
+@njit(cache=True, error_model="numpy")
+def assemble_jacobian_lanes(block):
+    """:func:`integrator.sum_of_parts` in the lanes marked J_SUM: S_JAC = the contact part
+    (J_OUT, or zeros where J_NO_CONTACT) + J_SMOOTH; the other lanes keep theirs."""
+    lanes = min(LANES, block.shape[0])  # opaque to the compiler: vector code, not unrolled
+    for c in range(2 * NDOF * NDOF):
+        for lane in range(lanes):
+            contact = 0.0 if block[_at(J_NO_CONTACT, lane)] != 0.0 else block[_at(J_OUT + c, lane)]
+            total = contact + block[_at(J_SMOOTH + c, lane)]
+            keep = block[_at(S_JAC + c, lane)]
+            block[_at(S_JAC + c, lane)] = total if block[_at(J_SUM, lane)] != 0.0 else keep

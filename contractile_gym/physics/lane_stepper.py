@@ -45,9 +45,7 @@ from contractile_gym.physics.integrator import (
     energy_error,
     refresh_smooth_part,
     rejected_step,
-    sum_of_parts,
     trial_step,
-    zero_jacobian,
 )
 from contractile_gym.physics.jacobian import contact_jacobian
 from contractile_gym.physics.lane_algebra import (
@@ -59,7 +57,6 @@ from contractile_gym.physics.lane_algebra import (
     S_FOK,
     S_HG,
     S_HH,
-    S_JAC,
     S_OK,
     S_TL,
     S_Y0,
@@ -73,9 +70,13 @@ from contractile_gym.physics.lane_algebra import (
 from contractile_gym.physics.lane_jacobian import (
     J_MOM0,
     J_NEAR,
+    J_NO_CONTACT,
     J_OK,
     J_OUT,
+    J_SMOOTH,
+    J_SUM,
     N_BLOCK_ROWS,
+    assemble_jacobian_lanes,
     contact_jacobian_lanes,
     y_moments,
 )
@@ -180,27 +181,17 @@ def _copy_rows(block, src, dst, lane, n):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _refreshed(block, li, lane, jac_contact, jac_smooth, jac, ok):
-    """The end of a lane's integrator.refresh_jacobian: jac = the sum of the parts, into
-    the block's S_JAC rows; the lane's step goes on if ok."""
-    sum_of_parts(jac_contact, jac_smooth, NDOF, jac)
+def _smooth_to_block(block, lane, jac_smooth):
+    """A body's smooth part of the Jacobian into the lane's J_SMOOTH rows."""
     for i in range(NDOF):
-        _to_block(block, S_JAC + i * 2 * NDOF, lane, jac[i], 2 * NDOF)
-    li[lane, I_FRESH] = ok
-    li[lane, I_OK] = ok
+        _to_block(block, J_SMOOTH + i * 2 * NDOF, lane, jac_smooth[i], 2 * NDOF)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _refreshed_from_lanes(block, li, lane, jac_smooth, ok):
-    """:func:`_refreshed` with the contact part in the block (J_OUT, contact_jacobian_lanes):
-    the sum straight into S_JAC."""
+def _contact_to_block(block, lane, jac_contact):
+    """A contact part computed lane by lane into the lane's J_OUT rows."""
     for i in range(NDOF):
-        for j in range(2 * NDOF):
-            c = i * 2 * NDOF + j
-            block[(S_JAC + c) * LANES + lane] = (block[(J_OUT + c) * LANES + lane]
-                                                 + jac_smooth[i, j])
-    li[lane, I_FRESH] = ok
-    li[lane, I_OK] = ok
+        _to_block(block, J_OUT + i * 2 * NDOF, lane, jac_contact[i], 2 * NDOF)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -212,7 +203,7 @@ def _mark_open(block, li):
 
 @njit(cache=True, error_model="numpy")
 def _start(lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h, counters, smooth_age,
-           block, lf, li, ys, counts, ages, sc):
+           jac_smooth, block, lf, li, ys, counts, ages, sc):
     """Put body b into the lane as advance_body starts it; False if it cannot start
     (its status is then set, as advance_body's would be)."""
     y = ys[lane]
@@ -248,6 +239,7 @@ def _start(lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h, counters, 
     _to_block(block, S_ATOL, lane, atol, layout.NY)
     _to_block(block, R_P, lane, prm[b], layout.NP)
     _to_block(block, R_D, lane, drive[b], layout.ND)
+    _smooth_to_block(block, lane, jac_smooth[b])
     return True
 
 
@@ -345,6 +337,7 @@ def _run(next_body, order, fill, t, t_end, state, prm, iprm, verts, drive, tol, 
         # 1. each lane: the next body where its own is done, then its step up to stage 1
         busy = 0
         contact = 0  # lanes whose Jacobian needs its contact part
+        assemble = 0  # lanes whose Jacobian is summed from its parts
         for lane in range(open_lanes):
             while True:
                 if li[lane, I_BODY] != NO_BODY:
@@ -366,8 +359,8 @@ def _run(next_body, order, fill, t, t_end, state, prm, iprm, verts, drive, tol, 
                 if b >= n:
                     break  # the lane stays empty
                 if not _start(lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h,
-                              counters, smooth_age, block, lf, li, ys, counts, ages,
-                              sc):
+                              counters, smooth_age, jac_smooth, block, lf, li, ys, counts,
+                              ages, sc):
                     _finish(lane, t, h, status, state, counters, smooth_age, lf, li, ys,
                             counts, ages)
             b = li[lane, I_BODY]
@@ -386,20 +379,27 @@ def _run(next_body, order, fill, t, t_end, state, prm, iprm, verts, drive, tol, 
             block[S_HG * LANES + lane] = hg
             li[lane, I_OK] = 1
             li[lane, I_CONTACT] = 0
-            if li[lane, I_FRESH] == 0:  # integrator.refresh_jacobian, in two parts
+            block[J_SUM * LANES + lane] = 0.0
+            if li[lane, I_FRESH] == 0:  # integrator.refresh_jacobian, in parts
+                age = ages[lane]
                 refresh_smooth_part(tl, ys[lane], prm[b], iprm[b], verts[b], drive[b], hg,
                                     NDOF, jac_smooth[b], ages[lane:lane + 1], prm_free, fs0,
                                     yst, fs)
+                if ages[lane] == 0 and age != 0:  # refreshed
+                    _smooth_to_block(block, lane, jac_smooth[b])
+                block[J_SUM * LANES + lane] = 1.0
+                assemble += 1
                 if contact_negligible(ys[lane], prm[b], iprm[b], y_moments(block, lane), hg):
-                    zero_jacobian(jac_contact, NDOF)  # in flight
-                    _refreshed(block, li, lane, jac_contact, jac_smooth[b], jac, True)
+                    block[J_NO_CONTACT * LANES + lane] = 1.0  # in flight
+                    li[lane, I_FRESH] = 1
                 else:
+                    block[J_NO_CONTACT * LANES + lane] = 0.0
                     li[lane, I_CONTACT] = 1
                     contact += 1
         if busy == 0:
             return
         # the contact parts: in lanes near the support (unless only a few lanes need one),
-        # else by forward differences, lane by lane
+        # else by forward differences, lane by lane; then the sums with the smooth parts
         if contact > 0:
             in_lanes = contact > FEW_LANES
             if in_lanes:
@@ -407,15 +407,18 @@ def _run(next_body, order, fill, t, t_end, state, prm, iprm, verts, drive, tol, 
             for lane in range(open_lanes):
                 if li[lane, I_CONTACT] == 0:
                     continue
-                b = li[lane, I_BODY]
-                yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, prm_free = _views(sc, lane)
                 if in_lanes and block[J_NEAR * LANES + lane] != 0.0:
-                    _refreshed_from_lanes(block, li, lane, jac_smooth[b],
-                                          block[J_OK * LANES + lane] != 0.0)
+                    ok = block[J_OK * LANES + lane] != 0.0
                 else:
+                    b = li[lane, I_BODY]
+                    jac_contact = _views(sc, lane)[8]
                     ok = contact_jacobian(ys[lane], prm[b], iprm[b], verts[b],
                                           y_moments(block, lane), NDOF, jac_contact)
-                    _refreshed(block, li, lane, jac_contact, jac_smooth[b], jac, ok)
+                    _contact_to_block(block, lane, jac_contact)
+                li[lane, I_FRESH] = ok
+                li[lane, I_OK] = ok
+        if assemble > 0:
+            assemble_jacobian_lanes(block)
         # the step matrices, and stage 0 (from f(y)): in lanes
         factor_step_matrix_lanes(block)
         for lane in range(LANES):

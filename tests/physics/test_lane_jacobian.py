@@ -12,15 +12,20 @@ from numba import njit, types
 from contractile_gym.physics import lane_jacobian, layout
 from contractile_gym.physics.contact import contact_moments
 from contractile_gym.physics.dynamics import body_matrices
+from contractile_gym.physics.integrator import sum_of_parts, zero_jacobian
 from contractile_gym.physics.jacobian import contact_jacobian
 from contractile_gym.physics.kinematics import matrix_of
-from contractile_gym.physics.lane_algebra import S_Y0
+from contractile_gym.physics.lane_algebra import S_JAC, S_Y0
 from contractile_gym.physics.lane_jacobian import (
     J_MOM0,
     J_NEAR,
+    J_NO_CONTACT,
     J_OK,
     J_OUT,
+    J_SMOOTH,
+    J_SUM,
     N_BLOCK_ROWS,
+    assemble_jacobian_lanes,
     contact_jacobian_lanes,
 )
 from contractile_gym.physics.lanes import LANES, NM, R_P
@@ -106,6 +111,7 @@ def _support_a(state, prm):
     (lane_jacobian._frame, (types.float64[::1],)),
     (lane_jacobian._circle3, (types.float64[::1], types.int64)),
     (lane_jacobian._columns, (types.float64[::1],) + (types.int64,) * 4),
+    (lane_jacobian.assemble_jacobian_lanes, (types.float64[::1],)),
 ])
 def test_the_contact_jacobian_is_vectorized(kernel, signature):
     fresh = njit(error_model="numpy")(kernel.py_func)  # numba shows no cached code
@@ -114,6 +120,40 @@ def test_the_contact_jacobian_is_vectorized(kernel, signature):
     packed = asm.count("vmulpd") + asm.count("vaddpd") + asm.count("vdivpd")
     scalar = asm.count("vmulsd") + asm.count("vaddsd") + asm.count("vdivsd")
     assert packed > 4 * scalar, (kernel, packed, scalar)
+
+
+def _rows(block, row, lane):
+    """A lane's (NDOF, 2 NDOF) matrix from the block's rows from ``row``."""
+    return np.array([block[(row + c) * LANES + lane] for c in range(2 * NDOF * NDOF)]
+                    ).reshape(NDOF, 2 * NDOF)
+
+
+def test_the_jacobian_is_assembled_as_sum_of_parts_in_the_marked_lanes():
+    rng = np.random.default_rng(4)
+    block = rng.normal(size=N_BLOCK_ROWS * LANES)
+    kept = block.copy()
+    sum_lane = np.arange(LANES) % 3 != 0  # lanes 0, 3, 6 keep their Jacobian
+    no_contact = np.arange(LANES) % 2 == 1
+    block[J_SUM * LANES:(J_SUM + 1) * LANES] = sum_lane
+    block[J_NO_CONTACT * LANES:(J_NO_CONTACT + 1) * LANES] = no_contact
+    block[J_SMOOTH * LANES + 1] = -0.0  # 0.0 + -0.0 is 0.0, as sum_of_parts gives it
+    before = block.copy()
+    assemble_jacobian_lanes(block)
+    for lane in range(LANES):
+        got = _rows(block, S_JAC, lane)
+        if not sum_lane[lane]:
+            np.testing.assert_array_equal(got, _rows(kept, S_JAC, lane))
+            continue
+        contact = _rows(before, J_OUT, lane)
+        if no_contact[lane]:
+            zero_jacobian(contact, NDOF)
+        want = np.empty_like(contact)
+        sum_of_parts(contact, _rows(before, J_SMOOTH, lane), NDOF, want)
+        assert got.tobytes() == want.tobytes(), lane
+    assert np.signbit(_rows(block, S_JAC, 1)[0, 0]) == np.signbit(0.0 + -0.0)
+    rest = np.ones(N_BLOCK_ROWS * LANES, bool)
+    rest[S_JAC * LANES:(S_JAC + 2 * NDOF * NDOF) * LANES] = False
+    np.testing.assert_array_equal(block[rest], before[rest])  # only S_JAC is written
 
 
 def test_the_block_stays_small():
