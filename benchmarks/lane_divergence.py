@@ -8,8 +8,10 @@ mean(steps) / mean(max over a block of W steps), the fraction of lane-steps doin
 It also models the lane stepper as built (physics/lane_stepper.py: ``--lanes`` lanes, a
 lane taking the next body as soon as its own is done, a call over when all are): the
 share of busy lane-rounds with the bodies in their order, in the order of the steps they
-took in the previous call (most first), and in the order of their true steps (the best
-any order can do); and the correlation of a body's steps in two successive calls.
+took in the previous call (most first), in the order the stepper claims them
+(work_queue.claim_order: fastest toward the support first), and in the order of their
+true steps (the best any order can do); and the correlation of a body's steps in two
+successive calls.  Two threads of 8 lanes each draw from one queue: ``--lanes 16``.
 
     python benchmarks/lane_divergence.py [--envs 64] [--steps 200] [--width 8] [--lanes 8]
 """
@@ -24,22 +26,27 @@ import gymnasium as gym
 import numpy as np
 
 import contractile_gym  # noqa: F401  (registers the envs)
+from contractile_gym.physics.work_queue import claim_order
 
 
-def per_body_steps(env_id: str, num_envs: int, steps: int, seed: int) -> np.ndarray:
-    """(steps, num_envs) accepted + rejected integrator steps of each body per env step."""
+def per_body_steps(env_id: str, num_envs: int, steps: int,
+                   seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """(steps, num_envs) accepted + rejected integrator steps of each body per env step,
+    and the order the stepper claimed the bodies in at each env step."""
     venv = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
     batch = venv.unwrapped.batch
     rng = np.random.default_rng(seed)
     venv.reset(seed=seed)
     out = np.zeros((steps, num_envs))
+    claimed = np.zeros((steps, num_envs), np.int64)
     for k in range(steps):
         c0 = batch.counters[:, :2].sum(axis=1)
+        claimed[k] = claim_order(batch.state, batch.prm)
         venv.step(rng.uniform(-1.0, 1.0, size=(num_envs, venv.single_action_space.shape[0])))
         # a body reset in this step restarted its counters: count it as 0 (rare)
         out[k] = np.maximum(batch.counters[:, :2].sum(axis=1) - c0, 0)
     venv.close()
-    return out
+    return out, claimed
 
 
 def lockstep_efficiency(steps: np.ndarray, width: int) -> float:
@@ -58,13 +65,14 @@ def refill_rounds(work: np.ndarray, order, lanes: int) -> int:
     return max(free)
 
 
-def refill_usage(steps: np.ndarray, lanes: int) -> dict[str, float]:
+def refill_usage(steps: np.ndarray, claimed: np.ndarray, lanes: int) -> dict[str, float]:
     """Busy share of the lane-rounds of a call, by the order the bodies are taken in."""
     lanes = min(lanes, steps.shape[1])
     orders = {
         "as numbered": lambda k: range(steps.shape[1]),
         "most steps in the previous call first": lambda k: np.argsort(
             -(steps[k - 1] if k else np.zeros(steps.shape[1])), kind="stable"),
+        "fastest toward the support first (as claimed)": lambda k: claimed[k],
         "most steps first (known in advance)": lambda k: np.argsort(-steps[k], kind="stable"),
     }
     out = {}
@@ -89,12 +97,12 @@ def main(argv: list[str] | None = None) -> int:
                  "1 <= width <= envs")
     rows = []
     for env_id in ("ContractileCrawl-v0", "ContractileJump-v0"):
-        s = per_body_steps(env_id, args.envs, args.steps, args.seed)
+        s, claimed = per_body_steps(env_id, args.envs, args.steps, args.seed)
         pct = np.percentile(s, [50, 90, 99])
         row = {"env": env_id, "mean_steps": float(s.mean()), "p50": pct[0], "p90": pct[1],
                "p99": pct[2], "max": float(s.max()),
                "efficiency": {w: lockstep_efficiency(s, w) for w in args.width},
-               "refill_usage": refill_usage(s, args.lanes),
+               "refill_usage": refill_usage(s, claimed, args.lanes),
                "lag1_correlation": float(np.corrcoef(s[:-1].ravel(), s[1:].ravel())[0, 1])}
         rows.append(row)
         eff = ", ".join(f"W={w}: {e:.2f}" for w, e in row["efficiency"].items())

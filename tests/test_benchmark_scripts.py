@@ -107,7 +107,10 @@ def test_the_refilled_lanes_model_counts_rounds_as_the_lane_stepper_takes_bodies
     assert lane_divergence.refill_rounds(work, range(4), 2) == 6  # 1+1+... then 5 waits
     assert lane_divergence.refill_rounds(work, [3, 0, 1, 2], 2) == 5  # the long one first
     steps = np.array([[1, 1, 1, 5], [5, 1, 1, 1]])
-    usage = lane_divergence.refill_usage(steps, 2)
+    claimed = np.array([[3, 0, 1, 2], [1, 2, 3, 0]])  # the long body first, then last
+    usage = lane_divergence.refill_usage(steps, claimed, 2)
     assert usage["as numbered"] == pytest.approx(16 / (2 * (6 + 5)))
+    assert usage["fastest toward the support first (as claimed)"] == pytest.approx(
+        16 / (2 * (5 + 6)))
     assert usage["most steps first (known in advance)"] == pytest.approx(16 / (2 * (5 + 5)))
     assert max(usage.values()) == usage["most steps first (known in advance)"]
