@@ -26,27 +26,32 @@ import gymnasium as gym
 import numpy as np
 
 import contractile_gym  # noqa: F401  (registers the envs)
+from contractile_gym.physics import layout
 from contractile_gym.physics.work_queue import claim_order
 
 
 def per_body_steps(env_id: str, num_envs: int, steps: int,
-                   seed: int) -> tuple[np.ndarray, np.ndarray]:
+                   seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(steps, num_envs) accepted + rejected integrator steps of each body per env step,
-    and the order the stepper claimed the bodies in at each env step."""
+    the order the stepper claimed the bodies in at each env step, and each body's speed
+    toward the support at its start (what that order sorts by)."""
     venv = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
     batch = venv.unwrapped.batch
     rng = np.random.default_rng(seed)
     venv.reset(seed=seed)
     out = np.zeros((steps, num_envs))
     claimed = np.zeros((steps, num_envs), np.int64)
+    toward = np.zeros((steps, num_envs))
     for k in range(steps):
         c0 = batch.counters[:, :2].sum(axis=1)
         claimed[k] = claim_order(batch.state, batch.prm)
+        toward[k] = -(batch.state[:, layout.V_X] * batch.prm[:, layout.P_NX]
+                      + batch.state[:, layout.V_Y] * batch.prm[:, layout.P_NY])
         venv.step(rng.uniform(-1.0, 1.0, size=(num_envs, venv.single_action_space.shape[0])))
         # a body reset in this step restarted its counters: count it as 0 (rare)
         out[k] = np.maximum(batch.counters[:, :2].sum(axis=1) - c0, 0)
     venv.close()
-    return out, claimed
+    return out, claimed, toward
 
 
 def lockstep_efficiency(steps: np.ndarray, width: int) -> float:
@@ -97,13 +102,15 @@ def main(argv: list[str] | None = None) -> int:
                  "1 <= width <= envs")
     rows = []
     for env_id in ("ContractileCrawl-v0", "ContractileJump-v0"):
-        s, claimed = per_body_steps(env_id, args.envs, args.steps, args.seed)
+        s, claimed, toward = per_body_steps(env_id, args.envs, args.steps, args.seed)
         pct = np.percentile(s, [50, 90, 99])
         row = {"env": env_id, "mean_steps": float(s.mean()), "p50": pct[0], "p90": pct[1],
                "p99": pct[2], "max": float(s.max()),
                "efficiency": {w: lockstep_efficiency(s, w) for w in args.width},
                "refill_usage": refill_usage(s, claimed, args.lanes),
-               "lag1_correlation": float(np.corrcoef(s[:-1].ravel(), s[1:].ravel())[0, 1])}
+               "lag1_correlation": float(np.corrcoef(s[:-1].ravel(), s[1:].ravel())[0, 1]),
+               "toward_support_correlation": float(np.corrcoef(toward.ravel(),
+                                                               s.ravel())[0, 1])}
         rows.append(row)
         eff = ", ".join(f"W={w}: {e:.2f}" for w, e in row["efficiency"].items())
         print(f"{env_id}: integrator steps per body and env step mean {row['mean_steps']:.1f}, "
@@ -111,7 +118,9 @@ def main(argv: list[str] | None = None) -> int:
               f"lockstep efficiency {eff}")
         usage = ", ".join(f"{k} {v:.2f}" for k, v in row["refill_usage"].items())
         print(f"  {args.lanes} lanes with refill, busy share of the lane-rounds: {usage}; "
-              f"a body's steps in successive calls: r = {row['lag1_correlation']:.3f}")
+              f"a body's steps in successive calls: r = {row['lag1_correlation']:.3f}, "
+              f"with its speed toward the support: r = "
+              f"{row['toward_support_correlation']:.3f}")
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"envs": args.envs, "steps": args.steps, "lanes": args.lanes,

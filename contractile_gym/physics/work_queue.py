@@ -50,11 +50,11 @@ def claim_body(counter, order):
 
 def claim_order(state: np.ndarray, prm: np.ndarray) -> np.ndarray:
     """The bodies by their speed toward the support, fastest first (int64, a permutation;
-    ties in body order).  In the envs' random-action runs the bodies' step counts in a
-    control interval correlate with their velocity normal to the support (-0.42) more than
-    with anything else tried (the previous interval's count: -0.05); claiming the fastest
-    first raised the simulated lane occupancy at N = 64 from 0.63 to 0.79, against 0.82
-    with the step counts known beforehand (benchmarks/README.md)."""
+    ties in body order).  With random actions a body's steps in a control interval follow
+    its speed toward the support at the start (r = 0.42 crawl, 0.38 jump), not its steps
+    in the interval before (r = -0.04); claimed this way, the lanes of two threads are busy
+    in 78 % of their rounds at N = 64 instead of 63 %, against 85 % with the steps known
+    beforehand (``benchmarks/lane_divergence.py --envs 64 --lanes 16``)."""
     toward = -(state[:, layout.V_X] * prm[:, layout.P_NX]
                + state[:, layout.V_Y] * prm[:, layout.P_NY])
     toward = np.where(np.isfinite(toward), toward, -np.inf)  # a bad body: last
