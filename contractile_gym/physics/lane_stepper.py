@@ -121,33 +121,32 @@ def _lane_scratch():
     nq = layout.NQ
     return (np.zeros((LANES, ny)), np.zeros((LANES, ny)), np.zeros((LANES, ny)),
             np.zeros((LANES, ny)), np.zeros((LANES, ny)), np.zeros((LANES, ny)),
-            np.zeros((LANES, ny)), np.zeros((LANES, nq, 2 * nq)),
-            np.zeros((LANES, nq, 2 * nq)), np.zeros((LANES, layout.NP)))
+            np.zeros((LANES, ny)), np.zeros((LANES, nq, 2 * nq)), np.zeros((LANES, layout.NP)))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _borrow_scratch(sc):
     return (borrowed(sc[0]), borrowed(sc[1]), borrowed(sc[2]), borrowed(sc[3]),
             borrowed(sc[4]), borrowed(sc[5]), borrowed(sc[6]), borrowed(sc[7]),
-            borrowed(sc[8]), borrowed(sc[9]))
+            borrowed(sc[8]))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _views(sc, lane):
-    """(yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, prm_free) of a lane."""
+    """(yst, f, f0, ynew, fs0, fs, atol, jac_contact, prm_free) of a lane."""
     return (sc[0][lane], sc[1][lane], sc[2][lane], sc[3][lane], sc[4][lane], sc[5][lane],
-            sc[6][lane], sc[7][lane], sc[8][lane], sc[9][lane])
+            sc[6][lane], sc[7][lane], sc[8][lane])
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _zero_lane(sc, lane):
-    for a in (sc[0], sc[1], sc[2], sc[3], sc[4], sc[5], sc[6], sc[9]):
+    for a in (sc[0], sc[1], sc[2], sc[3], sc[4], sc[5], sc[6], sc[8]):
         for i in range(a.shape[1]):
             a[lane, i] = 0.0
-    for a in (sc[7], sc[8]):
-        for i in range(a.shape[1]):
-            for j in range(a.shape[2]):
-                a[lane, i, j] = 0.0
+    a = sc[7]
+    for i in range(a.shape[1]):
+        for j in range(a.shape[2]):
+            a[lane, i, j] = 0.0
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -213,7 +212,7 @@ def _start(lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h, counters, 
         counts[lane, i] = counters[b, i]
     ages[lane] = smooth_age[b]
     _zero_lane(sc, lane)  # as integrator.scratch gives it
-    yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, prm_free = _views(sc, lane)
+    yst, f, f0, ynew, fs0, fs, atol, jac_contact, prm_free = _views(sc, lane)
     li[lane, I_BODY] = b
     lf[lane, F_T] = t[b]
     lf[lane, F_T_END] = t_end[b]
@@ -279,7 +278,7 @@ def _evaluate(block, li, open_lanes, iprm, verts, sc):
         if li[lane, I_OK] == 0:
             continue
         b = li[lane, I_BODY]
-        yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, prm_free = _views(sc, lane)
+        yst, f, f0, ynew, fs0, fs, atol, jac_contact, prm_free = _views(sc, lane)
         for i in range(layout.NY):
             yst[i] = block[(R_Y + i) * LANES + lane]  # (the stage value or the new state)
         _evaluate_one(block, lane, yst, iprm[b], verts[b], f)
@@ -368,7 +367,7 @@ def _run(next_body, order, fill, t, t_end, state, prm, iprm, verts, drive, tol, 
             if b == NO_BODY:
                 continue
             busy += 1
-            yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, prm_free = _views(sc, lane)
+            yst, f, f0, ynew, fs0, fs, atol, jac_contact, prm_free = _views(sc, lane)
             tl = lf[lane, F_T]
             hh, last, hg = trial_step(tl, lf[lane, F_T_END], lf[lane, F_H])
             lf[lane, F_HH] = hh
@@ -411,7 +410,7 @@ def _run(next_body, order, fill, t, t_end, state, prm, iprm, verts, drive, tol, 
                     ok = block[J_OK * LANES + lane] != 0.0
                 else:
                     b = li[lane, I_BODY]
-                    jac_contact = _views(sc, lane)[8]
+                    jac_contact = _views(sc, lane)[7]
                     ok = contact_jacobian(ys[lane], prm[b], iprm[b], verts[b],
                                           y_moments(block, lane), NDOF, jac_contact)
                     _contact_to_block(block, lane, jac_contact)
@@ -469,7 +468,7 @@ def _run(next_body, order, fill, t, t_end, state, prm, iprm, verts, drive, tol, 
             if b == NO_BODY:
                 continue
             y = ys[lane]
-            yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, prm_free = _views(sc, lane)
+            yst, f, f0, ynew, fs0, fs, atol, jac_contact, prm_free = _views(sc, lane)
             ok = li[lane, I_OK] != 0
             err = lf[lane, F_ERR]
             err_error_test = lf[lane, F_ERR_TEST]
