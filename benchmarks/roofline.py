@@ -82,7 +82,8 @@ def main(argv: list[str] | None = None) -> int:
            "lane_algebra.stage_increment_lanes": lane_algebra.stage_increment_lanes,
            "lane_algebra.error_estimate_lanes": lane_algebra.error_estimate_lanes,
            "lane_jacobian._circle3": lane_jacobian._circle3,
-           "lane_jacobian._columns": lane_jacobian._columns}
+           "lane_jacobian._columns": lane_jacobian._columns,
+           "lane_jacobian.assemble_jacobian_lanes": lane_jacobian.assemble_jacobian_lanes}
     for fn in fns.values():
         fn._cache = NullCache()  # compile here, so that IR and assembly can be inspected
     model, y0 = paper.fig9_crawler()
@@ -97,7 +98,8 @@ def main(argv: list[str] | None = None) -> int:
     block = np.zeros(lane_jacobian.N_BLOCK_ROWS * lanes.LANES)
     block[(lanes.R_Y + layout.Q_CH) * lanes.LANES:] = 1.0  # an admissible block to compile on
     for kernel in (lanes._geometry, lanes._rhs_prescribed, lanes._rhs_couple,
-                   lanes._energy_prescribed, lane_algebra.factor_step_matrix_lanes):
+                   lanes._energy_prescribed, lane_algebra.factor_step_matrix_lanes,
+                   lane_jacobian.assemble_jacobian_lanes):
         kernel(block)
     lanes._field(block, 8)
     lane_algebra.stage_increment_lanes(block, 1)

@@ -91,6 +91,17 @@ def rot(theta):
     return (c, -s, s, c)
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def cosh_sinh_small(r):
+    """(cosh r, sinh r) for 2**-28 <= r < 0.5 ln 2 from one expm1: the formulas that
+    fdlibm's cosh and sinh (glibc's among them) use in this range, so the bits of
+    math.cosh and math.sinh with one library call instead of three
+    (tests/physics/test_linalg2.py compares them)."""
+    t = math.expm1(r)
+    w = 1.0 + t
+    return 1.0 + (t * t) / (w + w), 0.5 * (2.0 * t - t * t / (t + 1.0))
+
+
 @njit(cache=True, error_model="numpy")
 def expm_traceless(x, s):
     """exp(s X) for a traceless X, exactly: X^2 = -det(X) I (Cayley-Hamilton)."""
@@ -102,8 +113,8 @@ def expm_traceless(x, s):
         f = 0.5 * (e - 1.0 / e) / r
     elif delta > 1e-8:
         r = math.sqrt(delta)
-        c = math.cosh(r)
-        f = math.sinh(r) / r
+        c, sh = cosh_sinh_small(r)
+        f = sh / r
     elif delta < -1e-8:
         r = math.sqrt(-delta)
         c = math.cos(r)
