@@ -5,19 +5,21 @@ reject, its own Jacobian refreshes, with the same functions as
 :func:`integrator.advance_body` in the same order, so every body's result is bit for bit
 the one advance_body gives (``tests/physics/test_lane_stepper.py``).  The lanes go in
 lockstep through a step, each phase one vectorized call for all of them: the contact
-part of the Jacobian (lane_jacobian.py), the step matrix and its LU factors, the stage
-increments and values and the error estimate (lane_algebra.py), the right-hand sides at
-the three stage values and at the new state and the new state's energy (lanes.py).  The
-rows of the block hold each lane's step data between the phases.  What is control
-(refills, the trial step, the smooth Jacobian every few steps, accept or reject) runs lane
-by lane in between.
+part of the Jacobian and its sum with the smooth part, which each lane keeps in the block
+(lane_jacobian.py), the step matrix and its LU factors, the stage increments and values
+and the error estimate (lane_algebra.py), the right-hand sides at the three stage values
+and at the new state and the new state's energy (lanes.py).  The rows of the block hold
+each lane's step data between the phases.  What is control (refills, the trial step, the
+smooth Jacobian every few steps, accept or reject) runs lane by lane in between.
 
 A lane whose body reaches the end of its interval (or fails) writes it back and takes the
-next body from the queue (work_queue.py) at once, so lanes idle only once the queue is
-empty.  A lane with nothing to do in a phase (its step already rejected, or no body) is
-computed too and its result ignored: the vector code costs the same for all lanes; only
-when one or two lanes need a right-hand side or a contact Jacobian are they computed one
-by one (:func:`dynamics.evaluate`, :func:`jacobian.contact_jacobian`: the same numbers).
+next body from the queue at once, so lanes idle only once the queue is empty; the queue
+hands out the bodies likely to take longest first (work_queue.claim_order), so that few of
+them are still stepping when it is.  A lane with nothing to do in a phase (its step
+already rejected, or no body) is computed too and its result ignored: the vector code
+costs the same for all lanes; only when one or two lanes need a right-hand side or a
+contact Jacobian are they computed one by one (:func:`dynamics.evaluate`,
+:func:`jacobian.contact_jacobian`: the same numbers).
 """
 
 from __future__ import annotations

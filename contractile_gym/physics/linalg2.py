@@ -95,8 +95,8 @@ def rot(theta):
 def cosh_sinh_small(r):
     """(cosh r, sinh r) for 2**-28 <= r < 0.5 ln 2 from one expm1: the formulas that
     fdlibm's cosh and sinh (glibc's among them) use in this range, so the bits of
-    math.cosh and math.sinh with one library call instead of three
-    (tests/physics/test_linalg2.py compares them)."""
+    math.cosh and math.sinh with one library call instead of two, each of which calls
+    expm1 itself (tests/physics/test_linalg2.py compares them)."""
     t = math.expm1(r)
     w = 1.0 + t
     return 1.0 + (t * t) / (w + w), 0.5 * (2.0 * t - t * t / (t + 1.0))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import platform
 
 import numpy as np
 import pytest
@@ -22,6 +23,8 @@ def _mismatches(r):
     return bad
 
 
+@pytest.mark.skipif(platform.libc_ver()[0] != "glibc",
+                    reason="the formulas are those of glibc's (fdlibm's) cosh and sinh")
 def test_cosh_and_sinh_from_one_expm1_are_the_library_bits():
     rng = np.random.default_rng(0)
     lo, hi = 2.0**-28, 0.5 * math.log(2.0)
