@@ -182,17 +182,11 @@ def _copy_rows(block, src, dst, lane, n):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _smooth_to_block(block, lane, jac_smooth):
-    """A body's smooth part of the Jacobian into the lane's J_SMOOTH rows."""
+def _jacobian_to_block(block, row, lane, part):
+    """A part of the Jacobian (NDOF, 2 NDOF) into the lane's rows from ``row``, row-major:
+    a body's smooth part into J_SMOOTH, a contact part computed lane by lane into J_OUT."""
     for i in range(NDOF):
-        _to_block(block, J_SMOOTH + i * 2 * NDOF, lane, jac_smooth[i], 2 * NDOF)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _contact_to_block(block, lane, jac_contact):
-    """A contact part computed lane by lane into the lane's J_OUT rows."""
-    for i in range(NDOF):
-        _to_block(block, J_OUT + i * 2 * NDOF, lane, jac_contact[i], 2 * NDOF)
+        _to_block(block, row + i * 2 * NDOF, lane, part[i], 2 * NDOF)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -240,7 +234,7 @@ def _start(lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h, counters, 
     _to_block(block, S_ATOL, lane, atol, layout.NY)
     _to_block(block, R_P, lane, prm[b], layout.NP)
     _to_block(block, R_D, lane, drive[b], layout.ND)
-    _smooth_to_block(block, lane, jac_smooth[b])
+    _jacobian_to_block(block, J_SMOOTH, lane, jac_smooth[b])
     return True
 
 
@@ -387,7 +381,7 @@ def _run(next_body, order, fill, t, t_end, state, prm, iprm, verts, drive, tol, 
                                     NDOF, jac_smooth[b], ages[lane:lane + 1], prm_free, fs0,
                                     yst, fs)
                 if ages[lane] == 0 and age != 0:  # refreshed
-                    _smooth_to_block(block, lane, jac_smooth[b])
+                    _jacobian_to_block(block, J_SMOOTH, lane, jac_smooth[b])
                 block[J_SUM * LANES + lane] = 1.0
                 assemble += 1
                 if contact_negligible(ys[lane], prm[b], iprm[b], y_moments(block, lane), hg):
@@ -415,7 +409,7 @@ def _run(next_body, order, fill, t, t_end, state, prm, iprm, verts, drive, tol, 
                     jac_contact = _views(sc, lane)[7]
                     ok = contact_jacobian(ys[lane], prm[b], iprm[b], verts[b],
                                           y_moments(block, lane), NDOF, jac_contact)
-                    _contact_to_block(block, lane, jac_contact)
+                    _jacobian_to_block(block, J_OUT, lane, jac_contact)
                 li[lane, I_FRESH] = ok
                 li[lane, I_OK] = ok
         if assemble > 0:
