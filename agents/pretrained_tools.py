@@ -42,6 +42,7 @@ from contractile_gym.agents.evaluate import (
 from contractile_gym.agents.task_metrics import env_task_metric
 
 from contractile_gym import resources
+from contractile_gym.machine import cpu_model
 
 PRETRAINED = resources.pretrained_dir()  # agents/pretrained, shipped with the package
 CHECK_STEPS = 200  # length of the reference episode replayed by the test
@@ -56,7 +57,7 @@ def reference_episode(agent: str) -> dict[str, Any]:
     res = evaluate_policy(make_policy, env_id, env_kwargs, episodes=1, seed=CHECK_SEED,
                           max_steps=CHECK_STEPS, normalizer=normalizer, label=label)
     return {"env_id": env_id, "seed": CHECK_SEED, "max_steps": CHECK_STEPS,
-            **asdict(res.episodes[0])}
+            **asdict(res.episodes[0]), "recorded_on": cpu_model()}
 
 
 def pack(run_dir: Path, name: str, baseline: str, episodes: int = 5) -> Path:

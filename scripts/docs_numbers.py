@@ -1,4 +1,5 @@
-"""Measure the environment numbers that docs/envs.md quotes, and write docs/numbers.json.
+"""Measure the numbers that docs/envs.md and agents/pretrained/README.md quote, and write
+docs/numbers.json.
 
     .venv/bin/python scripts/docs_numbers.py            # prints them, writes docs/numbers.json
     .venv/bin/python scripts/docs_numbers.py --check    # prints them, compares with the JSON
@@ -6,8 +7,10 @@
 Every episode is seeded (``reset(seed=s)``; random actions from
 ``numpy.random.default_rng(s).uniform(-1, 1)``), at the environments' default keywords
 unless a row says otherwise, so the numbers are reproducible on any machine up to
-round-off (about 20 s, most of it compiling).  ``tests/test_docs_numbers.py`` checks that
-the docs quote exactly what the JSON holds and recomputes a cheap subset.
+round-off (about 20 s, most of it compiling).  The pretrained controllers' figures are
+read from their ``evaluation.json`` (written by ``pretrained_tools refresh``).
+``tests/test_docs_numbers.py`` checks that the docs quote exactly what the JSON holds and
+recomputes a cheap subset.
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ from contractile_gym.paper import Fig8Couple, Fig9Gait
 
 ROOT = Path(__file__).resolve().parents[1]
 JSON_PATH = ROOT / "docs" / "numbers.json"
+PRETRAINED = ROOT / "agents" / "pretrained"
 CRAWL, JUMP = "ContractileCrawl-v0", "ContractileJump-v0"
 SEEDS = tuple(range(6))  # the seeded episodes behind every mean and range
 FIG9_STEPS = 230  # 4 periods of 1.15 s at dt = 0.02 s
@@ -56,6 +60,26 @@ QUOTES = {
         "rests with its lowest point at {rest_clearance_mm} mm",
         "at {fig9_break_even_ctrl_weight} the Fig. 9 gait's control cost equals its forward "
         "reward",
+    ],
+    "agents/pretrained/README.md": [
+        "distance **{crawl_ctrl_distance_mean} ± {crawl_ctrl_distance_std} m** in 20 s "
+        "({crawl_ctrl_distance_min}–{crawl_ctrl_distance_max}), cost of transport "
+        "**{crawl_ctrl_cot_mean}**",
+        "at `tol` 1e-4: {crawl_base_distance_mean} ± {crawl_base_distance_std} m, cost of "
+        "transport {crawl_base_cot_mean}",
+        "peak clearance **{jump_ctrl_metric_mean} m** mean, every episode jumps "
+        "({jump_ctrl_metric_min}–{jump_ctrl_metric_max} m)",
+        "at `tol` 1e-3: {jump_base_metric_mean} ± {jump_base_metric_std} m",
+        "climbs **{climb_ctrl_metric_mean} ± {climb_ctrl_metric_std} m** up the wall in 20 s "
+        "({climb_ctrl_metric_min} at least), return {climb_ctrl_return_mean} ± "
+        "{climb_ctrl_return_std}",
+        "at `tol` 1e-3: {climb_base_metric_mean} ± {climb_base_metric_std} m, return "
+        "{climb_base_return_mean} ± {climb_base_return_std}",
+        "ends **{reach_ctrl_metric_mean} ± {reach_ctrl_metric_std} m** from its target "
+        "({reach_ctrl_metric_min}–{reach_ctrl_metric_max};",
+        "return {reach_ctrl_return_mean} ± {reach_ctrl_return_std}",
+        "at `tol` 1e-3: {reach_base_metric_mean} ± {reach_base_metric_std} m, return "
+        "{reach_base_return_mean} ± {reach_base_return_std}",
     ],
 }
 
@@ -171,10 +195,34 @@ def measure_baselines() -> dict[str, float]:
     return out
 
 
+def measure_pretrained() -> dict[str, float]:
+    """The pretrained controllers' and their baselines' figures, from their evaluations:
+    mean, std, min and max over the episodes of distance, task metric, return and cost of
+    transport."""
+    out: dict[str, float] = {}
+    for task in ("crawl", "jump", "climb", "reach"):
+        record = json.loads((PRETRAINED / f"{task}_contraction" / "evaluation.json")
+                            .read_text())
+        for who, key in (("controller", "ctrl"), ("baseline", "base")):
+            episodes = record[who]["episodes"]
+            series = {"distance": [e["distance"] for e in episodes],
+                      "return": [e["episode_return"] for e in episodes],
+                      "cot": [e["cost_of_transport"] for e in episodes],
+                      "metric": record[who]["task_metric"]["values"]}
+            for name, values in series.items():
+                v = np.array(values, dtype=float)
+                out.update({f"{task}_{key}_{name}_mean": float(v.mean()),
+                            f"{task}_{key}_{name}_std": float(v.std()),
+                            f"{task}_{key}_{name}_min": float(v.min()),
+                            f"{task}_{key}_{name}_max": float(v.max())})
+    return out
+
+
 def formatted(values: dict[str, float]) -> dict[str, str]:
-    """The numbers as the docs write them (3 significant figures, 2 for ranges of a
-    sensitive motion)."""
-    digits = {k: 2 for k in values if k.startswith("random_crawl_") and "_10s_" in k}
+    """The numbers as the docs write them (3 significant figures; 2 for ranges of a
+    sensitive motion and for standard deviations)."""
+    digits = {k: 2 for k in values if (k.startswith("random_crawl_") and "_10s_" in k)
+              or k.endswith("_std")}
     return {k: _fmt(v, digits.get(k, 3)) for k, v in values.items()}
 
 
@@ -183,7 +231,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--check", action="store_true",
                    help="compare with docs/numbers.json instead of writing it")
     args = p.parse_args(argv)
-    values = {**measure_gaits(), **measure_baselines()}
+    values = {**measure_gaits(), **measure_baselines(), **measure_pretrained()}
     record = {"command": "python scripts/docs_numbers.py", "seeds": list(SEEDS),
               "tol": "the environments' default (1e-3) unless a key says tol1e-4",
               "values": values, "formatted": formatted(values), "quotes": QUOTES}

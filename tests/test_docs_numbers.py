@@ -60,6 +60,15 @@ def test_the_gait_rows_recompute(full):
         assert value == pytest.approx(RECORD["values"][key], rel=REL, abs=ABS), key
 
 
+def test_the_pretrained_figures_are_those_of_their_evaluations():
+    """agents/pretrained/README.md quotes each controller's evaluation.json: after a
+    `pretrained_tools refresh`, run scripts/docs_numbers.py."""
+    now = _script().measure_pretrained()
+    assert len(now) == 4 * 2 * 4 * 4
+    for key, value in now.items():
+        assert value == RECORD["values"][key], key
+
+
 # --- the gallery: docs/gallery.md quotes docs/gallery/gallery.json (scripts/make_gallery.py)
 GALLERY = json.loads((ROOT / "docs" / "gallery" / "gallery.json").read_text(encoding="utf-8"))
 

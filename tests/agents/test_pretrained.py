@@ -26,12 +26,16 @@ def test_every_task_has_a_pretrained_controller():
 
 
 @pytest.mark.parametrize("name", NAMES)
-def test_replayed_episode_matches_the_record(name):
+def test_replayed_episode_matches_the_record_bit_for_bit(name):
+    """On any CPU: the physics gives the same bits everywhere (tests/physics/
+    test_cross_cpu.py), and so does the policy's fixed-order forward pass
+    (agents/portable_policy.py), so a replay equals its record exactly."""
     recorded = json.loads((PRETRAINED / name / "check.json").read_text())
     got = reference_episode(str(PRETRAINED / name))
-    assert got["steps"] == recorded["steps"]
+    where = f"recorded on {recorded['recorded_on']!r}, replayed on {got['recorded_on']!r}"
+    assert got["steps"] == recorded["steps"], where
     for m in METRICS:
-        assert got[m] == pytest.approx(recorded[m], rel=1e-6, abs=1e-9), m
+        assert got[m] == recorded[m], (m, where)
 
 
 def _evaluation(name: str) -> dict:

@@ -113,13 +113,14 @@ def test_serialized_entries_of_the_model_data_are_never_unpickled(run, marker):
     spaces = _spaces(run)
     policy = make_policy(spaces)
     assert not marker.exists()
-    # the weights are the controller's: same actions as SB3's own loader gives
+    # the weights are the controller's: the actions SB3's own loader gives (to float32
+    # rounding: evaluation's forward pass is the fixed-order one, portable_policy.py)
     rng = np.random.default_rng(0)
     for _ in range(5):
         obs = normalizer.normalize_obs(rng.normal(size=16).astype(np.float32))
         got, _ = policy.predict(obs, deterministic=True)
         want, _ = spaces.reference.predict(obs, deterministic=True)
-        np.testing.assert_array_equal(got, want)
+        np.testing.assert_allclose(got, want, rtol=0, atol=2e-6)
     assert env_id == "ContractileCrawl-v0"
 
 
