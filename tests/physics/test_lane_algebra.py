@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from numba import njit
 
 from contractile_gym.physics import integrator, lane_algebra, layout
 from contractile_gym.physics.lane_algebra import (
@@ -177,26 +176,6 @@ def test_admissible_lanes_is_the_steppers_test():
         expected = block[R_MOM * LANES + lane] > 0.0 and integrator._finite(f, NY)
         assert (block[S_ADM * LANES + lane] == 1.0) == expected, lane
     assert block[S_ADM * LANES:(S_ADM + 1) * LANES].tolist() == [1, 1, 0, 0, 0, 0, 0, 1]
-
-
-@pytest.mark.parametrize("kernel", [factor_step_matrix_lanes, stage_increment_lanes,
-                                    stage_value_lanes, error_estimate_lanes,
-                                    admissible_lanes])
-def test_the_step_phases_are_vectorized(kernel):
-    """Their lane loops compile to packed double instructions (a branch or call in a lane
-    loop, or an alias the compiler cannot rule out, leaves scalar code)."""
-    fresh = njit(error_model="numpy")(kernel.py_func)  # numba shows no cached code
-    if kernel is error_estimate_lanes:
-        fresh.compile("(float64[::1], float64, boolean)")
-    elif kernel in (factor_step_matrix_lanes, admissible_lanes):
-        fresh.compile("(float64[::1],)")
-    else:
-        fresh.compile("(float64[::1], int64)")
-    asm = "".join(fresh.inspect_asm().values())
-    packed = sum(asm.count(op + "pd") for op in ("vmul", "vadd", "vsub", "vdiv", "vblendv",
-                                                 "vmax", "vand", "vcmp"))
-    scalar = sum(asm.count(op + "sd") for op in ("vmul", "vadd", "vsub", "vdiv", "vmax"))
-    assert packed > 4 * scalar, (kernel.__name__, packed, scalar)
 
 
 def test_the_rows_fit_in_the_block():

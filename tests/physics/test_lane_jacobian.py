@@ -3,13 +3,11 @@ bit for bit."""
 
 from __future__ import annotations
 
-import platform
-
 import numpy as np
 import pytest
-from numba import njit, types
+from numba import njit
 
-from contractile_gym.physics import lane_jacobian, layout
+from contractile_gym.physics import layout
 from contractile_gym.physics.contact import contact_moments
 from contractile_gym.physics.dynamics import body_matrices
 from contractile_gym.physics.integrator import sum_of_parts, zero_jacobian
@@ -103,23 +101,6 @@ def _support_a(state, prm):
         pm = np.array(matrix_of(y[layout.Q_TH], y[layout.Q_KA], y[layout.Q_CH])).reshape(2, 2)
         out.append(pm.T @ p[[layout.P_NX, layout.P_NY]])
     return np.array(out)
-
-
-@pytest.mark.skipif(platform.machine().lower() not in ("x86_64", "amd64"),
-                    reason="checks x86 vector instructions")
-@pytest.mark.parametrize("kernel,signature", [
-    (lane_jacobian._frame, (types.float64[::1],)),
-    (lane_jacobian._circle3, (types.float64[::1], types.int64)),
-    (lane_jacobian._columns, (types.float64[::1],) + (types.int64,) * 4),
-    (lane_jacobian.assemble_jacobian_lanes, (types.float64[::1],)),
-])
-def test_the_contact_jacobian_is_vectorized(kernel, signature):
-    fresh = njit(error_model="numpy")(kernel.py_func)  # numba shows no cached code
-    fresh.compile(signature)
-    asm = "".join(fresh.inspect_asm().values())
-    packed = asm.count("vmulpd") + asm.count("vaddpd") + asm.count("vdivpd")
-    scalar = asm.count("vmulsd") + asm.count("vaddsd") + asm.count("vdivsd")
-    assert packed > 4 * scalar, (kernel, packed, scalar)
 
 
 def _rows(block, row, lane):

@@ -10,11 +10,9 @@ chi <= 0: inadmissible), every drive kind, and lanes whose field coefficients di
 
 from __future__ import annotations
 
-import platform
-
 import numpy as np
 import pytest
-from numba import njit, types
+from numba import njit
 
 from contractile_gym.physics import lanes, layout
 from contractile_gym.physics.dynamics import evaluate
@@ -153,21 +151,6 @@ def test_lanes_give_evaluate_bit_for_bit(kind, nu_f):
     # the stored energy (stored_energy_lanes), the adhesion's term on and off by lane
     np.testing.assert_array_equal(energy_l[ok], energy[ok])
     assert np.isfinite(energy[ok]).all()
-
-
-@pytest.mark.skipif(platform.machine().lower() not in ("x86_64", "amd64"),
-                    reason="checks x86 vector instructions")
-def test_the_right_hand_side_is_vectorized():
-    """The lane loops compile to packed double instructions: a call or a branch that
-    stayed in them (see lanes.py) would make LLVM leave them scalar, silently."""
-    for kernel in (lanes._rhs_couple, lanes._rhs_prescribed, lanes._rhs_frozen,
-                   lanes._geometry, lanes._energy_prescribed, lanes._energy_shape):
-        fresh = njit(error_model="numpy")(kernel.py_func)  # numba shows no cached code
-        fresh.compile((types.float64[::1],))
-        asm = "".join(fresh.inspect_asm().values())
-        packed = asm.count("vmulpd") + asm.count("vaddpd") + asm.count("vdivpd")
-        scalar = asm.count("vmulsd") + asm.count("vaddsd") + asm.count("vdivsd")
-        assert packed > 4 * scalar, (kernel, packed, scalar)
 
 
 def test_a_prescribed_drive_is_reused_only_at_its_time_and_parameters():

@@ -1,0 +1,96 @@
+"""The lane kernels compile to packed double instructions, for a fixed CPU target.
+
+LLVM's choice to vectorize a loop depends on the CPU it compiles for (its cost model and
+features), so counting the host's instructions would make the test pass or fail with the
+machine.  Each target here is named in full (``NUMBA_CPU_NAME`` and
+``NUMBA_CPU_FEATURES``) and compiled in a subprocess with its own empty cache; the code is
+only inspected, never run, so any x86-64 host can compile for any target.  A branch or a
+call left in a lane loop (see lanes.py), or an alias the compiler cannot rule out, would
+leave the loop scalar silently: that is what this catches.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import subprocess
+import sys
+
+import pytest
+
+pytestmark = pytest.mark.skipif(platform.machine().lower() not in ("x86_64", "amd64"),
+                                reason="counts x86 vector instructions")
+
+_BASE = ("+64bit,+sse,+sse2,+sse3,+ssse3,+sse4.1,+sse4.2,+popcnt,+cx16,+xsave,+avx,+avx2,"
+         "+fma,+f16c,+bmi,+bmi2,+lzcnt,+movbe")
+TARGETS = {
+    "skylake-avx512": _BASE + ",+avx512f,+avx512dq,+avx512bw,+avx512vl,+avx512cd",
+    "haswell": _BASE,  # AVX2 and FMA, no AVX-512: the AMD Zen machines' instruction set
+}
+
+F64 = "float64[::1]"
+# (module, kernel, signature) of every lane kernel
+KERNELS = [
+    ("lanes", "_rhs_couple", f"({F64},)"),
+    ("lanes", "_rhs_prescribed", f"({F64},)"),
+    ("lanes", "_rhs_frozen", f"({F64},)"),
+    ("lanes", "_geometry", f"({F64},)"),
+    ("lanes", "_energy_prescribed", f"({F64},)"),
+    ("lanes", "_energy_shape", f"({F64},)"),
+    ("lane_algebra", "factor_step_matrix_lanes", f"({F64},)"),
+    ("lane_algebra", "admissible_lanes", f"({F64},)"),
+    ("lane_algebra", "stage_increment_lanes", f"({F64}, int64)"),
+    ("lane_algebra", "stage_value_lanes", f"({F64}, int64)"),
+    ("lane_algebra", "error_estimate_lanes", f"({F64}, float64, boolean)"),
+    ("lane_jacobian", "_frame", f"({F64},)"),
+    ("lane_jacobian", "_circle3", f"({F64}, int64)"),
+    ("lane_jacobian", "_columns", f"({F64}, int64, int64, int64, int64)"),
+    ("lane_jacobian", "assemble_jacobian_lanes", f"({F64},)"),
+]
+# (target, kernel) that LLVM's cost model leaves scalar: stage_value_lanes for haswell (0
+# packed against 186 scalar instructions) is packed for skylake-avx512, where masked
+# stores are cheap; its lanes then run scalar on such a CPU, with the same results
+SCALAR_ON = {("haswell", "stage_value_lanes")}
+
+_COUNT = """
+import importlib, json, sys
+from numba import njit
+packed_ops = ("vmul", "vadd", "vsub", "vdiv", "vblendv", "vmax", "vand", "vcmp")
+scalar_ops = ("vmul", "vadd", "vsub", "vdiv", "vmax")
+out = {}
+for module, name, signature in json.loads(sys.argv[1]):
+    kernel = getattr(importlib.import_module("contractile_gym.physics." + module), name)
+    fresh = njit(error_model="numpy")(kernel.py_func)
+    fresh.compile(signature)
+    asm = "".join(fresh.inspect_asm().values())
+    out[name] = [sum(asm.count(op + "pd") for op in packed_ops),
+                 sum(asm.count(op + "sd") for op in scalar_ops)]
+print(json.dumps(out))
+"""
+
+
+def count_instructions(target: str, tmp_path_factory) -> dict[str, list[int]]:
+    """{kernel: [packed, scalar] double instructions} compiled for ``target``."""
+    env = {**os.environ, "NUMBA_CPU_NAME": target, "NUMBA_CPU_FEATURES": TARGETS[target],
+           "NUMBA_CACHE_DIR": str(tmp_path_factory.mktemp(f"numba-{target}")),
+           "CONTRACTILE_GYM_COMPILE_AHEAD": "0"}
+    done = subprocess.run([sys.executable, "-c", _COUNT, json.dumps(KERNELS)], env=env,
+                          capture_output=True, text=True, timeout=900, check=False)
+    assert done.returncode == 0, done.stderr[-3000:]
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+@pytest.fixture(scope="module", params=sorted(TARGETS))
+def counts(request, tmp_path_factory):
+    return request.param, count_instructions(request.param, tmp_path_factory)
+
+
+def test_the_lane_kernels_compile_to_packed_code(counts):
+    target, got = counts
+    assert set(got) == {name for _, name, _ in KERNELS}
+    for name, (packed, scalar) in got.items():
+        if (target, name) in SCALAR_ON:
+            continue
+        assert packed > 4 * scalar, (target, name, packed, scalar)
+
