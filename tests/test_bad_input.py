@@ -58,6 +58,8 @@ FILES = {
     "deep_map.yaml": "".join(" " * i + f"k{i}:\n" for i in range(40)) + " " * 40 + "x: 1\n",
     "loop.yaml": "body: &b {shape: disk, size: [*b]}\n",
     "binary.yaml": bytes(range(256)) * 8,
+    "huge_int.yaml": f"body: {{shape: disk, density: 1{'0' * 400}}}\n",
+    "huger_int.yaml": f"body: {{shape: disk, density: 1{'0' * 5000}}}\n",
     "huge.yaml": "# padding\n" * 110_000 + "body: {shape: disk}\n",
     "close.yaml": "body: {shape: disk}\ninitial: {clearance: 1.0e-5}\n",
 }
@@ -164,6 +166,13 @@ ROWS = [
      "is larger than 1000000 bytes"),
     ("close start file", lambda p: simulate(p / "close.yaml"), ParameterError,
      "deep inside the contact layer"),
+    ("400-digit density", lambda p: load_config(p / "huge_int.yaml"), ParameterError,
+     "body.density is too large: an integer of about 401 digits"),
+    ("5000-digit integer", lambda p: load_config(p / "huger_int.yaml"), ParameterError,
+     "an integer of 5001 characters (line 1) is too large"),
+    ("table step 1e-12 s", lambda p: load_config({**BASE, "drive_table": {
+        "mode": "contraction", "times": [0.0, 1e-12], "values": [[1.0, 0.0], [1.2, 0.0]]}}),
+     ParameterError, "drive_table: the step from times[0] = 0 s to times[1] = 1e-12 s"),
     # --- env keywords
     ("env c1 1e12", lambda p: gym.make(CRAWL, c1=1e12), ParameterError,
      "c1=1e+12 Pa (with density=400 kg/m^3, size=1 m) gives a fastest elastic mode"),
@@ -189,6 +198,10 @@ ROWS = [
      "contact.alpha_r 1e-40 is"),
     ("env beta_f 1e300", lambda p: gym.make(CRAWL, beta_f_at_d0=1e300), ParameterError,
      "contact.beta_f_at_d0"),
+    ("env polygon without vertices", lambda p: gym.make(CRAWL, shape="polygon"),
+     ParameterError, "shape 'polygon' needs vertices"),
+    ("env density 400 digits", lambda p: gym.make(CRAWL, density=10**400), ParameterError,
+     "body.density is too large"),
     ("env too soft to rest", lambda p: gym.make(CRAWL, c1=100.0, mu=10.0), ParameterError,
      "did not come to rest on its support within 60 s"),
     # --- env API misuse
@@ -216,8 +229,9 @@ ROWS = [
     ("vector reset_mask before reset", lambda p: _vec().reset(
         options={"reset_mask": np.ones(2, bool)}), ResetNeeded, "before a full reset()"),
     ("vector seed 1.5", lambda p: _vec().reset(seed=1.5), ValueError,
-     "seed must be None, a non-negative int or a list of 2 such seeds"),
-    ("vector seed list", lambda p: _vec().reset(seed=[0, 1.5]), ValueError, "got [0, 1.5]"),
+     "seed must be None or a non-negative integer, got 1.5"),
+    ("vector seed list", lambda p: _vec().reset(seed=[0, 1.5]), ValueError,
+     "seed[1] must be None or a non-negative integer, got 1.5"),
     ("vector seed -1", lambda p: _vec().reset(seed=-1), ValueError, "seed must be"),
     ("vector seed str", lambda p: _vec().reset(seed="0"), ValueError, "got '0'"),
     ("vector actions (d,)", lambda p: _reset(_vec()).step(np.zeros(3)), ValueError,
@@ -345,6 +359,21 @@ def test_every_config_key_is_bounded(section, key, value):
     assert traj.status == "ok"
     assert np.all(np.isfinite(traj.states))
     assert traj.relative_energy_residual < 0.05
+
+
+@pytest.mark.parametrize("section, key, value", _schema(),
+                         ids=[f"{s}.{k}" for s, k, _ in _schema()])
+def test_every_config_key_refuses_an_integer_no_float_holds(section, key, value):
+    """YAML reads 1000...0 as an int; one beyond a float's range is refused naming its key
+    (not an OverflowError from deep inside the checks)."""
+    huge = 10**400
+    value = [huge, *value[1:]] if isinstance(value, list) else huge
+    c = _absurd_config(section, key, value)
+    name = section if section == "gravity" else (
+        f"drive.{key}" if section.startswith("drive:") else f"{section}.{key}")
+    with pytest.raises(ConfigError) as err:
+        load_config(c)
+    assert str(err.value).startswith(name) and "is too large" in str(err.value), str(err.value)
 
 
 _ENV_NUMERIC = [f.name for f in EnvConfig.__dataclass_fields__.values()

@@ -77,6 +77,38 @@ def check_actions(action, shape: tuple[int, ...], name: str = "action") -> np.nd
     raise ValueError(f"{name} must be {expected}, got shape {a.shape}")
 
 
+def check_seed(seed: Any, name: str = "seed") -> int | None:
+    """``seed`` as Gymnasium's ``Env.reset`` takes it: None or a non-negative integer (a
+    NumPy integer is converted); a bool or anything else is a ValueError."""
+    if seed is None:
+        return None
+    if isinstance(seed, (int, np.integer)) and not isinstance(seed, (bool, np.bool_)) \
+            and seed >= 0:
+        return int(seed)
+    raise ValueError(f"{name} must be None or a non-negative integer, got {seed!r}")
+
+
+def check_options(options: Any, known: tuple[str, ...]) -> dict[str, Any]:
+    """``reset(options=...)`` as a dict whose keys are all ``known`` (None: empty); an
+    unknown key is a ValueError naming the known ones, not ignored."""
+    if options is None:
+        return {}
+    if not isinstance(options, dict):
+        raise ValueError(f"options must be a dict or None, got {type(options).__name__}")
+    unknown = sorted(str(k) for k in options if k not in known)
+    if unknown:
+        allowed = ", ".join(repr(k) for k in known) if known else "none"
+        raise ValueError(f"unknown reset option {unknown[0]!r} (known: {allowed})")
+    return options
+
+
+def closed_error(method: str) -> Exception:
+    from gymnasium.error import ClosedEnvironmentError
+
+    return ClosedEnvironmentError(f"Cannot call {method}() on a closed environment; make a "
+                                  "new one")
+
+
 class EnvCore:
     """N bodies of one configuration and task, stepped together."""
 

@@ -230,6 +230,12 @@ class EnvConfig:
         for name in CONTACT_KEYS:
             if getattr(self, name) is not None:
                 contact[name] = getattr(self, name)
+        if body.get("shape") == "polygon" and "vertices" not in body:
+            # the standard body's size would otherwise be blamed ("not used by a polygon")
+            raise checks.ParameterError(
+                "shape 'polygon' needs vertices, which no keyword gives: pass body= a run "
+                "config whose body section has shape: polygon and its vertices "
+                "(docs/config.md)")
         set_(self, "_raw_sections", (dict(body), dict(contact)))  # what draws start from
         body_data, contact_data, model, alpha_r = self._build(body, contact, mode)
         c = model.contact

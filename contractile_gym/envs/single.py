@@ -10,7 +10,14 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
-from contractile_gym.envs.core import EnvCore, check_actions, status_message
+from contractile_gym.envs.core import (
+    EnvCore,
+    check_actions,
+    check_options,
+    check_seed,
+    closed_error,
+    status_message,
+)
 from contractile_gym.envs.env_config import EnvConfig
 from contractile_gym.envs.features import observation_bounds
 from contractile_gym.envs.task import Task
@@ -50,6 +57,7 @@ class ContractileEnv(gym.Env):
         self._trace: deque = deque(maxlen=max(self._trace_length, 1))
         self._renderer = None
         self._needs_reset = True
+        self._closed = False
 
     # --- properties ------------------------------------------------------------
     @property
@@ -79,7 +87,10 @@ class ContractileEnv(gym.Env):
 
     # --- gym API -----------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        super().reset(seed=seed)
+        if self._closed:
+            raise closed_error("reset")
+        check_options(options, ())
+        super().reset(seed=check_seed(seed))
         self._core.reset([0], [self.np_random])
         self._needs_reset = False
         t = self._core.terms[0]
@@ -94,6 +105,8 @@ class ContractileEnv(gym.Env):
         return self._core.obs[0].copy(), info
 
     def step(self, action):
+        if self._closed:
+            raise closed_error("step")
         if self._needs_reset:
             raise ResetNeeded("Cannot call env.step() before calling env.reset()")
         self._action[0] = check_actions(action, (self.config.action_dim,))
@@ -115,6 +128,8 @@ class ContractileEnv(gym.Env):
 
     # --- rendering ---------------------------------------------------------------
     def render(self):
+        if self._closed:
+            raise closed_error("render")
         if self.render_mode is None:
             gym.logger.warn("You are calling render method without specifying any render mode. "
                             "You can specify the render_mode at initialization, e.g. "
@@ -141,6 +156,7 @@ class ContractileEnv(gym.Env):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+        self._closed = True
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()

@@ -32,7 +32,13 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from contractile_gym.envs.core import EnvCore, check_actions
+from contractile_gym.envs.core import (
+    EnvCore,
+    check_actions,
+    check_options,
+    check_seed,
+    closed_error,
+)
 from contractile_gym.envs.env_config import EnvConfig
 from contractile_gym.envs.features import observation_bounds
 from contractile_gym.envs.task import Task
@@ -119,20 +125,18 @@ class ContractileVectorEnv(VectorEnv):
     # --- reset -----------------------------------------------------------------
     def reset(self, *, seed: int | list[int | None] | None = None,
               options: dict[str, Any] | None = None):
+        if self.closed:
+            raise closed_error("reset")
+        options = check_options(options, ("reset_mask",))
         n = self.num_envs
-        if seed is None:
-            seeds: list[int | None] = [None] * n
-        elif _is_seed(seed):
-            seeds = [int(seed) + i for i in range(n)]
+        if seed is None or not isinstance(seed, (list, tuple, np.ndarray)):
+            first = check_seed(seed)
+            seeds: list[int | None] = [None if first is None else first + i for i in range(n)]
         else:
-            what = f"seed must be None, a non-negative int or a list of {n} such seeds (None " \
-                f"allowed), got {checks.show(seed)}"
-            if not isinstance(seed, (list, tuple, np.ndarray)):
-                raise ValueError(what)
-            seeds = list(seed)
-            if len(seeds) != n or not all(s is None or _is_seed(s) for s in seeds):
-                raise ValueError(what)
-            seeds = [None if s is None else int(s) for s in seeds]
+            seeds = [check_seed(s, f"seed[{i}]") for i, s in enumerate(seed)]
+            if len(seeds) != n:
+                raise ValueError(f"seed must be None, a non-negative integer or a list of {n} "
+                                 f"such seeds (None allowed), got a list of {len(seeds)}")
         mask = np.ones(n, dtype=np.bool_)
         if self._needs_reset and options and "reset_mask" in options:
             raise ResetNeeded("Cannot call reset(options={'reset_mask': ...}) before a full "
@@ -161,6 +165,8 @@ class ContractileVectorEnv(VectorEnv):
 
     # --- step ------------------------------------------------------------------
     def step(self, actions):
+        if self.closed:
+            raise closed_error("step")
         if self._needs_reset:
             raise ResetNeeded("Cannot call env.step() before calling env.reset()")
         a = check_actions(actions, self._actions.shape, "actions")
@@ -224,6 +230,8 @@ class ContractileVectorEnv(VectorEnv):
 
     # --- rendering -------------------------------------------------------------
     def render(self):
+        if self.closed:
+            raise closed_error("render")
         if self.render_mode is None:
             gym.logger.warn("You are calling render method without specifying any render mode. "
                             "You can specify the render_mode at initialization, e.g. "
@@ -252,11 +260,6 @@ class ContractileVectorEnv(VectorEnv):
             for r in self._renderers:
                 r.close()
             self._renderers = None
-
-
-def _is_seed(value: Any) -> bool:
-    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)) \
-        and value >= 0
 
 
 def _with_masks(info: dict[str, Any], n: int) -> dict[str, Any]:
