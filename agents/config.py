@@ -168,13 +168,51 @@ def _check_value(name: str, value: Any, kind: str, low: Any) -> None:
     else:
         minimum = low if kind == "number" else -math.inf  # ent_coef, target_entropy: any
         ok = (isinstance(value, (int, float)) and not isinstance(value, bool)
-              and math.isfinite(value) and value >= minimum)
+              and _finite(value) and value >= minimum)
     if not ok:
         want = {"bool": "true or false", "integer": f"an integer >= {low}",
                 "number": f"a number >= {low:g}" if kind == "number" else "",
                 "choice": f"one of {low}",
                 "ent_coef": "a number, 'auto' or 'auto_<initial value>'"}[kind]
         raise AgentConfigError(f"{name} must be {want}, got {value!r}")
+
+
+# the networks a dict net_arch may size: PPO's policy and value function, the
+# off-policy algorithms' actor and critics
+NET_ARCH_KEYS = {"ppo": ("pi", "vf"), "sac": ("pi", "qf"), "td3": ("pi", "qf")}
+
+
+def _check_net_arch(arch: Any, algo: str) -> None:
+    """policy_kwargs.net_arch is a list of layer widths or a dict of them per network;
+    checked here because torch refuses anything else only once the run has started."""
+    keys = NET_ARCH_KEYS[algo]
+
+    def widths(value: Any, name: str) -> None:
+        if not isinstance(value, list) or not all(
+                isinstance(n, int) and not isinstance(n, bool) and n >= 1 for n in value):
+            raise AgentConfigError(f"{name} must be a list of layer widths (integers >= 1), "
+                                   f"e.g. [64, 64], got {value!r}")
+
+    if isinstance(arch, Mapping):
+        unknown = sorted(set(map(str, arch)) - set(keys))
+        if unknown:
+            raise AgentConfigError(f"policy_kwargs.net_arch: unknown key {unknown[0]!r} (a "
+                                   f"{algo} net_arch mapping has {' and '.join(keys)})")
+        for key, value in arch.items():
+            widths(value, f"policy_kwargs.net_arch.{key}")
+    elif isinstance(arch, list):
+        widths(arch, "policy_kwargs.net_arch")
+    else:
+        raise AgentConfigError(f"policy_kwargs.net_arch must be a list of layer widths, e.g. "
+                               f"[64, 64], or a mapping {{{keys[0]}: [...], {keys[1]}: [...]}}, "
+                               f"got {arch!r}")
+
+
+def _finite(value: float) -> bool:
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an int with more digits than a float can hold
+        return False
 
 
 def _is_number(text: str) -> bool:
@@ -225,6 +263,8 @@ def parse_agent_config(data: Mapping[str, Any]) -> AgentConfig:
         out["policy"] = data["policy"]
     for key, value in out.get(algo, {}).items():
         _check_value(f"{algo}.{key}", value, *ALGO_VALUES[algo][key])
+    if "net_arch" in out.get("policy_kwargs", {}):
+        _check_net_arch(out["policy_kwargs"]["net_arch"], algo)
     ppo = out.get("ppo", {})
     n_envs = out.get("n_envs", defaults.n_envs)
     # PPO needs two transitions per rollout (it would fail after the run folder exists)

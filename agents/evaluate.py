@@ -3,10 +3,13 @@
     contractile-gym evaluate RUN_OR_MODEL [--env ID] [--episodes N] [--video out.mp4]
                                           [--plot curve.png] [--json]
 
-RUN_OR_MODEL is a run folder of ``contractile_gym.agents.train``, a ``model.zip``, or
-``baseline:NAME``, one of the paper's gaits: ``fig9-paper`` / ``fig8-paper`` with the
-paper's values, ``fig9-tuned`` / ``fig8-tuned`` tuned on the environment (parameters from
-``configs/agents/baselines.yaml``, shipped with the package).
+RUN_OR_MODEL is a run folder of ``contractile_gym.agents.train``, a ``model.zip`` (also
+a checkpoint, ``RUN/checkpoints/*.zip``: the run's config.yaml and vecnormalize.npz are
+read from RUN), or ``baseline:NAME``, one of the scripted gaits of
+``contractile_gym.agents.baselines.GAITS``: ``fig9-paper`` / ``fig8-paper`` with the
+paper's values, ``fig9-tuned`` / ``fig8-tuned`` tuned on the environment, ``climb-shear``
+(climb) and ``reach-fig9`` (reach); their parameters are in
+``configs/agents/baselines.yaml``, shipped with the package.
 Metrics per episode: return; distance crawled (x at the end minus x at the start, in the
 task's forward direction); peak clearance (highest distance of the lowest boundary point
 from the floor); mean speed (distance / duration); energy spent (the actuator's positive
@@ -23,19 +26,22 @@ import itertools
 import json
 import sys
 import zipfile
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from contractile_gym.agents import baselines
+from contractile_gym.agents.portable_policy import portable
 
 from contractile_gym import resources
 from contractile_gym.cli_args import (
     PROG,
     UsageError,
+    check_existing_folder,
     check_output_file,
+    check_writable,
     nonnegative_int,
     path_arg,
     positive_int,
@@ -93,11 +99,15 @@ class EvalResult:
     def table(self) -> str:
         s = self.summary()
         rows = [f"{self.label} on {self.env_id}, {len(self.episodes)} episodes"]
-        for m in METRICS:
-            rows.append(f"  {m:<18} {s[m]['mean']:>12.4g} +- {s[m]['std']:.3g}")
         metric = self.task_metric_summary()
-        if metric and metric["values"]:  # the task's own measure (height climbed, ...)
-            rows.append(f"  {metric['name']:<18} {metric['mean']:>12.4g} +- "
+        own = metric["name"] if metric and metric["values"] else None
+        for m in METRICS:
+            # a task metric that is one of the common ones (crawl's distance, jump's peak
+            # clearance) is the same number: mark its row instead of printing it twice
+            note = "   (the task's metric)" if m == own else ""
+            rows.append(f"  {m:<18} {s[m]['mean']:>12.4g} +- {s[m]['std']:.3g}{note}")
+        if own is not None and own not in METRICS:  # the task's own measure (height, ...)
+            rows.append(f"  {own:<18} {metric['mean']:>12.4g} +- "
                         f"{metric['std']:.3g}   (the task's metric)")
         return "\n".join(rows)
 
@@ -352,7 +362,8 @@ def load_agent(spec: str, env_id: str | None = None
     """(make_policy, env_id, env_kwargs, normalizer, label) of a run, model or baseline.
 
     A run's files are read without unpickling: ``vecnormalize.npz`` and the model's JSON
-    data and weights (``load_normalization``, ``load_policy_weights``).
+    data and weights (``load_normalization``, ``load_policy_weights``).  A run's policy acts
+    through ``portable_policy.portable``: its actions have the same bits on every CPU.
     """
     if spec.startswith("baseline:"):
         name = spec.split(":", 1)[1]
@@ -364,7 +375,7 @@ def load_agent(spec: str, env_id: str | None = None
     from contractile_gym.agents.config import load_agent_config
 
     path = Path(spec)
-    run_dir = path if path.is_dir() else path.parent
+    run_dir = path if path.is_dir() else run_folder_of_model(path)
     model_path = path / "model.zip" if path.is_dir() else path
     if not model_path.exists():
         raise FileNotFoundError(f"no model at {model_path}")
@@ -383,8 +394,9 @@ def load_agent(spec: str, env_id: str | None = None
         raise FileNotFoundError(f"no {NORMALIZATION_FILE} in {run_dir}, but its config.yaml "
                                 "normalises observations")
     weights = load_policy_weights(model_path, cfg)
-    return ((lambda e: build_policy(weights, cfg, e.observation_space, e.action_space,
-                                    model_path)),
+    # the same bits on every CPU where the network allows it (portable_policy.py)
+    return ((lambda e: portable(build_policy(weights, cfg, e.observation_space,
+                                             e.action_space, model_path))),
             env_id or cfg.env_id, cfg.env_kwargs, normalizer, str(run_dir))
 
 
@@ -434,8 +446,9 @@ def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.Argu
     parser = parser or argparse.ArgumentParser(prog="python -m contractile_gym.agents.evaluate",
                                                description=__doc__.splitlines()[0])
     parser.add_argument("agent", metavar="AGENT",
-                        help="a run folder of 'contractile-gym train', its model.zip, or "
-                        "baseline:fig9-paper|fig9-tuned|fig8-paper|fig8-tuned")
+                        help="a run folder of 'contractile-gym train', its model.zip (or a "
+                        "checkpoint .zip), or baseline:NAME, NAME one of "
+                        + ", ".join(baselines.GAITS))
     parser.add_argument("--env", metavar="ID",
                         help="environment id (default: the one the run was trained on, or "
                         "the baseline's)")
@@ -508,13 +521,33 @@ def _check_spaces(own_id: str, other_id: str, env_kwargs: dict[str, Any]) -> Non
             e.close()
 
 
+def run_folder_of_model(model: Path) -> Path:
+    """The run folder of a model file: its own folder, or for a checkpoint
+    (``RUN/checkpoints/NAME.zip``, see ``agents/train.py``) the run folder above, which
+    holds the config.yaml and vecnormalize.npz."""
+    folder = model.parent
+    if (folder.name == "checkpoints" and not (folder / "config.yaml").is_file()
+            and (folder.parent / "config.yaml").is_file()):
+        return folder.parent
+    return folder
+
+
+def _output_file(option: str, path: str, suffixes: Sequence[str]) -> Path:
+    """An output written after the episodes: checked, in an existing folder (a folder
+    that is not there is most likely a typo), and writable, all before any episode."""
+    out = check_output_file(option, path, suffixes)
+    check_existing_folder(option, out)
+    check_writable(option, out)
+    return out
+
+
 def plan_evaluation(args: argparse.Namespace) -> EvaluationPlan:
     """Check every argument before any episode runs; UsageError names the culprit."""
     from contractile_gym.agents.config import check_env_kwargs, load_agent_config
 
     spec = args.agent
-    video = check_output_file("--video", args.video, VIDEO_SUFFIXES) if args.video else None
-    plot = check_output_file("--plot", args.plot, _plot_suffixes()) if args.plot else None
+    video = _output_file("--video", args.video, VIDEO_SUFFIXES) if args.video else None
+    plot = _output_file("--plot", args.plot, _plot_suffixes()) if args.plot else None
     known = _known_env_ids()
     if args.env is not None and args.env not in known:
         raise UsageError(f"--env {args.env!r} is not a contractile_gym environment (choose "
@@ -550,7 +583,7 @@ def plan_evaluation(args: argparse.Namespace) -> EvaluationPlan:
         if not (path / "model.zip").is_file():
             raise UsageError(f"AGENT {spec!r}: the folder has no model.zip ({what})")
     elif path.suffix.lower() == ".zip":
-        run_dir = path.parent
+        run_dir = run_folder_of_model(path)
     else:
         raise UsageError(f"AGENT {spec!r} is neither a run folder nor a model .zip ({what})")
     if not (run_dir / "config.yaml").is_file():
@@ -574,10 +607,27 @@ def _report_failure(option: str, path: Path, err: Exception) -> None:
           f"{type(err).__name__}: {err}", file=sys.stderr)
 
 
+def _refusing_policy(make_policy: Callable[[Any], Any], spec: str) -> Callable[[Any], Any]:
+    """``make_policy`` with its refusals (weights that do not fit the env's spaces, ...)
+    as a UsageError: the policy is built only once the first env exists."""
+
+    def make(env: Any) -> Any:
+        try:
+            return make_policy(env)
+        except ValueError as err:
+            raise UsageError(f"AGENT {spec!r}: {err}") from None
+
+    return make
+
+
 def run(args: argparse.Namespace) -> int:
     plan = plan_evaluation(args)
     set_threads(args.threads)
-    make_policy, env_id, env_kwargs, normalizer, label = load_agent(args.agent, plan.env_id)
+    try:
+        make_policy, env_id, env_kwargs, normalizer, label = load_agent(args.agent, plan.env_id)
+    except (ValueError, FileNotFoundError) as err:  # a refused run: its message says why
+        raise UsageError(f"AGENT {args.agent!r}: {err}") from None
+    make_policy = _refusing_policy(make_policy, args.agent)
     frames: list[np.ndarray] | None = [] if plan.video is not None else None
     from contractile_gym.agents.task_metrics import env_task_metric
 

@@ -10,10 +10,11 @@ on ``eval_episodes`` deterministic episodes (the evaluation return or the task m
 Without ``--address`` Ray starts on this machine with one trial per ``cpus_per_trial``
 cores; with it the trials run on a Ray cluster (``ray start --head`` on one machine,
 ``ray start --address HEAD:6379`` on the others).  OUT receives ``sweep.json`` (every
-trial: its values, score, state), ``best_config.yaml`` (an agent config:
-``contractile-gym train OUT/best_config.yaml``) and ``best_zoo.yml`` (the same in
-rl-baselines3-zoo's format, keyed by env id), and Ray's own trial folders under
-``OUT/tune``.  Needs the ``sweep`` extra: ``pip install 'contractile-gym[sweep]'``.
+trial: its values, score, state), ``best_config.yaml`` (an agent config with the base's
+full training budget: ``contractile-gym train OUT/best_config.yaml``) and
+``best_zoo.yml`` (the same in rl-baselines3-zoo's format, keyed by env id), and Ray's
+own trial folders under ``OUT/tune``.  Needs the ``sweep`` extra:
+``pip install 'contractile-gym[sweep]'``.
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ from contractile_gym.agents.sweep_config import (
     SweepConfig,
     SweepConfigError,
     check_budget,
+    config_kind,
     load_sweep_config,
 )
 
@@ -141,7 +143,6 @@ def run_sweep(cfg: SweepConfig, out: Path, address: str | None = None,
               verbose: int = 1) -> dict[str, Any]:
     """Run the search; write sweep.json, best_config.yaml and best_zoo.yml into ``out``."""
     import ray
-    from contractile_gym.agents.zoo import zoo_from_config
     from ray import tune
     from ray.tune.schedulers import ASHAScheduler, FIFOScheduler
 
@@ -192,6 +193,18 @@ def run_sweep(cfg: SweepConfig, out: Path, address: str | None = None,
                        "eval_return": metrics.get("eval_return"),
                        "task_metric": metrics.get("task_metric"),
                        "error": None if result.error is None else str(result.error)})
+    return write_results(cfg, out, trials, mode, wall)
+
+
+def write_results(cfg: SweepConfig, out: Path, trials: list[dict[str, Any]], mode: str,
+                  wall: float) -> dict[str, Any]:
+    """Write sweep.json and, when a trial finished, best_config.yaml and best_zoo.yml
+    into ``out``; returns sweep.json's document.
+
+    The best config is the best trial's values on the base config with its full
+    training budget: a trial's ``timesteps`` only rank the values."""
+    from contractile_gym.agents.zoo import zoo_from_config
+
     # only finished trials have an evaluation score; ASHA's stopped ones rank below them
     finished = [t for t in trials if t["evaluated"] and t["score"] is not None
                 and math.isfinite(t["score"])]
@@ -201,9 +214,10 @@ def run_sweep(cfg: SweepConfig, out: Path, address: str | None = None,
     if finished:
         best = (max if mode == "max" else min)(finished, key=lambda t: t["score"])
         doc["best"] = best
-        agent = cfg.trial_config(best["values"])
+        agent = cfg.best_config(best["values"])
         header = (f"# best of {len(trials)} trials of a {cfg.algo} sweep on {cfg.env_id}: "
-                  f"{cfg.metric} {best['score']:.4g} after {cfg.timesteps} steps\n")
+                  f"{cfg.metric} {best['score']:.4g} after {cfg.timesteps} steps per trial; "
+                  f"total_timesteps is the base config's full budget\n")
         (out / "best_config.yaml").write_text(
             header + yaml.safe_dump(agent.to_dict(), sort_keys=False))
         (out / "best_zoo.yml").write_text(
@@ -230,11 +244,31 @@ def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.Argu
     return parser
 
 
+def _refuse_other_config(path: str) -> None:
+    """An agent or simulation config is named for what it is, not by its first key that
+    a sweep config lacks."""
+    from contractile_gym.config import ConfigError, read_yaml
+
+    try:
+        kind = config_kind(read_yaml(path))
+    except ConfigError:
+        return  # load_sweep_config reports it
+    if kind == "agent":
+        raise UsageError(f"CONFIG {path!r} looks like an agent config (it has no search "
+                         f"space); train it with 'contractile-gym train {path}', or pass a "
+                         "sweep config (configs/sweeps/*.yaml)")
+    if kind == "simulation":
+        raise UsageError(f"CONFIG {path!r} is a simulation config; run it with "
+                         f"'contractile-gym simulate {path}', or pass a sweep config "
+                         "(configs/sweeps/*.yaml)")
+
+
 def run(args: argparse.Namespace) -> int:
     # everything is checked before Ray starts
     if Path(args.config).is_dir():
         raise UsageError(f"CONFIG {args.config!r} is a folder; pass a sweep config file "
                          "(configs/sweeps/*.yaml)")
+    _refuse_other_config(args.config)
     cfg = load_sweep_config(args.config)
     for option, value in (("trials", args.trials), ("timesteps", args.timesteps)):
         if value is not None and value > LIMITS[option][1]:

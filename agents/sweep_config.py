@@ -41,6 +41,7 @@ from contractile_gym.agents.config import (
     fit_ppo_batch,
     parse_agent_config,
 )
+from contractile_gym.agents.config import KEYS as AGENT_KEYS
 from contractile_gym.agents.evaluate import PLAIN_POLICY_KWARGS
 
 from contractile_gym.config import ConfigError, read_yaml
@@ -107,8 +108,22 @@ class SweepConfig:
         """The agent config of one trial: the base with ``values`` (key -> value) set.
 
         A PPO ``batch_size`` that does not divide the rollout becomes its largest divisor
-        below it (as ``AgentConfig.with_overrides`` does)."""
-        data = self.base_config().to_dict()
+        below it (as ``AgentConfig.with_overrides`` does).  A drawn ``gamma`` is the reward
+        normalisation's gamma too, as in the zoo (``zoo._normalize``)."""
+        return self._with_values(self.base_config(), values)
+
+    def best_config(self, values: Mapping[str, Any]) -> AgentConfig:
+        """The agent config to train the best trial's ``values`` for real: the trial's
+        config with the base's full budget (``total_timesteps`` of the zoo entry), not the
+        trial's ``timesteps``."""
+        from contractile_gym.agents.zoo import load_zoo_config
+
+        budget = load_zoo_config(self.algo, self.env_id, self.seed, self.base).total_timesteps
+        return self._with_values(self.base_config().with_overrides(total_timesteps=budget),
+                                 values)
+
+    def _with_values(self, base: AgentConfig, values: Mapping[str, Any]) -> AgentConfig:
+        data = base.to_dict()
         section = data.setdefault(self.algo, {})
         for key, value in values.items():
             if key.startswith("policy_kwargs."):
@@ -116,6 +131,8 @@ class SweepConfig:
                                          key.split(".", 1)[1]: value}
             else:
                 section[key] = value
+        if "gamma" in values and data.get("normalize") is not None:
+            data["normalize"] = {**data["normalize"], "gamma": values["gamma"]}
         if self.algo == "ppo" and "batch_size" in section:
             section["batch_size"] = fit_ppo_batch(section["batch_size"],
                                                   data["n_envs"] * section.get("n_steps", 2048))
@@ -243,6 +260,23 @@ def _check_space(cfg: SweepConfig) -> None:
             except AgentConfigError as err:
                 raise SweepConfigError(f"space.{dim.key}: the value {value!r} it can draw "
                                        f"is invalid: {err}") from None
+
+
+def config_kind(data: Any) -> str | None:
+    """What a parsed YAML file looks like: ``"sweep"``, ``"agent"`` (for ``train``),
+    ``"simulation"`` (for ``simulate``), or None; so that a config handed to the wrong
+    command is named for what it is rather than by its first unknown key."""
+    if not isinstance(data, Mapping):
+        return None
+    keys = set(data)
+    sweep_only, agent_only = keys & (KEYS - AGENT_KEYS), keys & (AGENT_KEYS - KEYS)
+    if "env_id" not in keys:
+        return "simulation" if keys & {"body", "run"} else None
+    if sweep_only and not agent_only:
+        return "sweep"
+    if agent_only and not sweep_only:
+        return "agent"
+    return None
 
 
 def load_sweep_config(path: str | Path) -> SweepConfig:

@@ -32,7 +32,7 @@ from contractile_gym.agents.evaluate import NORMALIZATION_FILE, save_normalizati
 
 from contractile_gym.cli_args import (
     UsageError,
-    check_parent,
+    check_writable,
     nonnegative_int,
     path_arg,
     positive_int,
@@ -115,7 +115,8 @@ def check_run_folder(option: str, path: Path, overwrite: bool) -> None:
         if path.is_symlink() or not any((path / f).exists() for f in RUN_FILES):
             raise UsageError(f"{option} {str(path)!r} does not look like a run folder (none "
                              f"of {', '.join(RUN_FILES)}); --overwrite replaces only runs")
-    check_parent(option, path / "config.yaml")
+    # a trial write: a folder that cannot be created fails now, not once the run started
+    check_writable(option, path / "config.yaml")
 
 
 @contextmanager
@@ -172,7 +173,9 @@ def add_run_folder_arguments(parser: argparse.ArgumentParser, default: str | Non
 def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:
     parser = parser or argparse.ArgumentParser(prog="python -m contractile_gym.agents.train",
                                                description=__doc__.splitlines()[0])
-    parser.add_argument("config", help="agent config YAML (configs/agents/*.yaml)")
+    parser.add_argument("config", metavar="CONFIG",
+                        help="agent config YAML, or the name of a bundled one "
+                        "(configs/agents/NAME.yaml, e.g. ppo_crawl)")
     parser.add_argument("--timesteps", type=positive_int, metavar="N",
                         help="training budget in timesteps (default: the config's "
                         "total_timesteps)")
@@ -185,18 +188,52 @@ def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.Argu
 
 
 def _refuse_run_config(path: str) -> None:
-    """A simulation config (body, run, ...) is for 'simulate'; say so instead of
-    'unknown key'."""
+    """A simulation config (body, run, ...) is for 'simulate', a sweep config (space,
+    trials, ...) for 'sweep'; say so instead of 'unknown key'."""
+    from contractile_gym.agents.sweep_config import config_kind
+
     from contractile_gym.config import ConfigError, read_yaml
 
     try:
-        data = read_yaml(path)
+        kind = config_kind(read_yaml(path))
     except ConfigError:
         return  # load_agent_config reports it
-    if isinstance(data, dict) and "env_id" not in data and {"body", "run"} & set(data):
+    if kind == "simulation":
         raise UsageError(f"CONFIG {path!r} is a simulation config (it has no env_id); run it "
                          f"with 'contractile-gym simulate {path}', or pass an agent config "
                          "(configs/agents/*.yaml)")
+    if kind == "sweep":
+        raise UsageError(f"CONFIG {path!r} looks like a sweep config (it has a search space "
+                         f"or trials); run it with 'contractile-gym sweep {path}', or pass an "
+                         "agent config (configs/agents/*.yaml)")
+
+
+# configs/agents/*.yaml that are not agent configs
+NOT_AGENT_CONFIGS = ("baselines",)  # the scripted gaits' parameters (evaluate baseline:NAME)
+
+
+def bundled_config_names() -> list[str]:
+    """The names of the agent configs shipped with the package (``train NAME``)."""
+    from contractile_gym import resources
+
+    return sorted(p.stem for p in resources.configs_dir("agents").glob("*.yaml")
+                  if p.stem not in NOT_AGENT_CONFIGS)
+
+
+def resolve_agent_config(spec: str) -> str:
+    """The file of ``spec``: an existing path, or the name of a bundled agent config
+    (``ppo_crawl`` or ``ppo_crawl.yaml``: ``configs/agents/ppo_crawl.yaml``), as
+    ``simulate NAME`` finds a bundled scenario."""
+    from contractile_gym import resources
+
+    path = Path(spec)
+    if path.exists() or path.parent != Path("."):
+        return spec  # a path: load_agent_config reports a missing one
+    name = path.name[:-5] if path.name.endswith(".yaml") else path.name
+    if name in bundled_config_names():
+        return str(resources.agent_config(name))
+    raise UsageError(f"CONFIG {spec!r}: no such file, and not a bundled agent config (they "
+                     f"are {', '.join(bundled_config_names())})")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -204,10 +241,11 @@ def run(args: argparse.Namespace) -> int:
     if Path(args.config).is_dir():
         raise UsageError(f"CONFIG {args.config!r} is a folder; pass an agent config file "
                          "(configs/agents/*.yaml)")
-    _refuse_run_config(args.config)
-    cfg = load_agent_config(args.config).with_overrides(
+    config = resolve_agent_config(args.config)
+    _refuse_run_config(config)
+    cfg = load_agent_config(config).with_overrides(
         total_timesteps=args.timesteps, seed=args.seed, n_envs=args.n_envs)
-    check_env_kwargs(cfg.env_id, cfg.env_kwargs, args.config)
+    check_env_kwargs(cfg.env_id, cfg.env_kwargs, config)
     out = Path(args.out) if args.out is not None else default_run_dir(cfg)
     check_run_folder("--out", out, args.overwrite)
     set_threads(args.threads)

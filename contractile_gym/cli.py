@@ -22,6 +22,7 @@ from contractile_gym.cli_args import (
     UsageError,
     check_output_file,
     check_parent,
+    check_writable,
     path_arg,
 )
 from contractile_gym.cli_args import positive_float as _positive_float
@@ -56,6 +57,8 @@ def _add_simulate(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--out", metavar="DIR|run.npz", type=path_arg,
                    help="a folder for run.npz and the plots, or a .npz file for the "
                    "trajectory alone (default: nothing saved)")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace the run.npz (and plots, video) of an earlier run at --out")
     p.add_argument("--video", action="store_true",
                    help="also write a video of the motion (DIR/run.mp4, or beside the .npz; "
                    "a GIF where no MP4 encoder is present); needs --out")
@@ -64,8 +67,11 @@ def _add_simulate(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_cmd_simulate)
 
 
-def _simulate_outputs(out: str, video: bool) -> tuple[Path, Path | None, Path | None]:
-    """(npz, folder or None, video or None) of ``--out``, checked before the run."""
+def _simulate_outputs(out: str, video: bool, overwrite: bool = False
+                      ) -> tuple[Path, Path | None, Path | None]:
+    """(npz, folder or None, video or None) of ``--out``, checked before the run: the
+    location can be written, and an earlier run there is replaced only with
+    ``overwrite``."""
     path = Path(out)
     if path.suffix.lower() == ".npz":  # any case: x.NPZ is the file x.NPZ
         npz = check_output_file("--out", path, [".npz"])
@@ -79,6 +85,11 @@ def _simulate_outputs(out: str, video: bool) -> tuple[Path, Path | None, Path | 
         if npz.is_symlink() or npz.is_dir():
             raise UsageError(f"--out {out!r}: {str(npz)!r} is a symbolic link or a folder; "
                              "refusing to write through it")
+    if npz.exists() and not overwrite:
+        raise UsageError(f"--out {out!r}: {str(npz)!r} exists already (an earlier run); pass "
+                         "--overwrite to replace it, or choose another --out")
+    # a location that cannot be written must fail now, not after the whole simulation
+    check_writable("--out", npz)
     target = None
     if video:
         target = npz.with_suffix(".mp4")
@@ -90,10 +101,15 @@ def _simulate_outputs(out: str, video: bool) -> tuple[Path, Path | None, Path | 
 
 
 def _refuse_agent_config(path: Path) -> None:
-    """An agent config (env_id, ppo, ...) is for 'train'; say so instead of 'unknown key'."""
+    """An agent config (env_id, ppo, ...) is for 'train', a sweep config (env_id, space, ...)
+    for 'sweep'; say so instead of 'unknown key'."""
     from contractile_gym.config import read_yaml
 
     data = read_yaml(path)
+    if isinstance(data, dict) and "env_id" in data and "space" in data:
+        raise UsageError(f"CONFIG {str(path)!r} is a sweep config (it has env_id and space); "
+                         f"run it with 'contractile-gym sweep {path}', or pass a run config "
+                         "(docs/config.md) or a scenario name")
     if isinstance(data, dict) and "env_id" in data:
         raise UsageError(f"CONFIG {str(path)!r} is an agent config (it has env_id); run it "
                          f"with 'contractile-gym train {path}', or pass a run config "
@@ -109,9 +125,16 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if args.video and not args.out:
         raise UsageError("--video needs --out (a folder, or a .npz file beside which the "
                          "video is written)")
-    npz, folder, video = _simulate_outputs(args.out, args.video) if args.out else (
-        None, None, None)
-    path = resolve_config(args.config)
+    npz, folder, video = _simulate_outputs(args.out, args.video, args.overwrite) if (
+        args.out) else (None, None, None)
+    try:
+        path = resolve_config(args.config)
+    except ConfigError:
+        if Path(args.config).is_dir():  # resolve_config would call it "no such file"
+            raise UsageError(f"CONFIG {args.config!r} is a folder, not a config file; pass "
+                             "a run config (YAML file, docs/config.md) or a scenario name "
+                             "(see 'contractile-gym scenarios')") from None
+        raise
     _refuse_agent_config(path)
     config = load_config(path).with_run(t_end=args.t_end, tol=args.tol)
     traj = simulate(config)

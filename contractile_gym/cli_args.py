@@ -12,6 +12,7 @@ import argparse
 import math
 import os
 import sys
+import tempfile
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -113,3 +114,43 @@ def check_parent(option: str, path: Path) -> None:
     if not os.access(parent, os.W_OK | os.X_OK):
         raise UsageError(f"{option} {str(path)!r}: cannot write in {str(parent)!r} "
                          "(permission denied)")
+
+
+def check_writable(option: str, path: str | Path) -> None:
+    """:func:`check_parent`, then a trial write: the missing folders above ``path`` are
+    created and a scratch file is written in its folder, then both are removed again
+    (``os.access`` says yes to root everywhere, even under /proc or on a read-only mount)."""
+    path = Path(path)
+    check_parent(option, path)
+    missing = []
+    folder = path.parent
+    while not folder.exists() and not folder.is_symlink() and folder != folder.parent:
+        missing.append(folder)
+        folder = folder.parent
+    created: list[Path] = []
+    doing = ""
+    try:
+        for folder in reversed(missing):
+            doing = f"cannot create {str(folder)!r}"
+            folder.mkdir()
+            created.append(folder)
+        doing = f"cannot write in {str(path.parent)!r}"
+        with tempfile.TemporaryFile(dir=path.parent):
+            pass
+    except OSError as err:
+        raise UsageError(f"{option} {str(path)!r}: {doing} ({err.strerror or err})") from None
+    finally:
+        for folder in reversed(created):
+            try:
+                folder.rmdir()
+            except OSError:  # something else wrote in it meanwhile: leave it
+                pass
+
+
+def check_existing_folder(option: str, path: str | Path) -> None:
+    """The folder of ``path`` must exist already: an option that names a file in a
+    folder that is not there is most likely a typo, and creating it would hide it."""
+    path = Path(path)
+    if not path.parent.is_dir():
+        raise UsageError(f"{option} {str(path)!r}: the folder {str(path.parent)!r} does not "
+                         "exist (create it first, or pick a file in an existing folder)")

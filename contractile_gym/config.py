@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
+import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from numbers import Real
@@ -233,6 +234,18 @@ def _check_expanded_size(root: yaml.Node) -> None:
     size(root, 0)
 
 
+def _construct_int(loader: _Loader, node: yaml.ScalarNode) -> int:
+    try:
+        return loader.construct_yaml_int(node)
+    except ValueError:  # Python's limit on the digits of an integer read from text
+        raise ConfigError(f"an integer of {len(node.value)} characters (line "
+                          f"{node.start_mark.line + 1}) is too large for any value of a "
+                          "config") from None
+
+
+_Loader.add_constructor("tag:yaml.org,2002:int", _construct_int)
+
+
 _Loader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
     re.compile(r"^[-+]?(?:[0-9][0-9_]*\.?[0-9_]*|\.[0-9_]+)[eE][-+]?[0-9]+$"),
@@ -287,6 +300,25 @@ def parse_yaml(text: str, what: str = "config") -> Any:
 
 
 # --------------------------------------------------------------------------- value checks
+
+
+def _check_float_range(value: Any, path: str) -> None:
+    """Refuse an integer anywhere in ``value`` that no float can hold (YAML reads
+    ``1000...0`` as an int, and ``float()`` of one above ~1.8e308 raises OverflowError
+    deep inside the checks); the error names its key path."""
+    if isinstance(value, Mapping):
+        for key, item in value.items():
+            _check_float_range(item, f"{path}.{key}" if path else str(key))
+    elif isinstance(value, (list, tuple)):
+        for i, item in enumerate(value):
+            _check_float_range(item, f"{path}[{i}]")
+    elif isinstance(value, int) and not isinstance(value, bool):
+        try:
+            float(value)
+        except OverflowError:
+            digits = int(value.bit_length() * math.log10(2)) + 1
+            raise ConfigError(f"{path} is too large: an integer of about {digits} digits "
+                              f"(a number must be below {sys.float_info.max:.3g})") from None
 
 
 def _section(value: Any, path: str, allowed: tuple[str, ...]) -> dict:
@@ -353,6 +385,7 @@ def parse_body(raw: Any) -> tuple[dict, shapes.Shape, Material]:
     if raw is None:
         raise ConfigError("body is required (a mapping such as {shape: disk, size: 1.0})")
     b = _section(raw, "body", _BODY)
+    _check_float_range(b, "body")
     kind = b.get("shape", "disk")
     if kind not in ("disk", "square", "polygon"):
         raise ConfigError(f"body.shape must be one of disk, square, polygon, got {show(kind)}")
@@ -400,6 +433,7 @@ def parse_contact(raw: Any, shape: shapes.Shape, density: float, gravity: tuple[
                   ) -> tuple[dict, Contact, float]:
     """The ``contact`` section: (normalised data in SI form, Contact, alpha_r used)."""
     c = _section(raw, "contact", _CONTACT)
+    _check_float_range(c, "contact")
     defaults = Contact()
     out: dict[str, Any] = {
         "d0": _number(c.get("d0", defaults.d0), "contact.d0", gt=0),
@@ -636,7 +670,29 @@ def _drive_table(raw: Any) -> tuple[dict, DriveTable]:
                 _number(q, f"drive_table.values[{k}][{j}]", ge=-limits.COUPLE_MAX,
                         le=limits.COUPLE_MAX)
     table = DriveTable(mode=mode, times=tuple(ts), values=tuple(vs))
+    if mode == "contraction":
+        _check_table_rates(table)
     return {"mode": mode, "times": ts, "values": [list(v) for v in vs]}, table
+
+
+def _check_table_rates(table: DriveTable) -> None:
+    """Each step of a contraction table must be reachable at a rate the drive allows;
+    otherwise the Drive it becomes would report ``drive.x11 must be <= ...``, a key the
+    config does not have."""
+    for k in range(len(table.times) - 1):
+        step = table.times[k + 1] - table.times[k]
+        try:  # the rate over one second, divided by the step below (no overflow)
+            log = rate_between(table.shape_at(k), table.shape_at(k + 1), 1.0)
+        except ValueError as err:
+            raise ConfigError(f"drive_table: from times[{k}] to times[{k + 1}]: {err}") from None
+        rate = float(np.max(np.abs(log))) / step
+        if not rate <= limits.DRIVE_RATE_MAX:
+            raise ConfigError(
+                f"drive_table: the step from times[{k}] = {table.times[k]:.15g} s to "
+                f"times[{k + 1}] = {table.times[k + 1]:.15g} s ({step:.3g} s) is too short for its "
+                f"change of shape: it needs a contraction rate of {rate:.3g} 1/s (at most "
+                f"{limits.DRIVE_RATE_MAX:g}); space the times further apart or change the "
+                "values less between them")
 
 
 def _density_ramp(raw: Any, output_interval: float) -> tuple[dict | None, DensityRamp | None]:
@@ -668,6 +724,7 @@ def load_config(source: Mapping | str | Path | RunConfig) -> RunConfig:
     if not isinstance(raw, Mapping):
         raise ConfigError(f"a config must be a mapping with at least 'body', got {show(raw)}")
     top = _section(raw, "", _TOP)
+    _check_float_range(top, "")
     gravity = _vector(top.get("gravity", [0.0, -9.81]), "gravity", 2)
     body, shape, material = parse_body(top.get("body"))
     contact_data, contact, alpha_r = parse_contact(top.get("contact"), shape, material.density,

@@ -77,6 +77,7 @@ def test_evaluate_baseline_refuses_plot_at_once(tmp_path):
 
 def test_evaluate_writes_metrics_then_the_video(tmp_path):
     video = tmp_path / "sub" / "ep.mp4"
+    video.parent.mkdir()  # an output's folder must exist (a missing one is refused)
     res = cli("evaluate", "baseline:fig9-tuned", "--episodes", "1", "--max-steps", "5", "--json",
               "--video", str(video))
     assert res.returncode == 0, res.stderr
@@ -344,7 +345,7 @@ def test_every_option_has_help_and_defaults_are_shown():
     assert "deterministic episodes (default: 5)" in help_of("evaluate")
     assert "seed + i) (default: 0)" in help_of("evaluate")
     assert "e.g. --threads 1" in help_of("train")
-    assert "(default: 200000)" in help_of("quickstart")
+    assert "(default: the config's, 10000" in help_of("quickstart")
     assert "(default: runs/quickstart)" in help_of("quickstart")
 
 
@@ -377,6 +378,13 @@ def bad_inputs(tmp_path):
     (tmp_path / "linkdir" / "run.npz").symlink_to(tmp_path / "elsewhere.npz")
     (tmp_path / "notrun").mkdir()
     (tmp_path / "notrun" / "notes.txt").write_text("keep me\n")
+    (tmp_path / "huge_int.yaml").write_text(f"body: {{shape: disk, density: 1{'0' * 400}}}\n")
+    _agent_yaml(tmp_path, "net_arch.yaml", policy_kwargs={"net_arch": "foo"})
+    pickled = tmp_path / "pickled_run"  # a crafted run: SB3's pickle, no vecnormalize.npz
+    pickled.mkdir()
+    for name in ("config.yaml", "model.zip"):
+        shutil.copy(ROOT / PRETRAINED / name, pickled / name)
+    (pickled / "vecnormalize.pkl").write_bytes(b"not read")
     return tmp_path
 
 
@@ -406,6 +414,11 @@ BAD = [
     (["train", "{tmp}/steps.yaml"], 2, "n_envs * ppo.n_steps must be at least 2"),
     (["train", "configs/scenarios/fig9_crawl.yaml"], 2, "is a simulation config"),
     (["train", CRAWL_YAML, "--out", ""], 2, "argument --out: must not be empty"),
+    (["train", SWEEP_YAML], 2, "looks like a sweep config"),
+    (["train", "ppo_nothing"], 2, "not a bundled agent config (they are ppo_crawl,"),
+    (["train", "{tmp}/net_arch.yaml"], 2,
+     "policy_kwargs.net_arch must be a list of layer widths"),
+    (["train", CRAWL_YAML, "--out", "/proc/nope/run"], 2, "cannot create '/proc/nope'"),
     # evaluate
     (["evaluate", "baseline:fig7"], 2, "unknown baseline 'baseline:fig7'"),
     (["evaluate", "baseline:fig9"], 2, "names two gaits: baseline:fig9-paper"),
@@ -432,6 +445,9 @@ BAD = [
     (["evaluate", f"{PRETRAINED}/config.yaml"], 2, "is the config of a run: pass the run folder"),
     ([*FIG9, "--video", ""], 2, "argument --video: must not be empty"),
     (["evaluate", PRETRAINED, "--plot", " "], 2, "argument --plot: must not be empty"),
+    ([*FIG9, "--video", "{tmp}/nowhere/v.mp4"], 2, "nowhere' does not exist"),
+    (["evaluate", PRETRAINED, "--plot", "{tmp}/nowhere/c.png"], 2, "nowhere' does not exist"),
+    (["evaluate", "{tmp}/pickled_run"], 2, "vecnormalize.pkl is a pickle"),
     # simulate
     (["simulate", "fig4_frictionless", "--t-end", "0"], 2, "argument --t-end: must be a finite"),
     (["simulate", "fig4_frictionless", "--t-end", "inf"], 2, "got inf"),
@@ -451,6 +467,11 @@ BAD = [
     (["simulate", "fig4_frictionless", "--out", "{tmp}/linkdir"], 2, "symbolic link"),
     (["simulate", "fig4_frictionless", "--out", "{tmp}/afile"], 2, "is a file, not a folder"),
     (["simulate", "fig4_frictionless", "--out", "{tmp}/afile/x.npz"], 2, "is not a folder"),
+    (["simulate", "{tmp}"], 2, "is a folder, not a config file"),
+    (["simulate", SWEEP_YAML], 2, "is a sweep config"),
+    (["simulate", "fig4_frictionless", "--out", "/proc/nope/x"], 2, "cannot create '/proc/nope'"),
+    (["simulate", "fig4_frictionless", "--out", "/proc/x.npz"], 2, "cannot write in '/proc'"),
+    (["simulate", "{tmp}/huge_int.yaml"], 2, "body.density is too large"),
     # benchmark
     (["benchmark", "--tasks", "ContractileFly-v0"], 2, "is not a registered task"),
     (["benchmark", "--algos", "ppo,a2c"], 2, "--algos: unknown algorithm 'a2c'"),
@@ -459,7 +480,8 @@ BAD = [
     (["benchmark", "--out", "{tmp}/afile"], 2, "is not a folder"),
     # sweep
     (["sweep", "{tmp}/missing.yaml"], 2, "missing.yaml"),
-    (["sweep", CRAWL_YAML], 2, "unknown key 'checkpoint_every'"),
+    (["sweep", CRAWL_YAML], 2, "looks like an agent config"),
+    (["sweep", "configs/scenarios/fig9_crawl.yaml"], 2, "is a simulation config"),
     (["sweep", SWEEP_YAML, "--trials", "0"], 2, "argument --trials: must be >= 1"),
     (["sweep", SWEEP_YAML, "--timesteps", "1000000000"], 2, "--timesteps 1000000000: more"),
     (["sweep", SWEEP_YAML, "--trials", "1000", "--timesteps", "100000000"], 2,
@@ -501,3 +523,137 @@ def test_simulate_npz_suffix_in_any_case(tmp_path, capsys):
     assert main(["simulate", "fig4_frictionless", "--t-end", "0.05", "--out", str(out)]) == 0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["x.NPZ"]
     assert "saved to" in capsys.readouterr().out
+
+
+def test_simulate_checks_out_before_simulating(tmp_path, capsys, monkeypatch):
+    import contractile_gym.simulate
+
+    def never(*args, **kwargs):
+        raise AssertionError("the simulation ran before --out was checked")
+
+    monkeypatch.setattr(contractile_gym.simulate, "simulate", never)
+    assert main(["simulate", "fig4_frictionless", "--out", "/proc/nope/x"]) == 2
+    assert "cannot create '/proc/nope'" in capsys.readouterr().err
+    # the trial write leaves nothing behind
+    out = tmp_path / "a" / "b"
+    assert main(["simulate", str(tmp_path / "none.yaml"), "--out", str(out)]) == 2
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("target", ["DIR", "FILE.npz"])
+def test_simulate_refuses_to_overwrite_a_run_without_the_flag(tmp_path, capsys, target):
+    out = tmp_path / "out" if target == "DIR" else tmp_path / "r.npz"
+    npz = out / "run.npz" if target == "DIR" else out
+    npz.parent.mkdir(exist_ok=True)
+    npz.write_text("an earlier run\n")
+    argv = ["simulate", "fig4_frictionless", "--t-end", "0.05", "--out", str(out)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "exists already" in err and "--overwrite" in err and "Traceback" not in err
+    assert npz.read_text() == "an earlier run\n"
+    if target == "FILE.npz":  # one real run is enough to show --overwrite replaces it
+        assert main([*argv, "--overwrite"]) == 0
+        assert npz.read_bytes()[:2] == b"PK"  # an .npz archive now
+
+
+def test_evaluate_help_and_docstring_list_every_baseline():
+    import re
+
+    from contractile_gym.agents import baselines, evaluate
+
+    help_ = re.sub(r"-\s+", "-", " ".join(_subparsers()["evaluate"].format_help().split()))
+    doc = " ".join(evaluate.__doc__.split())
+    for name in baselines.GAITS:
+        assert name in help_, name
+        assert f"``{name}``" in doc, name
+
+
+def test_evaluate_finds_the_run_of_a_checkpoint(tmp_path, capsys):
+    from contractile_gym.agents.evaluate import plan_evaluation
+
+    run = tmp_path / "run"
+    shutil.copytree(ROOT / PRETRAINED, run)
+    checkpoint = run / "checkpoints" / "ppo_200000_steps.zip"  # as train.py names them
+    checkpoint.parent.mkdir()
+    shutil.copy(run / "model.zip", checkpoint)
+    args = build_parser().parse_args(["evaluate", str(checkpoint)])
+    assert plan_evaluation(args).run_dir == run
+    assert main(["evaluate", str(checkpoint), "--episodes", "1", "--max-steps", "2",
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["episodes"][0]["steps"] == 2
+
+
+def test_evaluate_table_prints_a_task_metric_that_is_a_common_one_once():
+    from contractile_gym.agents.evaluate import EpisodeMetrics, EvalResult
+
+    episode = EpisodeMetrics(1.0, 0.5, 0.1, 0.05, 10.0, 2.0, 100)
+    crawl = EvalResult("gait", "ContractileCrawl-v0", [episode], task_metric=[0.5],
+                       task_metric_name="distance").table()
+    rows = [r.split()[0] for r in crawl.splitlines()[1:]]
+    assert rows.count("distance") == 1 and len(rows) == 6
+    assert "(the task's metric)" in next(r for r in crawl.splitlines() if "distance" in r)
+    climb = EvalResult("gait", "ContractileClimb-v0", [episode], task_metric=[0.3],
+                       task_metric_name="height_climbed").table()
+    assert [r.split()[0] for r in climb.splitlines()[1:]][-1] == "height_climbed"
+
+
+def test_train_takes_a_bundled_config_by_name(tmp_path, monkeypatch):
+    import contractile_gym.agents.train as train_module
+    from contractile_gym.agents.config import load_agent_config
+
+    used = []
+
+    def fake(cfg, out, progress=True):
+        used.append(cfg)
+        return _fake_train(fail=False)(cfg, out, progress)
+
+    monkeypatch.setattr(train_module, "train", fake)
+    monkeypatch.chdir(tmp_path)  # no configs/ folder here: the bundled one is found
+    for name in ("ppo_crawl", "ppo_crawl.yaml"):
+        out = tmp_path / name
+        assert main(["train", name, "--timesteps", "4096", "--out", str(out)]) == 0
+    expected = load_agent_config(ROOT / CRAWL_YAML).with_overrides(total_timesteps=4096)
+    assert used == [expected, expected]
+
+
+@pytest.mark.parametrize("arch, algo, fragment", [
+    ("foo", "ppo", "net_arch must be a list of layer widths"),
+    ([64, 0], "ppo", "net_arch must be a list of layer widths (integers >= 1)"),
+    ([64, True], "ppo", "net_arch must be a list"),
+    ({"pi": [64], "qf": [64]}, "ppo", "unknown key 'qf'"),
+    ({"pi": [64], "vf": "x"}, "ppo", "policy_kwargs.net_arch.vf must be a list"),
+    ({"pi": [64], "vf": [64]}, "sac", "unknown key 'vf'"),
+])
+def test_net_arch_is_checked_before_training(arch, algo, fragment):
+    from contractile_gym.agents.config import AgentConfigError, parse_agent_config
+
+    with pytest.raises(AgentConfigError) as err:
+        parse_agent_config({"env_id": "ContractileCrawl-v0", "algo": algo,
+                            "policy_kwargs": {"net_arch": arch}})
+    assert fragment in str(err.value)
+
+
+@pytest.mark.parametrize("arch, algo", [([64, 64], "ppo"), ([], "ppo"),
+                                        ({"pi": [32], "vf": [64, 64]}, "ppo"),
+                                        ({"pi": [256], "qf": [256, 256]}, "sac")])
+def test_net_arch_forms_sb3_takes_are_accepted(arch, algo):
+    from contractile_gym.agents.config import parse_agent_config
+
+    cfg = parse_agent_config({"env_id": "ContractileCrawl-v0", "algo": algo,
+                              "policy_kwargs": {"net_arch": arch}})
+    assert cfg.policy_kwargs["net_arch"] == arch
+
+
+def test_evaluate_reports_a_model_its_config_contradicts_as_a_usage_error(tmp_path, capsys):
+    import yaml
+
+    run = tmp_path / "run"
+    shutil.copytree(ROOT / PRETRAINED, run)
+    cfg = yaml.safe_load((run / "config.yaml").read_text())
+    cfg["policy_kwargs"]["net_arch"] = [32]  # the model records [64, 64]
+    (run / "config.yaml").write_text(yaml.safe_dump(cfg))
+    assert main(["evaluate", str(run), "--episodes", "1", "--max-steps", "2"]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert err.startswith(f"contractile-gym evaluate: error: AGENT '{run}': ")
+    assert "trained with policy_kwargs" in err

@@ -360,3 +360,63 @@ def test_drive_and_drive_table_together_are_refused():
     with pytest.raises(ConfigError, match="give one"):
         load_config({**_TABLE_BASE, "drive": {"kind": "couple"},
                      "drive_table": {"mode": "couple", "times": [0], "values": [[1, 0]]}})
+
+
+def test_a_table_step_too_short_for_its_change_of_shape_names_the_table():
+    table = {"mode": "contraction", "times": [0.0, 0.5, 0.5 + 1e-12],
+             "values": [[1.0, 0.0], [1.1, 0.0], [1.2, 0.0]]}
+    with pytest.raises(ConfigError) as err:
+        load_config({**_TABLE_BASE, "drive_table": table})
+    message = str(err.value)
+    assert message.startswith("drive_table: the step from times[1] = 0.5 s to times[2]")
+    assert "too short" in message and "1e-12 s" in message and "drive.x11" not in message
+    # a step that needs at most the drive's rate limit is accepted
+    table["times"][2] = 0.5 + math.log(1.2 / 1.1) / 1.0e4 * 1.001
+    load_config({**_TABLE_BASE, "drive_table": table})
+
+
+# --------------------------------------------------------------------------- sweep results
+
+
+def _sweep_config():
+    from dataclasses import replace
+
+    from contractile_gym.agents.sweep_config import load_sweep_config
+
+    cfg = load_sweep_config(Path(__file__).resolve().parents[1] / "configs" / "sweeps"
+                            / "ppo_crawl.yaml")
+    return replace(cfg, timesteps=8000)  # a short trial budget
+
+
+def test_sweep_best_config_has_the_full_budget_and_the_swept_gamma(tmp_path):
+    import yaml
+    from contractile_gym.agents.config import load_agent_config
+    from contractile_gym.agents.sweep import write_results
+
+    cfg = _sweep_config()
+    trials = [{"values": {"gamma": 0.985, "learning_rate": 1e-4}, "score": 2.0,
+               "evaluated": True},
+              {"values": {"gamma": 0.95, "learning_rate": 1e-3}, "score": 1.0,
+               "evaluated": True},
+              {"values": {"gamma": 0.999, "learning_rate": 1e-5}, "score": 9.0,
+               "evaluated": False}]  # stopped by ASHA: not ranked
+    doc = write_results(cfg, tmp_path, trials, "max", 1.0)
+    assert doc["best"]["score"] == 2.0
+    best = load_agent_config(tmp_path / "best_config.yaml")
+    assert best.total_timesteps == 1_000_000  # configs/zoo/ppo.yml's, not the trial's 8000
+    assert best.ppo["gamma"] == 0.985 and best.normalize["gamma"] == 0.985
+    assert best.ppo["learning_rate"] == 1e-4
+    zoo = yaml.safe_load((tmp_path / "best_zoo.yml").read_text())["ContractileCrawl-v0"]
+    assert zoo["n_timesteps"] == 1_000_000 and zoo["gamma"] == 0.985
+    # the trials themselves train on the trial budget, with the same reward gamma
+    trial = cfg.trial_config({"gamma": 0.985})
+    assert trial.total_timesteps == 8000 and trial.normalize["gamma"] == 0.985
+
+
+def test_sweep_writes_no_best_config_when_no_trial_finished(tmp_path):
+    from contractile_gym.agents.sweep import write_results
+
+    doc = write_results(_sweep_config(), tmp_path, [{"values": {}, "score": None,
+                                                     "evaluated": False}], "max", 1.0)
+    assert doc["best"] is None
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["sweep.json"]
