@@ -1,6 +1,6 @@
 """Energy audit of the environments: does any action pattern create energy?
 
-For each task (crawl, jump) x action mode (contraction, couple) x action pattern, one
+For each task (crawl, jump, climb, reach) x action mode (contraction, couple) x action pattern, one
 native vector env (``gym.make_vec(id, num_envs=episodes,
 vectorization_mode="vector_entry_point")``) runs ``episodes`` episodes of the pattern
 side by side (env i seeded with seed + i), and the energy balance of each episode is
@@ -21,6 +21,8 @@ Patterns (actions in [-1, 1]^A, A = 3 contraction / 2 couple):
 * ``bangP-i0``        component 0 switching between +1 and -1 every P steps
 * ``bangP-all``       all components switching between +1 and -1 every P steps
   (P in 1, 2, 5, 10, 25, 50)
+* ``bangP-iK``        on Climb, K its adhesion channel (the last): the adhesions made
+  and released every P steps, the shape's channels at 0
 
 Usage::
 
@@ -44,21 +46,35 @@ import contractile_gym  # noqa: F401  (registers the envs)
 from contractile_gym.physics import layout
 from contractile_gym.physics.energy_balance import balance, muv_dissipation
 
-TASKS = {"crawl": "ContractileCrawl-v0", "jump": "ContractileJump-v0"}
-EPISODE_STEPS = {"crawl": 1000, "jump": 500}
+TASKS = {"crawl": "ContractileCrawl-v0", "jump": "ContractileJump-v0",
+         "climb": "ContractileClimb-v0", "reach": "ContractileReach-v0"}
+EPISODE_STEPS = {"crawl": 1000, "jump": 500, "climb": 1000, "reach": 1000}
 MODES = ("contraction", "couple")
 PERIODS = (1, 2, 5, 10, 25, 50)
 CREATED = 1e-3  # r / scale above this counts as energy created
 
 
-def pattern_names(dim: int) -> list[str]:
+def pattern_names(dim: int, adhesion: bool = False) -> list[str]:
+    """The patterns of an action of ``dim`` components (``adhesion``: the last one is an
+    adhesion channel, switched on its own too)."""
     names = ["random"]
     for k in range(dim):
         names += [f"const+i{k}", f"const-i{k}"]
     names += ["const+1", "const-1"]
     for p in PERIODS:
         names += [f"bang{p}-i0", f"bang{p}-all"]
+        if adhesion:
+            names.append(f"bang{p}-i{dim - 1}")
     return names
+
+
+def action_dim(task: str, mode: str) -> tuple[int, bool]:
+    """(components, whether the last is an adhesion channel) of a task's action."""
+    env = gym.make(TASKS[task], action_mode=mode)
+    dim = env.action_space.shape[0]
+    adhesion = bool(env.unwrapped.task.adhesion_channel)
+    env.close()
+    return dim, adhesion
 
 
 def actions_of(name: str, step: int, n: int, dim: int, rng: np.random.Generator) -> np.ndarray:
@@ -150,7 +166,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--episodes", type=int, default=10,
                     help="episodes per pattern (10: 6-12 min on 2 cores; the full audit: 100)")
     ap.add_argument("--steps", type=int, default=None,
-                    help="steps per episode (default: the env's, 1000 crawl / 500 jump)")
+                    help="steps per episode (default: the env's, 500 jump / 1000 the others)")
     ap.add_argument("--tol", type=float, default=None, help="integrator tolerance "
                     "(default: the env's default)")
     ap.add_argument("--tasks", nargs="+", default=list(TASKS), choices=list(TASKS))
@@ -163,9 +179,9 @@ def main(argv: list[str] | None = None) -> int:
     t_start = time.perf_counter()
     for task in args.tasks:
         for mode in args.modes:
-            dim = 3 if mode == "contraction" else 2
-            names = pattern_names(dim) if args.patterns is None else \
-                [p for p in args.patterns if p in pattern_names(dim)]
+            known = pattern_names(*action_dim(task, mode))
+            names = known if args.patterns is None else \
+                [p for p in args.patterns if p in known]
             for name in names:
                 r = run_pattern(task, mode, name, args.episodes, args.steps, args.tol, args.seed)
                 results.append(r)

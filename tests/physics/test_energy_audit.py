@@ -165,6 +165,10 @@ FAST_CASES = [
     ("crawl", "contraction", "bang10-i0"),
     ("crawl", "couple", "bang2-i0"),
     ("jump", "couple", "bang5-i0"),
+    # Climb: the adhesions made and released (its last channel) and random; Reach
+    ("climb", "contraction", "bang5-i3"),
+    ("climb", "couple", "random"),
+    ("reach", "contraction", "random"),
 ]
 
 
@@ -181,12 +185,17 @@ def test_reduced_audit(task, mode, pattern):
 SLOW_CASES = [(t, m, p) for t in ("crawl", "jump") for m in ("contraction", "couple")
               for p in ("random", "bang1-i0", "bang2-i0", "bang5-i0", "bang10-all",
                         "const+i1", "const-1")]
+# Reach and Climb (its adhesions switched on their own too): their worst patterns
+SLOW_CASES += [("reach", "contraction", p) for p in ("random", "bang1-i0", "bang5-i0",
+                                                     "const-1")]
+SLOW_CASES += [("climb", "contraction", p) for p in ("random", "bang1-i3", "bang10-i3")]
+SLOW_CASES += [("reach", "couple", "random"), ("climb", "couple", "random")]
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("task, mode, pattern", SLOW_CASES)
 def test_full_length_audit(task, mode, pattern):
-    """4 full episodes (1000 crawl / 500 jump steps) of each worst pattern."""
+    """4 full episodes (500 jump / 1000 the others' steps) of each worst pattern."""
     r = run_pattern(task, mode, pattern, episodes=4, steps=None, tol=None, seed=1)
     assert r["failed"] == 0
     rel = np.array(r["relative"])
