@@ -44,6 +44,7 @@ from contractile_gym.cli_args import (
     check_writable,
     nonnegative_int,
     path_arg,
+    positive_float,
     positive_int,
     progress_enabled,
 )
@@ -461,6 +462,9 @@ def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.Argu
                         help="seed of the first episode (episode i uses seed + i)")
     parser.add_argument("--max-steps", type=positive_int, metavar="N",
                         help="episode length in steps (default: the environment's)")
+    parser.add_argument("--tol", type=positive_float, metavar="TOL",
+                        help="the integrator's tolerance (default: the agent's own); a "
+                        "second, tighter one shows whether a score depends on it")
     parser.add_argument("--video", metavar="FILE.mp4", type=path_arg,
                         help="write the first episode as MP4 (or .gif; a GIF where no MP4 "
                         "encoder is present)")
@@ -628,6 +632,14 @@ def run(args: argparse.Namespace) -> int:
     except (ValueError, FileNotFoundError) as err:  # a refused run: its message says why
         raise UsageError(f"AGENT {args.agent!r}: {err}") from None
     make_policy = _refusing_policy(make_policy, args.agent)
+    if args.tol is not None:
+        from contractile_gym.agents.config import check_env_kwargs
+
+        env_kwargs = {**env_kwargs, "tol": args.tol}
+        try:
+            check_env_kwargs(env_id, env_kwargs, "--tol")
+        except ValueError as err:
+            raise UsageError(str(err)) from None
     frames: list[np.ndarray] | None = [] if plan.video is not None else None
     from contractile_gym.agents.task_metrics import env_task_metric
 

@@ -1,8 +1,8 @@
 """The newcomer's first command: train a crawler briefly, compare it with the tuned Fig. 9 gait.
 
-    contractile-gym quickstart [--timesteps 200000] [--out runs/quickstart]
+    contractile-gym quickstart [--timesteps N] [--seed S] [--out runs/quickstart]
 
-Trains PPO (configs/agents/ppo_crawl.yaml) for a short budget, evaluates it and the Fig. 9
+Trains SAC (configs/agents/sac_crawl.yaml) for a short budget, evaluates it and the Fig. 9
 baseline with the same metrics, prints them side by side, and writes a video of the
 trained crawler beside the baseline (left and right, their first episodes) and its learning
 curve into the run folder.
@@ -30,31 +30,35 @@ from contractile_gym.agents.train import (
 )
 
 from contractile_gym import resources
-from contractile_gym.cli_args import PROG, positive_int, progress_enabled
+from contractile_gym.cli_args import PROG, nonnegative_int, positive_int, progress_enabled
 from contractile_gym.threads import set_threads
 
-CONFIG = "ppo_crawl"  # configs/agents/ppo_crawl.yaml, shipped with the package
+CONFIG = "sac_crawl"  # configs/agents/sac_crawl.yaml, shipped with the package
 
 
 def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:
     parser = parser or argparse.ArgumentParser(prog="python -m contractile_gym.agents.quickstart",
                                                description=__doc__.splitlines()[0])
-    parser.add_argument("--timesteps", type=positive_int, default=200_000, metavar="N",
-                        help="training budget (200000: a few minutes on 2 cores)")
+    parser.add_argument("--timesteps", type=positive_int, default=None, metavar="N",
+                        help="training budget (default: the config's, 20000: up to 9 minutes "
+                        "on 2 cores)")
     parser.add_argument("--episodes", type=positive_int, default=3, metavar="N",
                         help="evaluation episodes of each agent")
+    parser.add_argument("--seed", type=nonnegative_int, default=None, metavar="S",
+                        help="training seed (default: the config's)")
     add_run_folder_arguments(parser, "runs/quickstart")
     return parser
 
 
 def run(args: argparse.Namespace) -> int:
     cfg = load_agent_config(resources.agent_config(CONFIG))
-    cfg = cfg.with_overrides(total_timesteps=args.timesteps)
+    cfg = cfg.with_overrides(total_timesteps=args.timesteps, seed=args.seed)
     out = Path(args.out)
     check_run_folder("--out", out, args.overwrite)  # before anything is trained
     set_threads(args.threads)
     progress = progress_enabled(args.no_progress)
-    print(f"training PPO on {cfg.env_id} ({cfg.env_kwargs['action_mode']} mode) for "
+    learner = cfg.algo.upper()
+    print(f"training {learner} on {cfg.env_id} ({cfg.env_kwargs['action_mode']} mode) for "
           f"{cfg.total_timesteps} timesteps ...")
     with run_folder(out):
         run_dir = train(cfg, out, progress=progress)
@@ -71,19 +75,19 @@ def run(args: argparse.Namespace) -> int:
                               progress=progress)
         dt = dt or res.dt
         results.append(res)
-    ppo, base = (r.summary() for r in results)
+    trained, base = (r.summary() for r in results)
     # the metrics first: a video or plot that fails afterwards cannot hide them
-    print(f"\n{'metric':<18} {'PPO (' + str(cfg.total_timesteps) + ' steps)':>22} "
+    print(f"\n{'metric':<18} {learner + ' (' + str(cfg.total_timesteps) + ' steps)':>22} "
           f"{'Fig. 9 baseline':>22}")
     for m in METRICS:
-        print(f"{m:<18} {ppo[m]['mean']:>14.4g} +- {ppo[m]['std']:<6.2g}"
+        print(f"{m:<18} {trained[m]['mean']:>14.4g} +- {trained[m]['std']:<6.2g}"
               f"{base[m]['mean']:>14.4g} +- {base[m]['std']:<6.2g}")
     sys.stdout.flush()
     from contractile_gym.rendering import side_by_side, write_video
 
     code = 0
     lines = []
-    for name, write in (("video (left: PPO, right: the Fig. 9 gait)",
+    for name, write in ((f"video (left: {learner}, right: the Fig. 9 gait)",
                          lambda: write_video(side_by_side(*films), video, fps=1.0 / dt)),
                         ("learning curve", lambda: plot_learning_curve(
                             run_dir, run_dir / "learning_curve.png"))):

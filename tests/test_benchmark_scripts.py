@@ -14,7 +14,9 @@ import defect_split  # noqa: E402
 import env_overhead  # noqa: E402
 import jit_profile  # noqa: E402
 import lane_divergence  # noqa: E402
+import quickstart_seeds  # noqa: E402
 import step_parts  # noqa: E402
+import threads  # noqa: E402
 import trajectory_error  # noqa: E402
 
 
@@ -114,3 +116,27 @@ def test_the_refilled_lanes_model_counts_rounds_as_the_lane_stepper_takes_bodies
         16 / (2 * (5 + 6)))
     assert usage["most steps first (known in advance)"] == pytest.approx(16 / (2 * (5 + 5)))
     assert max(usage.values()) == usage["most steps first (known in advance)"]
+
+
+def test_quickstart_seeds_reads_the_quickstarts_table():
+    text = """training SAC on ContractileCrawl-v0 (contraction mode) for 10000 timesteps ...
+
+metric                 SAC (10000 steps)        Fig. 9 baseline
+episode_return              2481 +- 150           975.1 +- 145
+distance                   57.86 +- 3.1           20.65 +- 2.9
+cost_of_transport          1.204 +- 0.05          4.327 +- 0.56
+"""
+    table = quickstart_seeds.parse_table(text)
+    assert set(table) == {"episode_return", "distance", "cost_of_transport"}
+    assert table["distance"] == {"learner": 57.86, "learner_std": 3.1, "gait": 20.65,
+                                 "gait_std": 2.9}
+
+
+def test_threads_table_has_a_row_per_run_and_a_column_per_setup():
+    cells = {f"{s}|env|{n}|{t}|{w}": {"env_steps_per_s": 1000.0 * n * t, "layer": "omp"}
+             for s in ("omp", "workqueue") for n in (8, 64) for t in (1, 2)
+             for w in ("alone", "shared")}
+    lines = threads.table(cells).splitlines()
+    assert lines[0] == "| run | omp 1T | omp 2T | workqueue 1T | workqueue 2T |"
+    assert len(lines) == 2 + 4
+    assert lines[2] == "| env N=8 alone | 8,000 | 16,000 | 8,000 | 16,000 |"

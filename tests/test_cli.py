@@ -89,6 +89,15 @@ def test_evaluate_writes_metrics_then_the_video(tmp_path):
     assert "step/s" not in res.stderr and "%|" not in res.stderr  # no bar off a terminal
 
 
+def test_evaluate_at_another_tolerance_changes_the_episode():
+    def distance(*extra: str) -> float:
+        res = cli(*FIG9, "--episodes", "1", "--max-steps", "40", "--json", *extra)
+        assert res.returncode == 0, res.stderr
+        return json.loads(res.stdout)["episodes"][0]["distance"]
+
+    assert distance("--tol", "1e-5") != distance()
+
+
 def test_evaluate_reports_the_tasks_own_metric():
     res = cli("evaluate", "baseline:climb-shear", "--episodes", "1", "--max-steps", "5", "--json")
     assert res.returncode == 0, res.stderr
@@ -345,7 +354,7 @@ def test_every_option_has_help_and_defaults_are_shown():
     assert "deterministic episodes (default: 5)" in help_of("evaluate")
     assert "seed + i) (default: 0)" in help_of("evaluate")
     assert "e.g. --threads 1" in help_of("train")
-    assert "(default: the config's, 10000" in help_of("quickstart")
+    assert "(default: the config's, 20000" in help_of("quickstart")
     assert "(default: runs/quickstart)" in help_of("quickstart")
 
 
@@ -468,6 +477,8 @@ BAD = [
     (["simulate", "fig4_frictionless", "--out", "{tmp}/afile"], 2, "is a file, not a folder"),
     (["simulate", "fig4_frictionless", "--out", "{tmp}/afile/x.npz"], 2, "is not a folder"),
     (["simulate", "{tmp}"], 2, "is a folder, not a config file"),
+    (FIG9 + ["--tol", "0.5"], 2, "tol must be <= 0.1, got 0.5"),
+    (FIG9 + ["--tol", "-1"], 2, "argument --tol"),
     (["simulate", SWEEP_YAML], 2, "is a sweep config"),
     (["simulate", "fig4_frictionless", "--out", "/proc/nope/x"], 2, "cannot create '/proc/nope'"),
     (["simulate", "fig4_frictionless", "--out", "/proc/x.npz"], 2, "cannot write in '/proc'"),

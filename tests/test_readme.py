@@ -49,9 +49,9 @@ SHORTENED = {
     "bash scripts/bootstrap.sh && .venv/bin/python -m pytest":
         "bash -n scripts/bootstrap.sh && .venv/bin/python -m pytest --collect-only -q "
         "-p no:cacheprovider",
-    # trains for minutes (200,000 steps): one PPO update instead, one evaluation episode
+    # trains for minutes (20,000 SAC steps): 1,200 (200 gradient steps), one episode
     ".venv/bin/contractile-gym quickstart":
-        ".venv/bin/contractile-gym quickstart --timesteps 2048 --episodes 1 "
+        ".venv/bin/contractile-gym quickstart --timesteps 1200 --episodes 1 "
         "--out {tmp}/quickstart",
     # the full 2 s scenario with plots and video: 0.1 s of it, written to a temporary folder
     ".venv/bin/contractile-gym simulate fig4_friction --out out/fig4 --video":
@@ -62,7 +62,8 @@ SHORTENED = {
         ".venv/bin/contractile-gym train configs/agents/ppo_crawl.yaml --timesteps 2048 "
         "--n-envs 4 --no-progress --out {run}",
     # evaluates 5 full episodes of a run: 1 short one of the run trained above
-    ".venv/bin/contractile-gym evaluate runs/<run> --video ep.mp4 --plot curve.png":
+    ".venv/bin/contractile-gym evaluate runs/<run> --video runs/<run>/ep.mp4 "
+    "--plot runs/<run>/curve.png":
         ".venv/bin/contractile-gym evaluate {run} --video {tmp}/ep.mp4 --plot {tmp}/curve.png "
         "--episodes 1 --max-steps 50",
     # 5 full episodes: 1 short one
