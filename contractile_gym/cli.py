@@ -140,7 +140,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     traj = simulate(config)
     x, y = traj.p0[-1]
     print(f"simulated {traj.t[-1]:.6g} s in {traj.steps_accepted} steps "
-          f"({traj.steps_rejected} rejected), wall time {traj.wall_time:.3g} s")
+          f"({traj.steps_rejected} rejected), wall time {traj.wall_time:.3g} s for the "
+          "stepping loop (with a cold cache, the stepper's compilation included; start-up "
+          "and writing not)")
     print(f"energy residual {traj.relative_energy_residual:.3g} of the energy scale "
           f"{traj.energy_scale:.4g} J/m")
     print(f"final position ({x:.6g}, {y:.6g}) m, angle {traj.angle[-1]:.6g} rad, "

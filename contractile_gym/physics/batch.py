@@ -7,13 +7,18 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import contextlib
+import os
+import time
+from collections.abc import Iterator, Sequence
 
 import numba
 import numpy as np
 
 from contractile_gym.physics import compile_ahead, layout
 from contractile_gym.physics.integrator import (
+    COUNT_ACCEPTED,
+    COUNT_REJECTED,
     N_COUNTERS,
     SMOOTH_FORCE,
     advance_parallel,
@@ -22,6 +27,7 @@ from contractile_gym.physics.integrator import (
 from contractile_gym.physics.lane_stepper import LANES, advance_lanes, lanes_fit
 from contractile_gym.physics.observation import observe_parallel, observe_serial
 from contractile_gym.physics.params import BodyModel
+from contractile_gym.physics.thread_governor import ThreadGovernor
 from contractile_gym.physics.work_queue import claim_order
 
 # env episodes at 1e-3: energy residual within ~1e-3 of the mechanical energy for any action
@@ -38,6 +44,8 @@ PARALLEL_MIN_OBSERVE = 8
 # the stepper in lanes from this many bodies a thread (2 blocks of lanes): it ran 0.98x
 # the threaded kernel's speed with 8 a thread, 1.15-1.25x with 16 (benchmarks/README.md)
 LANES_MIN_PER_THREAD = 2 * LANES
+# "0": every call uses numba's thread count as set (no ThreadGovernor), e.g. to time it
+ADAPTIVE_THREADS = "CONTRACTILE_GYM_ADAPTIVE_THREADS"
 # the stepping kernels by name (the names compile_ahead.py's helper is given)
 KERNELS = {"advance_serial": advance_serial, "advance_parallel": advance_parallel,
            "advance_lanes": advance_lanes}
@@ -87,6 +95,7 @@ class BodyBatch:
         # accepted, rejected steps, and of them those the energy test decided (integrator.COUNT_*)
         self.counters = np.zeros((n, N_COUNTERS), dtype=np.int64)
         self._kernel = kernel_name(n, self.iprm)
+        compile_ahead.announce_compile(advance_serial)
         # a cold cache: a helper compiles the kernels meanwhile (the fallback first)
         compile_ahead.start({name: KERNELS[name] for name in dict.fromkeys(
             (kernel_name(n, self.iprm, lanes=False), self._kernel))})
@@ -94,6 +103,11 @@ class BodyBatch:
         self.jac_smooth = np.zeros((n, layout.NQ, 2 * layout.NQ))
         self.jac_age = np.full(n, SMOOTH_FORCE, dtype=np.int64)
         self._t_end = np.empty(n)
+        # numba's threads or one, call by call, whichever is faster (thread_governor.py)
+        self.adaptive_threads = os.environ.get(ADAPTIVE_THREADS, "1") != "0"
+        self.governor = ThreadGovernor(numba.get_num_threads())
+        self._cycle_start: float | None = None  # the last stepping call's start, its steps
+        self._cycle_steps = 0
 
     def __len__(self) -> int:
         return self.state.shape[0]
@@ -131,10 +145,41 @@ class BodyBatch:
         if name == "advance_serial":
             return advance_serial(*args)
         order = claim_order(self.state, self.prm)  # the likely longest bodies first
-        if name == "advance_parallel":
-            return advance_parallel(*args, order)
-        fill = min(LANES, -(-len(self) // numba.get_num_threads()))  # spread over the threads
-        return advance_lanes(*args, order, fill)
+        if self.adaptive_threads:
+            self._record_cycle()
+        with self._threads() as threads:
+            if name == "advance_parallel":
+                return advance_parallel(*args, order)
+            fill = min(LANES, -(-len(self) // threads))  # spread over the threads
+            return advance_lanes(*args, order, fill)
+
+    def _record_cycle(self) -> None:
+        """Give the governor the last call's cycle: the wall time from its start to this
+        one's, with the integrator steps it made.  A cycle holds what the caller did in
+        between (the env's own work, a policy), which idle threads that keep spinning can
+        slow as much as the call itself."""
+        now = time.perf_counter()
+        steps = int(self.counters[:, COUNT_ACCEPTED:COUNT_REJECTED + 1].sum())
+        if self._cycle_start is not None:
+            self.governor.record(now - self._cycle_start, steps - self._cycle_steps)
+        self._cycle_start, self._cycle_steps = now, steps
+
+    @contextlib.contextmanager
+    def _threads(self) -> Iterator[int]:
+        """numba's thread count for one call: the governor's choice (numba's count as set
+        when ``adaptive_threads`` is off); restored afterwards."""
+        previous = numba.get_num_threads()
+        if not self.adaptive_threads:
+            yield previous
+            return
+        if self.governor.options[0] != previous:  # the caller changed numba's count
+            self.governor = ThreadGovernor(previous)
+        threads = self.governor.next_threads()
+        numba.set_num_threads(threads)
+        try:
+            yield threads
+        finally:
+            numba.set_num_threads(previous)
 
     def reset_body(self, body: int, state: np.ndarray, t: float = 0.0) -> None:
         """Restart one body from ``state`` at time ``t``: fresh step size, status,
@@ -163,8 +208,11 @@ class BodyBatch:
     def observe(self) -> np.ndarray:
         """Observation rows (N, layout.NO): energies, P, dP/dt, G, Q, power, contact force
         (columns ``layout.O_*``; by name: :meth:`observe_named`)."""
-        kernel = observe_parallel if len(self) >= PARALLEL_MIN_OBSERVE else observe_serial
-        return kernel(self.t, self.state, self.prm, self.iprm, self.verts, self.drive)
+        args = (self.t, self.state, self.prm, self.iprm, self.verts, self.drive)
+        if len(self) < PARALLEL_MIN_OBSERVE:
+            return observe_serial(*args)
+        with self._threads():  # as many as the last steps had
+            return observe_parallel(*args)
 
     def observe_named(self) -> dict[str, np.ndarray]:
         """The observation rows by name (``layout.OBSERVATION_COLUMNS``): energies (N,),
@@ -259,6 +307,7 @@ def compile_ahead_for(bodies: int) -> None:
     state, and its batch's.  Returns at once."""
     # in this order: the rest state, then the batch's kernels, the lanes last (the batch
     # steps without them until they are cached)
+    compile_ahead.announce_compile(advance_serial)
     names = dict.fromkeys(("advance_serial", kernel_name(bodies, lanes=False),
                            kernel_name(bodies)))
     compile_ahead.start({name: KERNELS[name] for name in names})

@@ -131,6 +131,33 @@ def _worth_a_helper(kernel) -> bool:
         return False
 
 
+def _cache_folder(kernel) -> str | None:
+    """Where numba caches ``kernel``, if it is not compiled here nor cached there yet."""
+    if kernel.overloads or numba.config.DISABLE_JIT:
+        return None
+    try:  # numba's cache internals; anything unexpected: say nothing
+        cache = kernel._cache._cache_file
+        return None if os.path.exists(cache._index_path) else str(cache._cache_path)
+    except AttributeError:
+        return None
+
+
+_announced = False
+
+
+def announce_compile(kernel) -> None:
+    """Say on stderr, once per process, that the core is being compiled when ``kernel``
+    (the stepper) is neither compiled nor cached: a cold start takes a minute or more
+    with nothing else to show for it."""
+    global _announced
+    folder = None if _announced else _cache_folder(kernel)
+    if folder is None:
+        return
+    _announced = True
+    log.warning("contractile_gym: compiling the numba core (once: about 30 s on 2 cores, "
+                "longer on a busy machine; then cached in %s)", folder)
+
+
 def start(kernels: Mapping[str, object]) -> None:
     """Start a helper that compiles ``kernels`` ({name in batch.KERNELS: dispatcher}) into
     the cache, those worth it (see the module docstring); returns at once."""

@@ -109,6 +109,9 @@ def test_a_cold_first_env_loads_the_stepper_the_helper_compiled(tmp_path):
                          capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr
     cold = json.loads(out.stdout.strip().splitlines()[-1])
+    # one line on stderr says that the core compiles, and where it is cached
+    said = [line for line in out.stderr.splitlines() if "compiling the numba core" in line]
+    assert len(said) == 1 and str(tmp_path / "cache") in said[0], out.stderr
     # the stepper came from the helper through the cache: not compiled in that process
     assert (cold["loaded"], cold["compiled"], cold["pending"]) == (1, 0, [])
     # the step's kernels compiled while the helper did (EnvCore's meanwhile work), for
@@ -120,6 +123,10 @@ def test_a_cold_first_env_loads_the_stepper_the_helper_compiled(tmp_path):
     here.reset(seed=3)
     obs, reward, *_ = here.step(np.full(here.action_space.shape, 0.5, dtype=np.float32))
     assert cold["obs"] == obs.astype(float).tolist() and cold["reward"] == float(reward)
+    # warm: nothing to say
+    again = subprocess.run([sys.executable, "-c", COLD_RUN], cwd=ROOT, env=env,
+                           capture_output=True, text=True, timeout=600)
+    assert again.returncode == 0 and "compiling the numba core" not in again.stderr
 
 
 def _finished_helper(monkeypatch, name: str) -> None:

@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 from contractile_gym.machine import cpu_flags
-from tests.physics.test_vector_code import TARGETS
+from tests.physics.cpu_targets import NEEDS, TARGETS
 
 ROOT = Path(__file__).resolve().parents[2]
 # recorded with `python -c "from tests.physics.test_cross_cpu import fingerprint;
@@ -79,10 +79,9 @@ def _fingerprint_for(target: str | None, features: str | None, cache: Path) -> s
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("target", ["x86-64", "haswell", "skylake-avx512"])
+@pytest.mark.parametrize("target", sorted(TARGETS))
 def test_other_code_generation_targets_give_the_same_bits(target, tmp_path):
-    features = {"x86-64": "+64bit,+sse,+sse2,+cx16"}.get(target) or TARGETS[target]
-    needed = {"haswell": "avx2", "skylake-avx512": "avx512f"}.get(target)
+    needed = NEEDS.get(target)
     if needed and needed not in cpu_flags():
         pytest.skip(f"this CPU cannot run {target} code (no {needed})")
-    assert _fingerprint_for(target, features, tmp_path) == RECORDED
+    assert _fingerprint_for(target, TARGETS[target], tmp_path) == RECORDED

@@ -19,15 +19,10 @@ import sys
 
 import pytest
 
+from tests.physics.cpu_targets import TARGETS
+
 pytestmark = pytest.mark.skipif(platform.machine().lower() not in ("x86_64", "amd64"),
                                 reason="counts x86 vector instructions")
-
-_BASE = ("+64bit,+sse,+sse2,+sse3,+ssse3,+sse4.1,+sse4.2,+popcnt,+cx16,+xsave,+avx,+avx2,"
-         "+fma,+f16c,+bmi,+bmi2,+lzcnt,+movbe")
-TARGETS = {
-    "skylake-avx512": _BASE + ",+avx512f,+avx512dq,+avx512bw,+avx512vl,+avx512cd",
-    "haswell": _BASE,  # AVX2 and FMA, no AVX-512: the AMD Zen machines' instruction set
-}
 
 F64 = "float64[::1]"
 # (module, kernel, signature) of every lane kernel
@@ -81,7 +76,7 @@ def count_instructions(target: str, tmp_path_factory) -> dict[str, list[int]]:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-@pytest.fixture(scope="module", params=sorted(TARGETS))
+@pytest.fixture(scope="module", params=["haswell", "skylake-avx512"])
 def counts(request, tmp_path_factory):
     return request.param, count_instructions(request.param, tmp_path_factory)
 

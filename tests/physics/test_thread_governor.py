@@ -1,0 +1,98 @@
+"""The thread governor takes the faster of numba's thread count and one thread, probes the
+other now and then, and never changes a result."""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+import pytest
+
+from contractile_gym.paper import fig9_crawler
+from contractile_gym.physics import thread_governor
+from contractile_gym.physics.batch import BodyBatch
+from contractile_gym.physics.thread_governor import ThreadGovernor
+
+
+def _drive(governor: ThreadGovernor, cost: dict[int, float], calls: int) -> list[int]:
+    """Feed ``calls`` calls whose wall time per step is ``cost[threads]``; the counts used."""
+    used = []
+    for _ in range(calls):
+        t = governor.next_threads()
+        used.append(t)
+        governor.record(cost[t] * 100, 100)
+    return used
+
+
+def test_one_thread_is_taken_when_it_is_faster():
+    g = ThreadGovernor(2)
+    used = _drive(g, {2: 3.0, 1: 1.0}, 3000)
+    assert g.current == 1 and g.switches == 1
+    first_probe = used.index(1)
+    assert first_probe == thread_governor.WARMUP_CALLS + thread_governor.FIRST_GAP
+    window = thread_governor.WINDOW
+    after = used[first_probe + window:]  # after the switch: 2 only in its losing probes
+    assert after[:thread_governor.FIRST_GAP] == [1] * thread_governor.FIRST_GAP
+    assert after.count(2) < 0.1 * len(after)
+
+
+def test_a_losing_probe_comes_back_half_as_often():
+    g = ThreadGovernor(2)
+    used = _drive(g, {2: 1.0, 1: 1.6}, 8000)
+    assert g.current == 2 and g.switches == 0
+    probes = [i for i in range(1, len(used)) if used[i] == 1 and used[i - 1] == 2]
+    gaps = np.diff(probes)
+    assert len(probes) >= 4 and np.all(gaps[1:] > gaps[:-1])
+    assert used.count(1) < 0.05 * len(used)  # the probes cost little
+
+
+def test_it_follows_a_change_of_the_machine():
+    """Cores taken by another process, and given back: the governor moves both ways."""
+    g = ThreadGovernor(2)
+    _drive(g, {2: 1.0, 1: 1.7}, 300)
+    assert g.current == 2
+    _drive(g, {2: 5.0, 1: 1.7}, 5000)
+    assert g.current == 1
+    _drive(g, {2: 1.0, 1: 1.7}, 5000)
+    assert g.current == 2
+
+
+def test_noise_within_the_margin_does_not_switch():
+    g = ThreadGovernor(2)
+    rng = np.random.default_rng(0)
+    for _ in range(3000):
+        g.next_threads()
+        g.record((1.0 + 0.03 * rng.standard_normal()) * 100, 100)
+    assert g.switches == 0
+
+
+def test_one_thread_has_no_choice_and_bad_records_are_ignored():
+    g = ThreadGovernor(1)
+    assert not g.active and _drive(g, {1: 1.0}, 100) == [1] * 100
+    g = ThreadGovernor(2)
+    for _ in range(500):
+        g.record(1.0, 0)  # nothing stepped
+        g.record(float("nan"), 10)
+    assert g.next_threads() == 2 and g.switches == 0
+    with pytest.raises(ValueError, match="threads"):
+        ThreadGovernor(0)
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 threads")
+def test_switching_threads_call_by_call_changes_no_bit(monkeypatch):
+    """The same 20 bodies with threads switched on every call, and with numba's count
+    fixed: the same states, bit for bit (threaded kernel; lanes from 16 a thread)."""
+    crawler, y0 = fig9_crawler()
+
+    def run(adaptive: bool) -> np.ndarray:
+        batch = BodyBatch([crawler] * 20, np.stack([y0] * 20))
+        batch.adaptive_threads = adaptive
+        if adaptive:
+            flips = iter(range(10**6))
+            monkeypatch.setattr(batch.governor, "next_threads",
+                                lambda: 1 + next(flips) % 2)
+        for _ in range(12):
+            batch.advance(0.02)
+        batch.observe()
+        return batch.state.copy()
+
+    np.testing.assert_array_equal(run(True), run(False))
