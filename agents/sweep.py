@@ -34,8 +34,8 @@ from contractile_gym.agents.sweep_config import (
     SweepConfig,
     SweepConfigError,
     check_budget,
-    config_kind,
     load_sweep_config,
+    wrong_config_message,
 )
 
 from contractile_gym.cli_args import UsageError, check_parent, path_arg, positive_int
@@ -245,22 +245,9 @@ def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.Argu
 
 
 def _refuse_other_config(path: str) -> None:
-    """An agent or simulation config is named for what it is, not by its first key that
-    a sweep config lacks."""
-    from contractile_gym.config import ConfigError, read_yaml
-
-    try:
-        kind = config_kind(read_yaml(path))
-    except ConfigError:
-        return  # load_sweep_config reports it
-    if kind == "agent":
-        raise UsageError(f"CONFIG {path!r} looks like an agent config (it has no search "
-                         f"space); train it with 'contractile-gym train {path}', or pass a "
-                         "sweep config (configs/sweeps/*.yaml)")
-    if kind == "simulation":
-        raise UsageError(f"CONFIG {path!r} is a simulation config; run it with "
-                         f"'contractile-gym simulate {path}', or pass a sweep config "
-                         "(configs/sweeps/*.yaml)")
+    message = wrong_config_message(path, "sweep")
+    if message is not None:
+        raise UsageError(message)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -279,6 +279,31 @@ def config_kind(data: Any) -> str | None:
     return None
 
 
+# what each kind of config is for: (command, what it is, the kind the command wants)
+_KINDS = {
+    "agent": ("train", "looks like an agent config (it has no search space)",
+              "an agent config (configs/agents/*.yaml)"),
+    "sweep": ("sweep", "looks like a sweep config (it has a search space or trials)",
+              "a sweep config (configs/sweeps/*.yaml)"),
+    "simulation": ("simulate", "is a simulation config (it has no env_id)", ""),
+}
+
+
+def wrong_config_message(path: str, wanted: str) -> str | None:
+    """What to tell a user who handed the config at ``path`` to the command that wants a
+    ``wanted`` config ("agent" or "sweep"), when the file looks like another kind; None
+    when it does not (the command's own loader then reports what is wrong)."""
+    try:
+        kind = config_kind(read_yaml(path))
+    except ConfigError:
+        return None
+    if kind is None or kind == wanted:
+        return None
+    command, what, _ = _KINDS[kind]
+    return (f"CONFIG {path!r} {what}; run it with 'contractile-gym {command} {path}', or "
+            f"pass {_KINDS[wanted][2]}")
+
+
 def load_sweep_config(path: str | Path) -> SweepConfig:
     """A SweepConfig from a YAML file (the project's safe, bounded loader)."""
     try:

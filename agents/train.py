@@ -188,24 +188,11 @@ def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.Argu
 
 
 def _refuse_run_config(path: str) -> None:
-    """A simulation config (body, run, ...) is for 'simulate', a sweep config (space,
-    trials, ...) for 'sweep'; say so instead of 'unknown key'."""
-    from contractile_gym.agents.sweep_config import config_kind
+    from contractile_gym.agents.sweep_config import wrong_config_message
 
-    from contractile_gym.config import ConfigError, read_yaml
-
-    try:
-        kind = config_kind(read_yaml(path))
-    except ConfigError:
-        return  # load_agent_config reports it
-    if kind == "simulation":
-        raise UsageError(f"CONFIG {path!r} is a simulation config (it has no env_id); run it "
-                         f"with 'contractile-gym simulate {path}', or pass an agent config "
-                         "(configs/agents/*.yaml)")
-    if kind == "sweep":
-        raise UsageError(f"CONFIG {path!r} looks like a sweep config (it has a search space "
-                         f"or trials); run it with 'contractile-gym sweep {path}', or pass an "
-                         "agent config (configs/agents/*.yaml)")
+    message = wrong_config_message(path, "agent")
+    if message is not None:
+        raise UsageError(message)
 
 
 # configs/agents/*.yaml that are not agent configs

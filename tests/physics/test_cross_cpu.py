@@ -81,7 +81,12 @@ def _fingerprint_for(target: str | None, features: str | None, cache: Path) -> s
 @pytest.mark.slow
 @pytest.mark.parametrize("target", sorted(TARGETS))
 def test_other_code_generation_targets_give_the_same_bits(target, tmp_path):
+    """Each target the host can run and does not compile for itself (the fast test covers
+    the host's own code): a few minutes each, compiling everything afresh."""
     needed = NEEDS.get(target)
     if needed and needed not in cpu_flags():
         pytest.skip(f"this CPU cannot run {target} code (no {needed})")
+    widest = "skylake-avx512" if "avx512f" in cpu_flags() else "haswell"
+    if target == widest:
+        pytest.skip(f"{target} is this CPU's own instruction set: the fast test's")
     assert _fingerprint_for(target, TARGETS[target], tmp_path) == RECORDED
