@@ -147,22 +147,29 @@ class BodyBatch:
         order = claim_order(self.state, self.prm)  # the likely longest bodies first
         if self.adaptive_threads:
             self._record_cycle()
+        steps = self._steps_so_far()
         with self._threads() as threads:
             if name == "advance_parallel":
-                return advance_parallel(*args, order)
-            fill = min(LANES, -(-len(self) // threads))  # spread over the threads
-            return advance_lanes(*args, order, fill)
+                failed = advance_parallel(*args, order)
+            else:
+                fill = min(LANES, -(-len(self) // threads))  # spread over the threads
+                failed = advance_lanes(*args, order, fill)
+        self._cycle_steps = self._steps_so_far() - steps
+        return failed
+
+    def _steps_so_far(self) -> int:
+        return int(self.counters[:, COUNT_ACCEPTED:COUNT_REJECTED + 1].sum())
 
     def _record_cycle(self) -> None:
         """Give the governor the last call's cycle: the wall time from its start to this
         one's, with the integrator steps it made.  A cycle holds what the caller did in
         between (the env's own work, a policy), which idle threads that keep spinning can
-        slow as much as the call itself."""
+        slow as much as the call itself.  (The steps are counted around the call: a reset
+        in between zeroes a body's counters.)"""
         now = time.perf_counter()
-        steps = int(self.counters[:, COUNT_ACCEPTED:COUNT_REJECTED + 1].sum())
         if self._cycle_start is not None:
-            self.governor.record(now - self._cycle_start, steps - self._cycle_steps)
-        self._cycle_start, self._cycle_steps = now, steps
+            self.governor.record(now - self._cycle_start, self._cycle_steps)
+        self._cycle_start = now
 
     @contextlib.contextmanager
     def _threads(self) -> Iterator[int]:
