@@ -1,0 +1,56 @@
+"""Fixed 1, fixed 2 and governed threads, interleaved over 3 repeats, alone and beside a busy
+process: longer runs than threads.py's cells (1,500 steps at N = 8, 400 at N = 64).
+
+    python benchmarks/threads_ab.py      # writes benchmarks/results_threads_ab.json
+"""
+
+import json
+import os
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+CODE = r'''
+import time, sys, numpy as np, gymnasium as gym, contractile_gym, numba
+n, th = int(sys.argv[1]), int(sys.argv[2])
+numba.set_num_threads(th)
+venv = gym.make_vec("ContractileCrawl-v0", num_envs=n, vectorization_mode="vector_entry_point")
+rng = np.random.default_rng(0); venv.reset(seed=0)
+for _ in range(30): venv.step(rng.uniform(-1, 1, venv.action_space.shape))
+steps = 1500 if n == 8 else 400
+t = time.perf_counter()
+for _ in range(steps): venv.step(rng.uniform(-1, 1, venv.action_space.shape))
+print(n * steps / (time.perf_counter() - t))
+'''
+CONFIGS = (("fixed1", 1, "0"), ("fixed2", 2, "0"), ("governed", 2, "1"))
+
+
+def run(n: int, threads: int, adaptive: str) -> float:
+    env = {**os.environ, "CONTRACTILE_GYM_ADAPTIVE_THREADS": adaptive,
+           "CONTRACTILE_GYM_COMPILE_AHEAD": "0"}
+    out = subprocess.run([sys.executable, "-c", CODE, str(n), str(threads)], env=env,
+                         capture_output=True, text=True, cwd=ROOT, check=True)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
+def main() -> None:
+    res: dict[str, list[int]] = {}
+    for shared in (False, True):
+        busy = (subprocess.Popen([sys.executable, "-c", "while True: pass"]) if shared
+                else None)
+        try:
+            for _ in range(3):
+                for n in (8, 64):
+                    for name, threads, adaptive in CONFIGS:
+                        key = f"{'shared' if shared else 'alone'} N={n} {name}"
+                        res.setdefault(key, []).append(round(run(n, threads, adaptive)))
+                        print(key, res[key][-1], flush=True)
+        finally:
+            if busy is not None:
+                busy.kill()
+    with open(os.path.join(ROOT, "benchmarks", "results_threads_ab.json"), "w") as f:
+        json.dump(res, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
