@@ -9,7 +9,9 @@ batch with the current count, and now and then a few calls with the other one, c
 the wall time per integrator step of a call's whole cycle, from its start to the
 next call's (a measure the physics of the moment barely moves; the cycle includes what the
 caller does in between, which threads that spin after a call slow too).  The
-faster count stays; a probe that loses waits twice as long before the next one.
+faster count stays; a probe that loses waits twice as long before the next one, and one
+that loses clearly after a few calls (a collapse costs several times) ends there, so that
+probing costs a short run little.
 
 The results do not depend on the choice: every body is stepped by the same code whatever
 thread takes it (the stepper's bit-for-bit tests), so only the speed does.
@@ -24,6 +26,8 @@ WINDOW = 32  # calls measured per count before a comparison
 FIRST_GAP = 64  # calls before the first probe of the other count
 MAX_GAP = 4096  # a probe that keeps losing comes back at least this often
 MARGIN = 0.1  # the other count must be this much faster per step to be taken
+EARLY_CALLS = 4  # a probe this long that is already CLEAR_LOSS slower ends at once
+CLEAR_LOSS = 1.5  # slower per step than this many times the current count: a clear loss
 
 
 class ThreadGovernor:
@@ -67,7 +71,7 @@ class ThreadGovernor:
             return
         if self._probing:
             self._probe.append((seconds, steps))
-            if len(self._probe) >= WINDOW:
+            if len(self._probe) >= WINDOW or self._clearly_losing():
                 self._compare()
             return
         self._own.append((seconds, steps))
@@ -75,6 +79,10 @@ class ThreadGovernor:
         self._calls += 1
         if self._calls >= self.gap and len(self._own) == WINDOW:
             self._probing = True
+
+    def _clearly_losing(self) -> bool:
+        return (len(self._probe) >= EARLY_CALLS
+                and _per_step(self._probe) > CLEAR_LOSS * _per_step(self._own))
 
     def _compare(self) -> None:
         own, probe = _per_step(self._own), _per_step(self._probe)

@@ -45,6 +45,20 @@ def test_a_losing_probe_comes_back_half_as_often():
     assert used.count(1) < 0.05 * len(used)  # the probes cost little
 
 
+def test_a_clearly_losing_probe_ends_after_a_few_calls():
+    """A collapse (2 threads three times slower) is seen in a few calls, and the probe
+    ends there rather than after a whole window; a close loss still gets the window."""
+    g = ThreadGovernor(2)
+    used = _drive(g, {2: 1.0, 1: 3.0}, 3000)
+    runs = "".join(map(str, used)).split("2")
+    probes = [len(r) for r in runs if r]
+    assert probes and set(probes) == {thread_governor.EARLY_CALLS}
+    g = ThreadGovernor(2)
+    used = _drive(g, {2: 1.0, 1: 1.3}, 3000)
+    probes = [len(r) for r in "".join(map(str, used)).split("2") if r]
+    assert set(probes) == {thread_governor.WINDOW}
+
+
 def test_it_follows_a_change_of_the_machine():
     """Cores taken by another process, and given back: the governor moves both ways."""
     g = ThreadGovernor(2)
