@@ -51,9 +51,9 @@ import numba
 import numpy as np
 
 from contractile_gym import paper
-from contractile_gym.physics import layout
 from contractile_gym.physics.batch import DEFAULT_TOL, BodyBatch
-from contractile_gym.physics.integrator import (
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.solver.integrator import (
     COUNT_ACCEPTED,
     COUNT_ENERGY_LIMITED,
     COUNT_ENERGY_REJECTED,
@@ -261,7 +261,7 @@ VECTOR_ENV_SNIPPET = textwrap.dedent("""
     import json
     import gymnasium as gym
     import contractile_gym
-    from contractile_gym.physics import compile_ahead
+    from contractile_gym.physics.speed import compile_ahead
     env = gym.make_vec("ContractileCrawl-v0", 64, vectorization_mode="vector_entry_point")
     env.reset(seed=0)
     env.step(env.action_space.sample())

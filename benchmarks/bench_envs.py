@@ -42,8 +42,8 @@ import numba
 import numpy as np
 
 import contractile_gym  # noqa: F401  (registers the environments)
-from contractile_gym.physics import layout
-from contractile_gym.physics.integrator import (
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.solver.integrator import (
     COUNT_ACCEPTED,
     COUNT_ENERGY_LIMITED,
     COUNT_ENERGY_REJECTED,

@@ -26,15 +26,15 @@ import gymnasium as gym
 import numpy as np
 
 import contractile_gym  # noqa: F401  (registers the envs)
-from contractile_gym.physics import layout
-from contractile_gym.physics.integrator import (
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.observation import stored_energy
+from contractile_gym.physics.solver.integrator import (
     N_COUNTERS,
     SMOOTH_FORCE,
     advance_body,
     energy_step_tolerance,
     scratch,
 )
-from contractile_gym.physics.observation import stored_energy
 
 STATE_NAMES = {getattr(layout, k): k for k in dir(layout) if k[:2] in ("Q_", "V_", "G_")}
 SIZE_BINS = ((0.0, 1e-5), (1e-5, 1e-4), (1e-4, 1.0))  # step sizes (s)

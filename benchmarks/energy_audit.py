@@ -4,7 +4,7 @@ For each task (crawl, jump, climb, reach) x action mode (contraction, couple) x 
 native vector env (``gym.make_vec(id, num_envs=episodes,
 vectorization_mode="vector_entry_point")``) runs ``episodes`` episodes of the pattern
 side by side (env i seeded with seed + i), and the energy balance of each episode is
-taken from the observation rows (``contractile_gym.physics.energy_balance``):
+taken from the observation rows (``contractile_gym.physics.model.energy_balance``):
 
     r = Delta(K + U + Phi + W) - Delta W_act + Delta D   (r > 0: energy created),
     scale = max_t [K + |U - U0| + Phi + |W - W0|]        (the mechanical energy held).
@@ -43,8 +43,8 @@ import gymnasium as gym
 import numpy as np
 
 import contractile_gym  # noqa: F401  (registers the envs)
-from contractile_gym.physics import layout
-from contractile_gym.physics.energy_balance import balance, muv_dissipation
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.energy_balance import balance, muv_dissipation
 
 TASKS = {"crawl": "ContractileCrawl-v0", "jump": "ContractileJump-v0",
          "climb": "ContractileClimb-v0", "reach": "ContractileReach-v0"}

@@ -5,7 +5,7 @@ steps as its slowest lane; each body alone costs its own count.  This measures b
 the native vector env (random actions, default tol) and prints the lockstep efficiency
 mean(steps) / mean(max over a block of W steps), the fraction of lane-steps doing work.
 
-It also models the lane stepper as built (physics/lane_stepper.py: ``--lanes`` lanes, a
+It also models the lane stepper as built (physics/speed/lane_stepper.py: ``--lanes`` lanes, a
 lane taking the next body as soon as its own is done, a call over when all are): the
 share of busy lane-rounds with the bodies in their order, in the order of the steps they
 took in the previous call (most first), in the order the stepper claims them
@@ -26,8 +26,8 @@ import gymnasium as gym
 import numpy as np
 
 import contractile_gym  # noqa: F401  (registers the envs)
-from contractile_gym.physics import layout
-from contractile_gym.physics.work_queue import claim_order
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.speed.work_queue import claim_order
 
 
 def per_body_steps(env_id: str, num_envs: int, steps: int,

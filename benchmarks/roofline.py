@@ -7,7 +7,7 @@ zmm / ymm registers and packed vs scalar double instructions.  Then times the st
 the Fig. 9 crawler (N = 1) and prints ns per integrator step and the static flops per step
 (4 right-hand sides, one energy, one contact Jacobian, the stepper's own arithmetic) over
 that time, against a core's peak (``--ghz``, 2 FMA units: 4 flops / cycle scalar,
-32 with AVX-512).  The same for the lane kernels (physics/lanes.py, lane_algebra.py,
+32 with AVX-512).  The same for the lane kernels (physics/speed/lanes.py, lane_algebra.py,
 lane_jacobian.py), and the stepper in lanes against the threaded scalar one on
 ``--lane-bodies`` Fig. 9 crawlers (phases spread): ns per lane-step (an integrator step
 of one body), same run.
@@ -34,17 +34,13 @@ from numba import njit  # noqa: E402
 from numba.core.caching import NullCache  # noqa: E402
 
 from contractile_gym import paper  # noqa: E402
-from contractile_gym.physics import (  # noqa: E402
-    integrator,
-    lane_algebra,
-    lane_jacobian,
-    lanes,
-    layout,
-)
 from contractile_gym.physics.batch import BodyBatch  # noqa: E402
-from contractile_gym.physics.dynamics import evaluate  # noqa: E402
-from contractile_gym.physics.jacobian import contact_jacobian  # noqa: E402
-from contractile_gym.physics.observation import stored_energy  # noqa: E402
+from contractile_gym.physics.model import layout  # noqa: E402
+from contractile_gym.physics.model.dynamics import evaluate  # noqa: E402
+from contractile_gym.physics.model.observation import stored_energy  # noqa: E402
+from contractile_gym.physics.solver import integrator  # noqa: E402
+from contractile_gym.physics.solver.jacobian import contact_jacobian  # noqa: E402
+from contractile_gym.physics.speed import lane_algebra, lane_jacobian, lanes  # noqa: E402
 
 FP_OPS = ("fadd", "fsub", "fmul", "fdiv")
 CALLS = ("sqrt", "pow", "sin", "cos", "log", "exp")

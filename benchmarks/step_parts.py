@@ -19,11 +19,11 @@ import numpy as np
 from numba import njit
 
 import contractile_gym  # noqa: F401  (registers the envs)
-from contractile_gym.physics import layout
-from contractile_gym.physics.contact import contact_moments
-from contractile_gym.physics.dynamics import body_matrices, evaluate
-from contractile_gym.physics.jacobian import contact_jacobian
-from contractile_gym.physics.observation import stored_energy
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.contact import contact_moments
+from contractile_gym.physics.model.dynamics import body_matrices, evaluate
+from contractile_gym.physics.model.observation import stored_energy
+from contractile_gym.physics.solver.jacobian import contact_jacobian
 
 # each loop nudges x by 1e-12 m so that no call can be hoisted out of it
 

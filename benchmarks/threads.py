@@ -17,7 +17,7 @@ Set-ups (environment variables of the cell's process):
 * ``omp-passive``: the same with ``OMP_WAIT_POLICY=passive`` (they sleep at once);
 * ``workqueue``: numba's own thread pool, whose threads sleep on a condition variable.
 * ``governed``: no variable set, what ``import contractile_gym`` gives: numba's default
-  layer (omp here) with the thread governor (``physics/thread_governor.py``): "2
+  layer (omp here) with the thread governor (``physics/speed/thread_governor.py``): "2
   threads" there means up to 2, one when that is faster.
 
 The first three hold the thread count fixed (``CONTRACTILE_GYM_ADAPTIVE_THREADS=0``).

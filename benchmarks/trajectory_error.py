@@ -18,9 +18,9 @@ import gymnasium as gym
 import numpy as np
 
 import contractile_gym  # noqa: F401  (registers the envs)
-from contractile_gym.physics import layout
 from contractile_gym.physics.batch import BodyBatch
-from contractile_gym.physics.observation import stored_energy
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.observation import stored_energy
 
 REFERENCE_TOL = 1e-9
 

@@ -23,12 +23,14 @@ from typing import Any
 import numpy as np
 import yaml
 
-from contractile_gym.physics import checks, limits, shapes
-from contractile_gym.physics.actuation import rate_between
+from contractile_gym import checks
+from contractile_gym.checks import ParameterError, show
+from contractile_gym.physics import start_check
 from contractile_gym.physics.batch import DEFAULT_MAX_STEPS, DEFAULT_TOL
-from contractile_gym.physics.checks import ParameterError, show
-from contractile_gym.physics.params import BodyModel, Contact, Drive, Material, Support
-from contractile_gym.physics.state import initial_state
+from contractile_gym.physics.model import limits, shapes
+from contractile_gym.physics.model.actuation import rate_between
+from contractile_gym.physics.model.params import BodyModel, Contact, Drive, Material, Support
+from contractile_gym.physics.model.state import initial_state
 
 __all__ = [
     "ConfigError",
@@ -54,7 +56,7 @@ ConfigError = ParameterError
 
 @dataclass(frozen=True)
 class InitialConditions:
-    """Keyword arguments of :func:`contractile_gym.physics.state.initial_state`."""
+    """Keyword arguments of :func:`contractile_gym.physics.model.state.initial_state`."""
 
     position: tuple[float, float] = (0.0, 0.0)
     clearance: float | None = None
@@ -562,7 +564,7 @@ def _initial(raw: Any, model: BodyModel) -> tuple[dict, InitialConditions, np.nd
         where = ("initial:" if values["clearance"] is None else
                  f"initial.clearance {values['clearance']:g} m:")
         raise _reraise(err, {"initial state:": where}) from None
-    limits.check_start(model, state0)
+    start_check.check_start(model, state0)
     data = {k: list(v) if isinstance(v, tuple) else v for k, v in values.items()
             if k != "relaxed_shape" or not (model.material.rigid or prescribed)}
     return data, conditions, state0

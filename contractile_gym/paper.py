@@ -24,12 +24,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from contractile_gym.physics import layout
-from contractile_gym.physics.actuation import rate_between
-from contractile_gym.physics.drives import prescribed_contraction
-from contractile_gym.physics.params import BodyModel, Contact, Drive, Material
-from contractile_gym.physics.shapes import disk, square
-from contractile_gym.physics.state import initial_state
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.actuation import rate_between
+from contractile_gym.physics.model.drives import prescribed_contraction
+from contractile_gym.physics.model.params import BodyModel, Contact, Drive, Material
+from contractile_gym.physics.model.shapes import disk, square
+from contractile_gym.physics.model.state import initial_state
 
 D0 = 0.002  # m, the paper's contact length
 FIG9_FRICTION_AT_D0 = 1.6e10  # Pa s/m, beta_f / d0^6 of Figs. 4 and 9

@@ -22,8 +22,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from contractile_gym.physics import layout, shapes
-from contractile_gym.physics.params import BodyModel
+from contractile_gym.physics.model import layout, shapes
+from contractile_gym.physics.model.params import BodyModel
 from contractile_gym.simulate import Trajectory
 
 __all__ = [

@@ -16,14 +16,14 @@ from pathlib import Path
 import numpy as np
 
 from contractile_gym.config import RunConfig, load_config
-from contractile_gym.physics import layout
 from contractile_gym.physics.batch import (
     STATUS_MESSAGES,
     BodyBatch,
     IntegrationError,
     named_columns,
 )
-from contractile_gym.physics.params import BodyModel
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.params import BodyModel
 
 __all__ = ["Trajectory", "simulate"]
 
@@ -49,7 +49,7 @@ class Trajectory:
 
     It keeps what the core produced: the state rows, the observation rows
     (``BodyBatch.observe()``) and the float parameter rows of every sample (a density
-    ramp changes the latter), with the layouts of :mod:`contractile_gym.physics.layout`;
+    ramp changes the latter), with the layouts of :mod:`contractile_gym.physics.model.layout`;
     the named arrays (``p0``, ``P``, ``energy_kinetic``, ``contact_force``, ...) are views
     of those rows.  Energies are J/m; ``dissipated`` and ``external_work`` are integrals
     since t = 0 (the density ramp's energy jumps are booked as external work); ``power``

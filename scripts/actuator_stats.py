@@ -1,7 +1,7 @@
 """Distribution of the reactive couple |Q| and the actuator power in ContractileCrawl-v0
 (contraction mode), under random actions and under the paper's Fig. 9 gait.
 
-Used to choose defaults for the actuator bounds of physics/actuation.py: apply_commands.
+Used to choose defaults for the actuator bounds of physics/model/actuation.py: apply_commands.
 Each control interval is stepped as EnvCore.step does (no bound), and three values are
 recorded per interval: |Q|_F and the power vol Q . X at the start of the interval (what the
 bounds act on) and the largest |Q|_F and |power| at sub-samples inside the interval.
@@ -19,7 +19,7 @@ import numpy as np
 
 import contractile_gym  # noqa: F401  (registers the environments)
 from contractile_gym.paper import Fig9Gait
-from contractile_gym.physics import actuation, layout
+from contractile_gym.physics.model import actuation, layout
 
 PCTS = (50, 90, 99, 100)
 SUBSAMPLES = 4  # observation points inside an interval for the in-interval maxima

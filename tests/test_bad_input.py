@@ -23,11 +23,11 @@ from gymnasium.error import ResetNeeded
 
 import contractile_gym  # noqa: F401  (registers the envs)
 from contractile_gym import config as config_module
+from contractile_gym.checks import ParameterError
 from contractile_gym.config import ConfigError, load_config
 from contractile_gym.envs.env_config import EnvConfig
 from contractile_gym.envs.registry import get_task
-from contractile_gym.physics import layout, limits
-from contractile_gym.physics.checks import ParameterError
+from contractile_gym.physics.model import layout, limits
 from contractile_gym.simulate import simulate
 
 CRAWL, JUMP = "ContractileCrawl-v0", "ContractileJump-v0"

@@ -9,8 +9,8 @@ import pytest
 
 from contractile_gym.cli import main
 from contractile_gym.config import ConfigError, load_config
-from contractile_gym.physics import layout
 from contractile_gym.physics.batch import IntegrationError
+from contractile_gym.physics.model import layout
 from contractile_gym.simulate import Trajectory, simulate
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "configs" / "examples"

@@ -17,7 +17,7 @@ import pytest
 
 from contractile_gym.cli import main
 from contractile_gym.config import ConfigError, load_config
-from contractile_gym.physics import layout
+from contractile_gym.physics.model import layout
 from contractile_gym.plots import (
     material_points,
     overview,

@@ -10,7 +10,7 @@ from contractile_gym.envs.registry import register_task
 from contractile_gym.envs.single import ContractileEnv
 from contractile_gym.envs.task import Task, TaskKeyword
 from contractile_gym.envs.vector import ContractileVectorEnv
-from contractile_gym.physics import layout
+from contractile_gym.physics.model import layout
 
 CLIMB_WEIGHT, HOLD_REWARD, DETACH_DISTANCE = 0, 1, 2  # the reward's params row
 R_CLIMB, ADHESION = 0, 1  # the task's terms
@@ -37,7 +37,7 @@ def climb_reward(terms, active, params, task_state, task_terms, obs, terminated)
 
 
 def _distance(value, name: str) -> float:
-    from contractile_gym.physics import checks
+    from contractile_gym import checks
 
     return checks.number(value, name, gt=0.0, le=10.0)
 

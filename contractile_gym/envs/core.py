@@ -1,7 +1,7 @@
 """The arithmetic every environment shares: N bodies of one task stepped together.
 
 :class:`EnvCore` holds the :class:`~contractile_gym.physics.batch.BodyBatch` of an env's
-bodies and turns actions into drives (:mod:`contractile_gym.physics.actuation`), advances
+bodies and turns actions into drives (:mod:`contractile_gym.physics.model.actuation`), advances
 the batch, and computes observations, step terms and the task's reward.  The single
 environment is a core of one body, the native vector environment a core of N, so both
 run the same arithmetic (bit for bit).
@@ -17,10 +17,11 @@ import numpy as np
 from contractile_gym.envs.env_config import EnvConfig
 from contractile_gym.envs.features import features
 from contractile_gym.envs.randomize import Randomizer
-from contractile_gym.physics import actuation, compile_ahead, layout
 from contractile_gym.physics.batch import STATUS_MESSAGES, BodyBatch
+from contractile_gym.physics.model import actuation, layout
+from contractile_gym.physics.model.state import initial_state
 from contractile_gym.physics.rest import rest_state
-from contractile_gym.physics.state import initial_state
+from contractile_gym.physics.speed import compile_ahead
 
 # info keys every task reports -> their step-terms column (the first NT_INFO, in order, so
 # one slice gives them all)
@@ -170,7 +171,7 @@ class EnvCore:
         self.rows = np.zeros((self.n, layout.NO))
         self.rest_clearances = np.zeros(self.n)
         # settled on a level support; on a cold numba cache the settling waits for the
-        # stepper to compile (physics/compile_ahead.py): the step's kernels compile meanwhile
+        # stepper to compile (physics/speed/compile_ahead.py): the step's kernels compile meanwhile
         with compile_ahead.meanwhile(self._compile_step_kernels):
             self.rest = rest_state(config.rest_model)
         self.batch.state[:] = self.rest

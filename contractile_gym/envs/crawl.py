@@ -7,11 +7,12 @@ from typing import Any
 
 from numba import njit
 
+from contractile_gym import checks
 from contractile_gym.envs.registry import register_task
 from contractile_gym.envs.single import ContractileEnv
 from contractile_gym.envs.task import Task, TaskKeyword
 from contractile_gym.envs.vector import ContractileVectorEnv
-from contractile_gym.physics import checks, layout
+from contractile_gym.physics.model import layout
 
 FORWARD_WEIGHT, DIRECTION = 0, 1  # the reward's params row
 R_FORWARD = 0  # the task's terms

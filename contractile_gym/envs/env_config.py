@@ -20,12 +20,13 @@ from typing import Any
 
 import numpy as np
 
+from contractile_gym import checks
 from contractile_gym.config import RunConfig, parse_body, parse_contact, read_yaml
 from contractile_gym.envs.randomize import Range, check_ranges, parse_ranges
 from contractile_gym.envs.task import Task
-from contractile_gym.physics import checks, limits
 from contractile_gym.physics.batch import DEFAULT_TOL
-from contractile_gym.physics.params import BodyModel, Drive, Support
+from contractile_gym.physics.model import limits
+from contractile_gym.physics.model.params import BodyModel, Drive, Support
 
 # The environments' standard body: Fig. 6/9's soft disk (1 m, rho 400, c1 6e4 Pa,
 # mu 100 Pa s) on a floor with the paper's repulsion (nu_r 8, calibrated so a flat face

@@ -2,7 +2,7 @@
 
 Works on whole batches (a leading body axis), so the single environment (one body) and
 the native vector environment (N bodies) run exactly the same arithmetic.  It reads the
-core's public rows (:mod:`contractile_gym.physics.layout`: state, observation rows) and
+core's public rows (:mod:`contractile_gym.physics.model.layout`: state, observation rows) and
 fills the step terms ``T_*``; the task's own reward kernel completes ``T_REWARD``.
 """
 
@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from contractile_gym.physics import actuation, layout
+from contractile_gym.physics.model import actuation, layout
 
 # observation bounds (finite, generous): values beyond are clipped (documented)
 BOUND_POSITION = 1.0e4  # x (m)

@@ -10,7 +10,7 @@ from contractile_gym.envs.registry import register_task
 from contractile_gym.envs.single import ContractileEnv
 from contractile_gym.envs.task import Task, TaskKeyword
 from contractile_gym.envs.vector import ContractileVectorEnv
-from contractile_gym.physics import layout
+from contractile_gym.physics.model import layout
 
 HEIGHT_WEIGHT, RISE_WEIGHT = 0, 1  # the reward's params row
 HEIGHT, R_HEIGHT, R_RISE = 0, 1, 2  # the task's terms

@@ -20,9 +20,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from contractile_gym.physics import checks, layout
-from contractile_gym.physics.observation import observe_serial
-from contractile_gym.physics.params import BodyModel
+from contractile_gym import checks
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.observation import observe_serial
+from contractile_gym.physics.model.params import BodyModel
 from contractile_gym.physics.rest import settle
 
 UNIFORM, LOG, INTEGER = "uniform", "log-uniform", "integer"

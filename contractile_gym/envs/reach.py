@@ -9,11 +9,12 @@ from typing import Any
 import numpy as np
 from numba import njit
 
+from contractile_gym import checks
 from contractile_gym.envs.registry import register_task
 from contractile_gym.envs.single import ContractileEnv
 from contractile_gym.envs.task import Task, TaskKeyword
 from contractile_gym.envs.vector import ContractileVectorEnv
-from contractile_gym.physics import checks, layout
+from contractile_gym.physics.model import layout
 
 # the reward's params row (the order of the keywords)
 APPROACH_WEIGHT, REST_REWARD, REST_RADIUS, TARGET_MIN, TARGET_MAX = range(5)

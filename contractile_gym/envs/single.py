@@ -10,6 +10,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
+from contractile_gym import checks
 from contractile_gym.envs.core import (
     EnvCore,
     check_actions,
@@ -21,9 +22,9 @@ from contractile_gym.envs.core import (
 from contractile_gym.envs.env_config import EnvConfig
 from contractile_gym.envs.features import observation_bounds
 from contractile_gym.envs.task import Task
-from contractile_gym.physics import checks, layout
 from contractile_gym.physics.batch import BodyBatch, compile_ahead_for
-from contractile_gym.physics.params import BodyModel
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.params import BodyModel
 
 
 class ContractileEnv(gym.Env):

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from contractile_gym.physics import checks
+from contractile_gym import checks
 
 
 def nonnegative(value: Any, name: str) -> float:

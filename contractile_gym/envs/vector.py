@@ -32,6 +32,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from contractile_gym import checks
 from contractile_gym.envs.core import (
     EnvCore,
     check_actions,
@@ -42,8 +43,8 @@ from contractile_gym.envs.core import (
 from contractile_gym.envs.env_config import EnvConfig
 from contractile_gym.envs.features import observation_bounds
 from contractile_gym.envs.task import Task
-from contractile_gym.physics import checks, layout
 from contractile_gym.physics.batch import compile_ahead_for
+from contractile_gym.physics.model import layout
 
 TRACE_LENGTH = 500  # centre positions kept per sub-environment for rendering
 

@@ -15,20 +15,20 @@ from collections.abc import Iterator, Sequence
 import numba
 import numpy as np
 
-from contractile_gym.physics import compile_ahead, layout
-from contractile_gym.physics.integrator import (
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.observation import observe_parallel, observe_serial
+from contractile_gym.physics.model.params import BodyModel
+from contractile_gym.physics.solver.integrator import (
     COUNT_ACCEPTED,
     COUNT_REJECTED,
     N_COUNTERS,
     SMOOTH_FORCE,
-    advance_parallel,
-    advance_serial,
 )
-from contractile_gym.physics.lane_stepper import LANES, advance_lanes, lanes_fit
-from contractile_gym.physics.observation import observe_parallel, observe_serial
-from contractile_gym.physics.params import BodyModel
-from contractile_gym.physics.thread_governor import ThreadGovernor
-from contractile_gym.physics.work_queue import claim_order
+from contractile_gym.physics.speed import compile_ahead
+from contractile_gym.physics.speed.lane_stepper import LANES, advance_lanes, lanes_fit
+from contractile_gym.physics.speed.scalar_rows import advance_parallel, advance_serial
+from contractile_gym.physics.speed.thread_governor import ThreadGovernor
+from contractile_gym.physics.speed.work_queue import claim_order
 
 # env episodes at 1e-3: energy residual within ~1e-3 of the mechanical energy for any action
 # pattern (benchmarks/energy_audit.py); use 1e-4..1e-6 for physics

@@ -7,11 +7,11 @@ import math
 
 import numpy as np
 
-from contractile_gym.physics import layout
+from contractile_gym.checks import ParameterError
 from contractile_gym.physics.batch import BodyBatch
-from contractile_gym.physics.checks import ParameterError
-from contractile_gym.physics.params import BodyModel, Drive
-from contractile_gym.physics.state import initial_state
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.params import BodyModel, Drive
+from contractile_gym.physics.model.state import initial_state
 
 SETTLE_SECONDS = 1.5  # settling is advanced in chunks of this length
 SETTLE_MAX_SECONDS = 60.0  # budget: a body not at rest by then is refused

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from contractile_gym.physics import layout
-from contractile_gym.physics.params import BodyModel
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.params import BodyModel
 
 
 @dataclass

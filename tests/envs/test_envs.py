@@ -22,7 +22,7 @@ from contractile_gym.envs.crawl import CRAWL, CrawlEnv
 from contractile_gym.envs.env_config import EnvConfig
 from contractile_gym.envs.jump import JUMP
 from contractile_gym.paper import Fig8Couple, Fig9Gait
-from contractile_gym.physics import layout
+from contractile_gym.physics.model import layout
 
 IDS = ["ContractileCrawl-v0", "ContractileJump-v0"]
 MODES = ["contraction", "couple"]

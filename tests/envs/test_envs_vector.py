@@ -16,8 +16,8 @@ import contractile_gym  # noqa: F401
 from contractile_gym.envs.crawl import CrawlVectorEnv
 from contractile_gym.envs.jump import JumpVectorEnv
 from contractile_gym.envs.sb3 import ContractileSB3VecEnv
-from contractile_gym.physics import layout
 from contractile_gym.physics.batch import LANES_MIN_PER_THREAD
+from contractile_gym.physics.model import layout
 
 IDS = ["ContractileCrawl-v0", "ContractileJump-v0"]
 

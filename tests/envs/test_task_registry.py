@@ -11,7 +11,7 @@ from numba import njit
 import contractile_gym  # noqa: F401
 from contractile_gym.envs import ContractileEnv, ContractileVectorEnv, Task, TaskKeyword
 from contractile_gym.envs.registry import TASKS, get_task, register_task
-from contractile_gym.physics import layout
+from contractile_gym.physics.model import layout
 
 # --- the whole toy task: reward the centre's upward speed ------------------------------
 

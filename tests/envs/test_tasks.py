@@ -14,7 +14,7 @@ from contractile_gym.agents import baselines
 import contractile_gym  # noqa: F401
 from contractile_gym.envs.env_config import incline_gravity
 from contractile_gym.envs.registry import TASKS
-from contractile_gym.physics import layout
+from contractile_gym.physics.model import layout
 
 CLIMB, REACH, CRAWL = "ContractileClimb-v0", "ContractileReach-v0", "ContractileCrawl-v0"
 NEW = [CLIMB, REACH]

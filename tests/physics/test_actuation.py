@@ -1,4 +1,4 @@
-"""Actuation (physics/actuation.py) and the closed-form logarithm it uses."""
+"""Actuation (physics/model/actuation.py) and the closed-form logarithm it uses."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import pytest
 from scipy.linalg import expm
 
 from contractile_gym.paper import Fig9Gait
-from contractile_gym.physics import actuation, layout
-from contractile_gym.physics.linalg2 import log_unimodular
+from contractile_gym.physics.model import actuation, layout
+from contractile_gym.physics.model.linalg2 import log_unimodular
 
 
 @pytest.mark.parametrize("size", [1e-7, 1e-3, 0.3, 1.5, 3.0])

@@ -1,4 +1,4 @@
-"""Actuator bounds of the contraction mode (physics/actuation.py: apply_commands).
+"""Actuator bounds of the contraction mode (physics/model/actuation.py: apply_commands).
 
 A bound on the reactive couple |Q|_F or on the actuator power |vol Q . X| at the start of
 the control interval scales the commanded rate by the largest s in [0, 1] that meets it.
@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 from contractile_gym.paper import fig9_crawler
-from contractile_gym.physics import actuation, layout
 from contractile_gym.physics.batch import BodyBatch
-from contractile_gym.physics.params import Drive
+from contractile_gym.physics.model import actuation, layout
+from contractile_gym.physics.model.params import Drive
 
 DT = 0.02
 MAX_RATE = 2.0

@@ -14,13 +14,14 @@ import numpy as np
 import pytest
 
 from contractile_gym.paper import D0, FIG9_FRICTION_AT_D0
-from contractile_gym.physics import jacobian, layout
 from contractile_gym.physics.batch import BodyBatch
-from contractile_gym.physics.contact import boundary_moments, support_frame
-from contractile_gym.physics.kinematics import matrix_of
-from contractile_gym.physics.params import BodyModel, Contact, Drive, Material, Support
-from contractile_gym.physics.shapes import calibrated_alpha_r, disk, square
-from contractile_gym.physics.state import initial_state
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.contact import boundary_moments, support_frame
+from contractile_gym.physics.model.kinematics import matrix_of
+from contractile_gym.physics.model.params import BodyModel, Contact, Drive, Material, Support
+from contractile_gym.physics.model.shapes import calibrated_alpha_r, disk, square
+from contractile_gym.physics.model.state import initial_state
+from contractile_gym.physics.solver import jacobian
 
 RHO = 400.0  # Fig. 6/9's soft body
 ALPHA_R = calibrated_alpha_r(RHO, 1.0, 9.81, D0, 8)

@@ -1,4 +1,4 @@
-"""Borrowed array views (physics/borrow.py): same memory, no owner, no leaks."""
+"""Borrowed array views (physics/solver/borrow.py): same memory, no owner, no leaks."""
 
 import numpy as np
 import pytest
@@ -8,7 +8,7 @@ from numba.core.runtime import _nrt_python, rtsys
 
 from contractile_gym import paper
 from contractile_gym.physics.batch import BodyBatch
-from contractile_gym.physics.borrow import borrowed
+from contractile_gym.physics.solver.borrow import borrowed
 
 
 @njit(cache=False)
@@ -78,7 +78,8 @@ def test_the_stepper_frees_what_it_allocates():
 
 def test_the_stepper_refuses_scratch_too_short_for_it():
     """advance_body writes its scratch without bounds checks: a short one is bad input."""
-    from contractile_gym.physics import integrator, layout
+    from contractile_gym.physics.model import layout
+    from contractile_gym.physics.solver import integrator
 
     model, y0 = paper.fig9_crawler()
     prm, iprm, verts, drv = model.pack()

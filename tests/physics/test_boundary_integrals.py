@@ -1,4 +1,4 @@
-"""Tests for contractile_gym.physics.boundary_integrals (exact d^-k moments).
+"""Tests for contractile_gym.physics.model.boundary_integrals (exact d^-k moments).
 
 References are adaptive quadratures (scipy.integrate.quad at epsrel=1e-13 with break points at
 the peak, and mpmath.quad at 30 digits for the most sharply peaked cases).  The asserted bound
@@ -22,7 +22,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import integrate
 
-from contractile_gym.physics.boundary_integrals import circle_moments, edge_moments
+from contractile_gym.physics.model.boundary_integrals import circle_moments, edge_moments
 
 KS = [1, 2, 3, 4, 6, 8, 9, 12]
 RTOL = 1e-10
@@ -293,7 +293,7 @@ def test_circle_moments_of_a_circle_infinitely_far_return():
     import subprocess
     import sys
 
-    code = ("import math; from contractile_gym.physics.boundary_integrals import "
+    code = ("import math; from contractile_gym.physics.model.boundary_integrals import "
             "circle_moments; print(circle_moments(math.inf, 0.5, 8))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120, check=True)

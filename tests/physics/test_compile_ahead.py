@@ -1,4 +1,4 @@
-"""The compile-ahead helper (physics/compile_ahead.py): when it starts, what it reports,
+"""The compile-ahead helper (physics/speed/compile_ahead.py): when it starts, what it reports,
 and that a cold first env loads the stepper it compiled, with the same results."""
 
 import json
@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 import contractile_gym  # noqa: F401  (registers the envs)
-from contractile_gym.physics import batch, compile_ahead, compile_helper
+from contractile_gym.physics import batch
+from contractile_gym.physics.speed import compile_ahead, compile_helper
 from contractile_gym.threads import available_cores
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -79,9 +80,9 @@ import gymnasium as gym
 import contractile_gym
 from contractile_gym.envs.crawl import crawl_reward
 from contractile_gym.envs.features import features
-from contractile_gym.physics import compile_ahead
-from contractile_gym.physics.actuation import apply_commands
-from contractile_gym.physics.integrator import advance_serial
+from contractile_gym.physics.speed import compile_ahead
+from contractile_gym.physics.model.actuation import apply_commands
+from contractile_gym.physics.speed.scalar_rows import advance_serial
 step_kernels = (apply_commands, features, crawl_reward)
 waits, real_wait = [], compile_ahead.wait
 def wait(name, warm=None):  # what the step's kernels are when each wait returns

@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 from scipy.integrate import IntegrationWarning, quad
 
-from contractile_gym.physics.contact import contact_wrench
-from contractile_gym.physics.kinematics import matrix_of
-from contractile_gym.physics.params import BodyModel, Contact, Material
-from contractile_gym.physics.shapes import disk, square
+from contractile_gym.physics.model.contact import contact_wrench
+from contractile_gym.physics.model.kinematics import matrix_of
+from contractile_gym.physics.model.params import BodyModel, Contact, Material
+from contractile_gym.physics.model.shapes import disk, square
 
 D0 = 0.002
 CONTACT = Contact(d0=D0, nu_r=8, alpha_r=2.5e-18, beta_r=1e-18, beta_a=3e-15, nu_a=6,

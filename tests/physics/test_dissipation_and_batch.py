@@ -10,12 +10,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from contractile_gym.paper import fig4_friction_disk, fig9_crawler, soft_couple_disk
-from contractile_gym.physics import layout
 from contractile_gym.physics.batch import BodyBatch, IntegrationError
-from contractile_gym.physics.contact import contact_wrench
-from contractile_gym.physics.kinematics import matrix_of
-from contractile_gym.physics.params import BodyModel, Contact, Drive, Material
-from contractile_gym.physics.shapes import disk, square
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.contact import contact_wrench
+from contractile_gym.physics.model.kinematics import matrix_of
+from contractile_gym.physics.model.params import BodyModel, Contact, Drive, Material
+from contractile_gym.physics.model.shapes import disk, square
 
 finite = st.floats(-10, 10, allow_nan=False)
 
@@ -74,7 +74,7 @@ def _run(model, state, t_end, tol):
 @pytest.mark.parametrize("case", [fig4_friction_disk, soft_couple_disk])
 def test_halving_tolerance_changes_trajectory_less_than_error_estimate(case):
     """The stated global error bound (integrator.global_error_estimate) holds."""
-    from contractile_gym.physics.integrator import global_error_estimate
+    from contractile_gym.physics.solver.integrator import global_error_estimate
 
     model, state = case()
     tol = 1e-6

@@ -1,7 +1,7 @@
 """Energy audit: the balance residual of env episodes, and the step control that holds it.
 
 r = Delta(K + U + Phi + W) - Delta W_act + Delta D against the mechanical energy scale
-(contractile_gym.physics.energy_balance).  Bounds (the audit's, benchmarks/energy_audit.py):
+(contractile_gym.physics.model.energy_balance).  Bounds (the audit's, benchmarks/energy_audit.py):
 r / scale <= 1e-3 (no pattern creates energy) and |r| / scale <= 1e-2.
 """
 
@@ -17,10 +17,10 @@ import numpy as np
 import pytest
 
 import contractile_gym  # noqa: F401  (registers the envs)
-from contractile_gym.physics import layout
 from contractile_gym.physics.batch import BodyBatch
-from contractile_gym.physics.energy_balance import balance, energy_scale, muv_dissipation
-from contractile_gym.physics.integrator import (
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.energy_balance import balance, energy_scale, muv_dissipation
+from contractile_gym.physics.solver.integrator import (
     COUNT_ACCEPTED,
     COUNT_ENERGY_LIMITED,
     COUNT_ENERGY_REJECTED,

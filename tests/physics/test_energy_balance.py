@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from contractile_gym.paper import fig4_friction_disk, fig9_crawler, soft_couple_disk
-from contractile_gym.physics import layout
 from contractile_gym.physics.batch import BodyBatch
+from contractile_gym.physics.model import layout
 
 
 def run_balance(model, state, t_end, tol, dt=0.01):
@@ -53,9 +53,9 @@ def test_energy_bound_per_step_grows_as_sqrt_h_with_the_stated_values():
     0.33 W x h at h = 0.25 ms and 1.7 W x h at 10 us (its docstring, benchmarks/README)."""
     import math
 
-    from contractile_gym.physics.integrator import energy_step_tolerance
-    from contractile_gym.physics.params import BodyModel, Contact, Material
-    from contractile_gym.physics.shapes import disk
+    from contractile_gym.physics.model.params import BodyModel, Contact, Material
+    from contractile_gym.physics.model.shapes import disk
+    from contractile_gym.physics.solver.integrator import energy_step_tolerance
 
     # the envs' disk: R = 0.5 m, 400 kg/m^3 (m = 314 kg/m), d0 = 2 mm, g = 9.81
     model = BodyModel(shape=disk(1.0), material=Material(density=400, c1=6e4, mu=100.0),

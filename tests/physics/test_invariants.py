@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 
 from contractile_gym.paper import D0, resting_square, soft_couple_disk
-from contractile_gym.physics import layout
 from contractile_gym.physics.batch import BodyBatch
-from contractile_gym.physics.contact import boundary_moments
-from contractile_gym.physics.params import BodyModel, Contact, Material, Support
-from contractile_gym.physics.shapes import disk, square
-from contractile_gym.physics.state import initial_state, nearest_distance
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.contact import boundary_moments
+from contractile_gym.physics.model.params import BodyModel, Contact, Material, Support
+from contractile_gym.physics.model.shapes import disk, square
+from contractile_gym.physics.model.state import initial_state, nearest_distance
 
 
 def sample(batch, t_end, dt, column):

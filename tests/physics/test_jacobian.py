@@ -1,4 +1,4 @@
-"""The implicit stepper's Jacobian (physics/jacobian.py) against finite differences.
+"""The implicit stepper's Jacobian (physics/solver/jacobian.py) against finite differences.
 
 The contact part is compared with central differences of the full right-hand side
 minus those of the contact-free one; the smooth part with central differences of the
@@ -16,14 +16,14 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from contractile_gym.physics import layout
-from contractile_gym.physics.boundary_integrals import circle_moments, circle_moments3
-from contractile_gym.physics.contact import contact_moments
-from contractile_gym.physics.dynamics import body_matrices, rhs
-from contractile_gym.physics.jacobian import contact_free, contact_jacobian, smooth_jacobian
-from contractile_gym.physics.params import BodyModel, Contact, Material, Support
-from contractile_gym.physics.shapes import disk, square
-from contractile_gym.physics.state import initial_state
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.boundary_integrals import circle_moments, circle_moments3
+from contractile_gym.physics.model.contact import contact_moments
+from contractile_gym.physics.model.dynamics import body_matrices, rhs
+from contractile_gym.physics.model.params import BodyModel, Contact, Material, Support
+from contractile_gym.physics.model.shapes import disk, square
+from contractile_gym.physics.model.state import initial_state
+from contractile_gym.physics.solver.jacobian import contact_free, contact_jacobian, smooth_jacobian
 
 D0 = 0.002
 CONTACT_FIELDS = (layout.P_ALPHA_R, layout.P_BETA_R, layout.P_BETA_A, layout.P_BETA_D,
@@ -187,7 +187,7 @@ def test_smooth_jacobian_matches_finite_differences(name):
 def test_contact_weight_bounds_what_the_contact_part_adds_to_the_step_matrix(name, lift):
     """The stepper drops the contact part where contact_weight says it is negligible, so
     the estimate must not fall below the part's true row sums (from contact to flight)."""
-    from contractile_gym.physics.integrator import contact_weight, matrix_weight
+    from contractile_gym.physics.solver.integrator import contact_weight, matrix_weight
 
     model, y = _case(name)
     y = y.copy()

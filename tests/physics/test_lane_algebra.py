@@ -5,8 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from contractile_gym.physics import integrator, lane_algebra, layout
-from contractile_gym.physics.lane_algebra import (
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.solver import integrator
+from contractile_gym.physics.speed import lane_algebra
+from contractile_gym.physics.speed.lane_algebra import (
     N_STEP_ROWS,
     NDOF,
     S_ADM,
@@ -30,7 +32,7 @@ from contractile_gym.physics.lane_algebra import (
     stage_increment_lanes,
     stage_value_lanes,
 )
-from contractile_gym.physics.lanes import LANES, R_MOM, R_T, R_Y, R_YDOT
+from contractile_gym.physics.speed.lanes import LANES, R_MOM, R_T, R_Y, R_YDOT
 
 NY = layout.NY
 

@@ -1,4 +1,4 @@
-"""The contact Jacobian in lanes (physics/lane_jacobian.py) against contact_jacobian,
+"""The contact Jacobian in lanes (physics/speed/lane_jacobian.py) against contact_jacobian,
 bit for bit."""
 
 from __future__ import annotations
@@ -7,14 +7,14 @@ import numpy as np
 import pytest
 from numba import njit
 
-from contractile_gym.physics import layout
-from contractile_gym.physics.contact import contact_moments
-from contractile_gym.physics.dynamics import body_matrices
-from contractile_gym.physics.integrator import sum_of_parts, zero_jacobian
-from contractile_gym.physics.jacobian import contact_jacobian
-from contractile_gym.physics.kinematics import matrix_of
-from contractile_gym.physics.lane_algebra import S_JAC, S_Y0
-from contractile_gym.physics.lane_jacobian import (
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.contact import contact_moments
+from contractile_gym.physics.model.dynamics import body_matrices
+from contractile_gym.physics.model.kinematics import matrix_of
+from contractile_gym.physics.solver.integrator import sum_of_parts, zero_jacobian
+from contractile_gym.physics.solver.jacobian import contact_jacobian
+from contractile_gym.physics.speed.lane_algebra import S_JAC, S_Y0
+from contractile_gym.physics.speed.lane_jacobian import (
     J_MOM0,
     J_NEAR,
     J_NO_CONTACT,
@@ -26,7 +26,7 @@ from contractile_gym.physics.lane_jacobian import (
     assemble_jacobian_lanes,
     contact_jacobian_lanes,
 )
-from contractile_gym.physics.lanes import LANES, NM, R_P
+from contractile_gym.physics.speed.lanes import LANES, NM, R_P
 from tests.physics.test_lanes import DRIVES, _bodies, moments_of, store_moments
 
 NDOF = 5

@@ -1,4 +1,4 @@
-"""The stepper in lanes (physics/lane_stepper.py) against the scalar stepper, bit for bit.
+"""The stepper in lanes (physics/speed/lane_stepper.py) against the scalar stepper, bit for bit.
 
 Each body of a batch stepped in lanes must end with the state, clock, step size,
 counters and Jacobian age that the scalar kernel gives it: bodies that differ in their
@@ -13,12 +13,13 @@ import numpy as np
 import pytest
 
 from contractile_gym.physics import batch as batch_module
-from contractile_gym.physics import compile_ahead, layout
 from contractile_gym.physics.batch import BodyBatch, kernel_name
-from contractile_gym.physics.lane_stepper import LANES, advance_lanes, lanes_fit
-from contractile_gym.physics.params import BodyModel, Contact, Drive, Material
-from contractile_gym.physics.shapes import disk, square
-from contractile_gym.physics.state import initial_state
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.params import BodyModel, Contact, Drive, Material
+from contractile_gym.physics.model.shapes import disk, square
+from contractile_gym.physics.model.state import initial_state
+from contractile_gym.physics.speed import compile_ahead
+from contractile_gym.physics.speed.lane_stepper import LANES, advance_lanes, lanes_fit
 
 COUPLE = dict(kind="couple", qc_a=1e3, qa_a=1.5e4, omega=2 * np.pi / 0.4)
 

@@ -1,4 +1,4 @@
-"""The lane right-hand side and stored energy (physics/lanes.py) against dynamics.evaluate
+"""The lane right-hand side and stored energy (physics/speed/lanes.py) against dynamics.evaluate
 and observation.stored_energy, bit for bit.
 
 Every lane must get the very numbers the scalar evaluate gives its state: the stepper in
@@ -14,9 +14,14 @@ import numpy as np
 import pytest
 from numba import njit
 
-from contractile_gym.physics import lanes, layout
-from contractile_gym.physics.dynamics import evaluate
-from contractile_gym.physics.lanes import (
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.dynamics import evaluate
+from contractile_gym.physics.model.observation import stored_energy
+from contractile_gym.physics.model.params import BodyModel, Contact, Drive, Material
+from contractile_gym.physics.model.shapes import disk
+from contractile_gym.physics.model.state import initial_state
+from contractile_gym.physics.speed import lanes
+from contractile_gym.physics.speed.lanes import (
     LANES,
     N_ROWS,
     NM,
@@ -30,10 +35,6 @@ from contractile_gym.physics.lanes import (
     evaluate_lanes,
     stored_energy_lanes,
 )
-from contractile_gym.physics.observation import stored_energy
-from contractile_gym.physics.params import BodyModel, Contact, Drive, Material
-from contractile_gym.physics.shapes import disk
-from contractile_gym.physics.state import initial_state
 
 DRIVES = {
     "passive": Drive(),

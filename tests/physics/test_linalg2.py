@@ -1,4 +1,4 @@
-"""2x2 helpers of physics/linalg2.py: the exact exponential of a traceless matrix."""
+"""2x2 helpers of physics/model/linalg2.py: the exact exponential of a traceless matrix."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 from numba import njit
 from scipy.linalg import expm
 
-from contractile_gym.physics.linalg2 import cosh_sinh_small, expm_traceless
+from contractile_gym.physics.model.linalg2 import cosh_sinh_small, expm_traceless
 
 
 @njit(error_model="numpy")

@@ -41,9 +41,9 @@ def _fake_cache(folder: Path) -> list[Path]:
 def test_jitted_modules_and_their_imports_are_found_generically(copy):
     jitted, sources = _numba_cache.numba_sources(copy)
     names = {p.relative_to(copy).as_posix() for p in sources}
-    assert {"physics/contact.py", "physics/dynamics.py", "physics/integrator.py",
+    assert {"physics/model/contact.py", "physics/model/dynamics.py", "physics/solver/integrator.py",
             "envs/features.py"} <= {p.relative_to(copy).as_posix() for p in jitted}
-    assert "physics/layout.py" in names  # no numba, but its constants are compiled in
+    assert "physics/model/layout.py" in names  # no numba, but its constants are compiled in
     assert not names & {"cli.py", "plots.py", "envs/sb3.py", "_numba_cache.py"}
     # a new jitted module and its helper are picked up without a list to maintain
     (copy / "extra").mkdir()
@@ -108,9 +108,9 @@ RUN = """
 import numpy as np
 import contractile_gym
 from contractile_gym.physics.batch import BodyBatch
-from contractile_gym.physics.params import BodyModel, Contact, Drive, Material
-from contractile_gym.physics.shapes import disk
-from contractile_gym.physics.state import initial_state
+from contractile_gym.physics.model.params import BodyModel, Contact, Drive, Material
+from contractile_gym.physics.model.shapes import disk
+from contractile_gym.physics.model.state import initial_state
 
 assert contractile_gym.__file__.startswith({root!r}), contractile_gym.__file__
 m = BodyModel(shape=disk(1.0), material=Material(density=400, c1=6e4, mu=100, mu_v=1e3),

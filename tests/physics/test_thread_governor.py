@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from contractile_gym.paper import fig9_crawler
-from contractile_gym.physics import thread_governor
 from contractile_gym.physics.batch import BodyBatch
-from contractile_gym.physics.thread_governor import ThreadGovernor
+from contractile_gym.physics.speed import thread_governor
+from contractile_gym.physics.speed.thread_governor import ThreadGovernor
 
 
 def _drive(governor: ThreadGovernor, cost: dict[int, float], calls: int) -> list[int]:

@@ -1,9 +1,9 @@
-"""The shared counter that spreads a batch's bodies over threads (physics/work_queue.py)."""
+"""The shared counter that spreads a batch's bodies over threads (physics/speed/work_queue.py)."""
 
 import numpy as np
 from numba import njit, prange
 
-from contractile_gym.physics.work_queue import claim_next
+from contractile_gym.physics.speed.work_queue import claim_next
 
 
 @njit(parallel=True)
@@ -52,7 +52,7 @@ def test_other_counters_are_refused():
 
 
 def test_claim_body_follows_the_order_then_says_none_is_left():
-    from contractile_gym.physics.work_queue import claim_body
+    from contractile_gym.physics.speed.work_queue import claim_body
 
     @njit
     def claim_all(order):
@@ -63,8 +63,8 @@ def test_claim_body_follows_the_order_then_says_none_is_left():
 
 
 def test_claim_order_puts_the_fastest_toward_the_support_first():
-    from contractile_gym.physics import layout
-    from contractile_gym.physics.work_queue import claim_order
+    from contractile_gym.physics.model import layout
+    from contractile_gym.physics.speed.work_queue import claim_order
 
     state = np.zeros((5, layout.NY))
     prm = np.zeros((5, layout.NP))

@@ -12,11 +12,11 @@ import math
 import numpy as np
 import pytest
 
-from contractile_gym.physics import layout
 from contractile_gym.physics.batch import BodyBatch
-from contractile_gym.physics.params import BodyModel, Material, Support
-from contractile_gym.physics.shapes import square
-from contractile_gym.physics.state import initial_state
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.params import BodyModel, Material, Support
+from contractile_gym.physics.model.shapes import square
+from contractile_gym.physics.model.state import initial_state
 from contractile_gym.rendering import Renderer, Scene, scene_from_state, write_video
 from contractile_gym.rendering import renderer as R
 

@@ -9,8 +9,8 @@ import sys
 import numpy as np
 
 from contractile_gym.physics.batch import PARALLEL_MIN_BODIES, BodyBatch
-from contractile_gym.physics.params import BodyModel, Contact
-from contractile_gym.physics.state import initial_state
+from contractile_gym.physics.model.params import BodyModel, Contact
+from contractile_gym.physics.model.state import initial_state
 
 BODIES = {"advance_serial": 1, "advance_parallel": PARALLEL_MIN_BODIES,
           "advance_lanes": PARALLEL_MIN_BODIES}  # per kernel

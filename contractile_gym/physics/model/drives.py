@@ -13,8 +13,8 @@ import math
 
 from numba import njit
 
-from contractile_gym.physics import layout
-from contractile_gym.physics.linalg2 import ROT90, expm_traceless, inv, mm, rot, transpose
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.linalg2 import ROT90, expm_traceless, inv, mm, rot, transpose
 
 MODE_FROZEN = 0
 MODE_COUPLE = 1

@@ -24,31 +24,31 @@ import math
 import numpy as np
 from numba import njit
 
-from contractile_gym.physics import layout
-from contractile_gym.physics.boundary_integrals import (
-    _TWO_PI,
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.boundary_integrals import (
+    TWO_PI,
     circle3_from,
     legendre_start,
     legendre_step,
 )
-from contractile_gym.physics.contact import support_frame
-from contractile_gym.physics.dynamics import body_matrices
-from contractile_gym.physics.jacobian import (
+from contractile_gym.physics.model.contact import support_frame
+from contractile_gym.physics.model.dynamics import body_matrices
+from contractile_gym.physics.solver.jacobian import (
     NO_SLOPES,
     field_slopes_from,
     jacobian_columns,
     nearest_direction,
     slopes_of_fields,
 )
-from contractile_gym.physics.lane_algebra import N_STEP_ROWS, NDOF, S_JAC, S_Y0
-from contractile_gym.physics.lanes import (
+from contractile_gym.physics.speed.lane_algebra import N_STEP_ROWS, NDOF, S_JAC, S_Y0
+from contractile_gym.physics.speed.lanes import (
     LANES,
     NM,
     R_P,
-    _four,
-    _params,
-    _put_four,
-    _six,
+    load_four,
+    load_params,
+    store_four,
+    load_six,
     state_at,
 )
 
@@ -76,9 +76,9 @@ def _at(row, lane):
 @njit(cache=True, error_model="numpy", inline="always")
 def y_moments(block, lane):
     """The moments tuple of the lane's y (the J_MOM0 rows)."""
-    return (block[_at(J_MOM0, lane)], _six(block, J_MOM0 + 1, lane),
-            _six(block, J_MOM0 + 7, lane), _six(block, J_MOM0 + 13, lane),
-            _six(block, J_MOM0 + 19, lane))
+    return (block[_at(J_MOM0, lane)], load_six(block, J_MOM0 + 1, lane),
+            load_six(block, J_MOM0 + 7, lane), load_six(block, J_MOM0 + 13, lane),
+            load_six(block, J_MOM0 + 19, lane))
 
 
 @njit(cache=True, error_model="numpy")
@@ -86,12 +86,12 @@ def _frame(block):
     """y's matrices, rho and nearest direction (contact_jacobian's start) into the rows."""
     for lane in range(LANES):
         y = state_at(block, S_Y0, lane)
-        prm = _params(block, lane)
+        prm = load_params(block, lane)
         r, u, pm, pd = body_matrices(y, False)
-        _put_four(block, J_MATS, lane, r)
-        _put_four(block, J_MATS + 4, lane, u)
-        _put_four(block, J_MATS + 8, lane, pm)
-        _put_four(block, J_MATS + 12, lane, pd)
+        store_four(block, J_MATS, lane, r)
+        store_four(block, J_MATS + 4, lane, u)
+        store_four(block, J_MATS + 8, lane, pm)
+        store_four(block, J_MATS + 12, lane, pd)
         n, tau, dc, a = support_frame(prm, (y[layout.Q_X], y[layout.Q_Y]), pm)
         rho = prm[layout.P_RADIUS] * math.sqrt(a[0] * a[0] + a[1] * a[1])
         e = nearest_direction(a)
@@ -115,7 +115,7 @@ def _circle3(block, k):
         block[_at(J_LEG + 3, lane)] = 0.0  # P_{m-2}
         block[_at(J_LEG + 4, lane)] = 1.0  # P_{m-1}
         block[_at(J_LEG + 5, lane)] = 1.0  # s^-m
-        block[_at(J_LEG + 6, lane)] = _TWO_PI  # J_0
+        block[_at(J_LEG + 6, lane)] = TWO_PI  # J_0
         block[_at(J_LEG + 7, lane)] = 0.0
         block[_at(J_LEG + 8, lane)] = 0.0
         block[_at(J_LEG + 9, lane)] = 0.0
@@ -127,13 +127,13 @@ def _circle3(block, k):
             s_pow = block[_at(J_LEG + 5, lane)] * block[_at(J_LEG + 2, lane)]
             block[_at(J_LEG + 5, lane)] = s_pow
             p_cur = block[_at(J_LEG + 4, lane)]
-            block[_at(J_LEG + 6, lane)] = _TWO_PI * p_cur * s_pow
+            block[_at(J_LEG + 6, lane)] = TWO_PI * p_cur * s_pow
             p_next = legendre_step(m - 1, block[_at(J_LEG + 1, lane)], p_cur,
                                    block[_at(J_LEG + 3, lane)])
             block[_at(J_LEG + 3, lane)] = p_cur
             block[_at(J_LEG + 4, lane)] = p_next
     for lane in range(lanes):
-        _put_four(block, J_C3_NEW, lane, circle3_from(
+        store_four(block, J_C3_NEW, lane, circle3_from(
             block[_at(J_MOM0, lane)], block[_at(J_GEO, lane)], k, block[_at(J_LEG + 6, lane)],
             block[_at(J_LEG + 7, lane)], block[_at(J_LEG + 8, lane)],
             block[_at(J_LEG + 9, lane)]))
@@ -141,7 +141,7 @@ def _circle3(block, k):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _field_slopes(block, lane, on, k, row, rad, e):
-    j, u1, u2, u3 = _four(block, row, lane)
+    j, u1, u2, u3 = load_four(block, row, lane)
     return field_slopes_from(rad, e, k, j, u1, u2, u3) if on else NO_SLOPES
 
 
@@ -160,7 +160,7 @@ def _columns(block, k_rep, k_adh, k_damp, k_fric):
     """jacobian_columns of every lane from the slopes' circle integrals into J_OUT."""
     for lane in range(LANES):
         y = state_at(block, S_Y0, lane)
-        prm = _params(block, lane)
+        prm = load_params(block, lane)
         rad = prm[layout.P_RADIUS]
         e = (block[_at(J_GEO + 1, lane)], block[_at(J_GEO + 2, lane)])
         rep = _field_slopes(block, lane, True, k_rep, J_C3, rad, e)
@@ -172,8 +172,8 @@ def _columns(block, k_rep, k_adh, k_damp, k_fric):
         n = (prm[layout.P_NX], prm[layout.P_NY])
         ok, cols = jacobian_columns(y, prm, False, y_moments(block, lane),
                                     slopes_of_fields(rep, adh, damp, fric),
-                                    _four(block, J_MATS, lane), _four(block, J_MATS + 4, lane),
-                                    _four(block, J_MATS + 12, lane), n)
+                                    load_four(block, J_MATS, lane), load_four(block, J_MATS + 4, lane),
+                                    load_four(block, J_MATS + 12, lane), n)
         _put_column(block, lane, 0, cols[0])
         _put_column(block, lane, 1, cols[1])
         _put_column(block, lane, 2, cols[2])

@@ -29,18 +29,18 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from contractile_gym.physics import layout
-from contractile_gym.physics.borrow import borrowed
-from contractile_gym.physics.drives import MODE_COUPLE, drive_mode
-from contractile_gym.physics.dynamics import evaluate
-from contractile_gym.physics.integrator import (
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.drives import MODE_COUPLE, drive_mode
+from contractile_gym.physics.model.dynamics import evaluate
+from contractile_gym.physics.model.observation import stored_energy
+from contractile_gym.physics.solver.borrow import borrowed
+from contractile_gym.physics.solver.integrator import (
     COUNT_ACCEPTED,
     COUNT_ENERGY_LIMITED,
     COUNT_ENERGY_REJECTED,
     COUNT_REJECTED,
     H_MIN,
     N_COUNTERS,
-    _failures,
     accepted_step,
     begin_call,
     contact_negligible,
@@ -49,8 +49,8 @@ from contractile_gym.physics.integrator import (
     rejected_step,
     trial_step,
 )
-from contractile_gym.physics.jacobian import contact_jacobian
-from contractile_gym.physics.lane_algebra import (
+from contractile_gym.physics.solver.jacobian import contact_jacobian
+from contractile_gym.physics.speed.lane_algebra import (
     NDOF,
     S_ADM,
     S_ATOL,
@@ -69,7 +69,7 @@ from contractile_gym.physics.lane_algebra import (
     stage_increment_lanes,
     stage_value_lanes,
 )
-from contractile_gym.physics.lane_jacobian import (
+from contractile_gym.physics.speed.lane_jacobian import (
     J_MOM0,
     J_NEAR,
     J_NO_CONTACT,
@@ -82,7 +82,7 @@ from contractile_gym.physics.lane_jacobian import (
     contact_jacobian_lanes,
     y_moments,
 )
-from contractile_gym.physics.lanes import (
+from contractile_gym.physics.speed.lanes import (
     LANES,
     NM,
     R_D,
@@ -96,8 +96,8 @@ from contractile_gym.physics.lanes import (
     evaluate_lanes,
     stored_energy_lanes,
 )
-from contractile_gym.physics.observation import stored_energy
-from contractile_gym.physics.work_queue import claim_body
+from contractile_gym.physics.speed.scalar_rows import failed_count
+from contractile_gym.physics.speed.work_queue import claim_body
 
 # a lane's scalars between the phases of a step (columns of `lf` and `li`)
 F_T, F_T_END, F_H, F_HH, F_HG, F_E_CUR, F_ECAP, F_EMAG, F_ERR, F_ERR_TEST = range(10)
@@ -533,7 +533,7 @@ def advance_in_lanes(next_body, order, fill, t, t_end, state, prm, iprm, verts, 
 @njit(cache=True, error_model="numpy", parallel=True)
 def advance_lanes(t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters,
                   max_steps, jac_smooth, smooth_age, order, lane_fill):
-    """:func:`integrator.advance_parallel` in lanes: every body b from t[b] to t_end[b];
+    """:func:`scalar_rows.advance_parallel` in lanes: every body b from t[b] to t_end[b];
     returns the failed count.  The bodies must fit (:func:`lanes_fit`); they are claimed in
     ``order`` (a permutation: work_queue.claim_order).  ``lane_fill``:
     lanes a worker fills (1..LANES; bodies / threads spreads a small batch over the
@@ -547,4 +547,4 @@ def advance_lanes(t, t_end, state, prm, iprm, verts, drive, tol, h, status, coun
         if next_body[0] < n:  # only a shortcut: the queue decides
             advance_in_lanes(next_body, order, fill, t, t_end, state, prm, iprm, verts, drive,
                              tol, h, status, counters, max_steps, jac_smooth, smooth_age)
-    return _failures(status)
+    return failed_count(status)

@@ -29,23 +29,23 @@ import math
 
 from numba import njit
 
-from contractile_gym.physics import layout
-from contractile_gym.physics.boundary_integrals import circle_moments3
-from contractile_gym.physics.contact import (
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.boundary_integrals import circle_moments3
+from contractile_gym.physics.model.contact import (
     ZERO_MOMENTS,
     field_moments,
     support_frame,
     wrench_from_moments,
 )
-from contractile_gym.physics.dynamics import (
+from contractile_gym.physics.model.dynamics import (
     body_matrices,
     euler_tensor,
     evaluate,
     tangents,
 )
-from contractile_gym.physics.kinematics import stretch_dch, stretch_dka
-from contractile_gym.physics.linalg2 import ROT90, ddot, mm, mtv
-from contractile_gym.physics.material import inverse3
+from contractile_gym.physics.model.kinematics import stretch_dch, stretch_dka
+from contractile_gym.physics.model.linalg2 import ROT90, ddot, mm, mtv
+from contractile_gym.physics.model.material import inverse3
 
 MOMENT_FD_STEP = 1e-6  # relative to the nearest distance (moments vary on that scale)
 SMOOTH_FD_STEP = 1e-7  # relative to the coordinate (or 1)

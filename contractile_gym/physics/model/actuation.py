@@ -30,12 +30,12 @@ import math
 import numpy as np
 from numba import njit
 
-from contractile_gym.physics import layout
-from contractile_gym.physics.drives import prescribed_contraction
-from contractile_gym.physics.dynamics import body_matrices
-from contractile_gym.physics.kinematics import matrix_of
-from contractile_gym.physics.linalg2 import ddot, expm_traceless, inv, log_unimodular, mm
-from contractile_gym.physics.material import elastic_rate, reactive_couple
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.drives import prescribed_contraction
+from contractile_gym.physics.model.dynamics import body_matrices
+from contractile_gym.physics.model.kinematics import matrix_of
+from contractile_gym.physics.model.linalg2 import ddot, expm_traceless, inv, log_unimodular, mm
+from contractile_gym.physics.model.material import elastic_rate, reactive_couple
 
 COMMAND_CONTRACTION = 0  # a -> X = max_rate [[a0, a1], [a2, -a0]]
 COMMAND_COUPLE = 1  # a -> Q = max_couple [[a0, a1], [a1, -a0]]

@@ -1,7 +1,7 @@
 """Compile the stepper in a helper process while this process compiles the rest.
 
 With an empty numba cache, the first environment spends about three quarters of its
-compile time on one call tree, the stepper (``integrator.advance_serial``: ~16 s of ~22 s
+compile time on one call tree, the stepper (``scalar_rows.advance_serial``: ~16 s of ~22 s
 on a 2-core machine), and numba compiles one function at a time under a process-wide
 lock.  So on a machine with a second core, :func:`start` has a helper process compile the
 stepping kernels into numba's on-disk cache, while this process goes on with the
@@ -55,9 +55,9 @@ class _Helper:
         # the folder that holds this package goes first on the helper's path, so that it
         # imports this very package; it runs in our working directory, where numba reads
         # a .numba_config.yaml
-        root = str(Path(__file__).resolve().parents[2])
+        root = str(Path(__file__).resolve().parents[3])
         code = (f"import sys; sys.path.insert(0, {root!r}); "
-                "from contractile_gym.physics.compile_helper import main; "
+                "from contractile_gym.physics.speed.compile_helper import main; "
                 "sys.exit(main(sys.argv[1:]))")
         self.proc = subprocess.Popen(
             [sys.executable, "-c", code, *names], env=env, text=True,

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from contractile_gym.physics.linalg2 import ddot, dev, inv, mm, mtm, sub, sym, transpose
+from contractile_gym.physics.model.linalg2 import ddot, dev, inv, mm, mtm, sub, sym, transpose
 
 
 @njit(cache=True, error_model="numpy")

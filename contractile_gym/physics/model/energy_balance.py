@@ -27,10 +27,10 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from contractile_gym.physics import layout
-from contractile_gym.physics.drives import MODE_COUPLE, MODE_FROZEN, drive_mode
-from contractile_gym.physics.linalg2 import ddot, inv, mm
-from contractile_gym.physics.material import contraction_rate
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.drives import MODE_COUPLE, MODE_FROZEN, drive_mode
+from contractile_gym.physics.model.linalg2 import ddot, inv, mm
+from contractile_gym.physics.model.material import contraction_rate
 
 
 @dataclass(frozen=True)

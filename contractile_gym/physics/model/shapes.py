@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from contractile_gym.physics import layout
+from contractile_gym.physics.model import layout
 
 
 @dataclass(frozen=True)
@@ -90,7 +90,7 @@ def square(edge: float) -> Shape:
 
 def square_boundary_integral(edge: float, d0: float, nu_r: int) -> float:
     """int over the boundary of a square lying flat with its bottom face at d0, of d^-nu_r."""
-    from contractile_gym.physics.contact import boundary_moments
+    from contractile_gym.physics.model.contact import boundary_moments
 
     sq = square(edge)
     prm = np.zeros(layout.NP)

@@ -18,7 +18,7 @@ import math
 
 from numba import njit
 
-from contractile_gym.physics.linalg2 import ROT90, mm, mtm, rot
+from contractile_gym.physics.model.linalg2 import ROT90, mm, mtm, rot
 
 
 @njit(cache=True, error_model="numpy")

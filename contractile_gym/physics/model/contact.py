@@ -20,9 +20,9 @@ import math
 
 from numba import njit
 
-from contractile_gym.physics import layout
-from contractile_gym.physics.boundary_integrals import circle_moments, edge_moments
-from contractile_gym.physics.linalg2 import mtv
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.boundary_integrals import circle_moments, edge_moments
+from contractile_gym.physics.model.linalg2 import mtv
 
 
 @njit(cache=True, error_model="numpy")

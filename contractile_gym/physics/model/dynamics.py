@@ -13,16 +13,16 @@ from __future__ import annotations
 
 from numba import njit
 
-from contractile_gym.physics import layout
-from contractile_gym.physics.contact import ZERO_MOMENTS, contact_moments, wrench_from_moments
-from contractile_gym.physics.drives import (
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.contact import ZERO_MOMENTS, contact_moments, wrench_from_moments
+from contractile_gym.physics.model.drives import (
     MODE_COUPLE,
     MODE_PRESCRIBED,
     drive_mode,
     external_couple,
     prescribed_contraction,
 )
-from contractile_gym.physics.kinematics import (
+from contractile_gym.physics.model.kinematics import (
     coordinate_rates_of,
     matrix_of,
     quadratic_acceleration,
@@ -31,7 +31,7 @@ from contractile_gym.physics.kinematics import (
     stretch_dka,
     stretch_rate,
 )
-from contractile_gym.physics.linalg2 import (
+from contractile_gym.physics.model.linalg2 import (
     IDENTITY,
     ROT90,
     ddot,
@@ -40,7 +40,12 @@ from contractile_gym.physics.linalg2 import (
     rot,
     sym,
 )
-from contractile_gym.physics.material import contraction_rate, elastic_rate, reactive_couple, solve3
+from contractile_gym.physics.model.material import (
+    contraction_rate,
+    elastic_rate,
+    reactive_couple,
+    solve3,
+)
 
 ZERO2 = (0.0, 0.0, 0.0, 0.0)
 INADMISSIBLE = (-1.0, ZERO_MOMENTS, ZERO_MOMENTS, ZERO_MOMENTS, ZERO_MOMENTS)

@@ -14,8 +14,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from contractile_gym.physics import checks, layout, limits
-from contractile_gym.physics.shapes import Shape, calibrated_alpha_r, disk
+from contractile_gym import checks
+from contractile_gym.physics.model import layout, limits
+from contractile_gym.physics.model.shapes import Shape, calibrated_alpha_r, disk
 
 
 @dataclass(frozen=True)

@@ -30,32 +30,32 @@ from __future__ import annotations
 
 from numba import njit
 
-from contractile_gym.physics import layout
-from contractile_gym.physics.boundary_integrals import (
-    _CIRCLE_TRAP_RATIO,
-    _TWO_PI,
-    _circle_u_trap,
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.boundary_integrals import (
+    CIRCLE_TRAP_RATIO,
+    TWO_PI,
+    circle_u_trap,
     circle_from_legendre,
     legendre_start,
     legendre_step,
 )
-from contractile_gym.physics.contact import (
+from contractile_gym.physics.model.contact import (
     adhesion_potential,
     disk_geometry,
     disk_moments_from,
     repulsion_potential,
     support_frame,
 )
-from contractile_gym.physics.drives import (
+from contractile_gym.physics.model.drives import (
     MODE_COUPLE,
     MODE_FROZEN,
     MODE_PRESCRIBED,
     drive_mode,
     prescribed_contraction,
 )
-from contractile_gym.physics.dynamics import body_matrices, rhs_terms
-from contractile_gym.physics.kinematics import matrix_of
-from contractile_gym.physics.observation import energy_from
+from contractile_gym.physics.model.dynamics import body_matrices, rhs_terms
+from contractile_gym.physics.model.kinematics import matrix_of
+from contractile_gym.physics.model.observation import energy_from
 
 LANES = 8  # 2 vectors of 4 a loop: about as fast as 4 or 16 lanes (benchmarks/README.md)
 NM = 25  # a moments tuple flattened: dmin, then 6 each of repulsion, adhesion, damping, friction
@@ -98,7 +98,7 @@ def state_at(block, row, lane):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _params(block, lane):
+def load_params(block, lane):
     o = R_P * LANES + lane
     return (block[o], block[o + LANES], block[o + 2 * LANES], block[o + 3 * LANES],
             block[o + 4 * LANES], block[o + 5 * LANES], block[o + 6 * LANES],
@@ -119,7 +119,7 @@ def _drive(block, lane):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _six(block, row, lane):
+def load_six(block, row, lane):
     o = row * LANES + lane
     return (block[o], block[o + LANES], block[o + 2 * LANES], block[o + 3 * LANES],
             block[o + 4 * LANES], block[o + 5 * LANES])
@@ -137,7 +137,7 @@ def _put_six(block, row, lane, m):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _put_four(block, row, lane, m):
+def store_four(block, row, lane, m):
     o = row * LANES + lane
     block[o] = m[0]
     block[o + LANES] = m[1]
@@ -146,7 +146,7 @@ def _put_four(block, row, lane, m):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _four(block, row, lane):
+def load_four(block, row, lane):
     o = row * LANES + lane
     return (block[o], block[o + LANES], block[o + 2 * LANES], block[o + 3 * LANES])
 
@@ -156,12 +156,12 @@ def _geometry(block):
     """dmin (into the moments' first row) and the disk's rho and nearest direction."""
     for lane in range(LANES):
         y = _state(block, lane)
-        prm = _params(block, lane)
+        prm = load_params(block, lane)
         r, u, pm, pd = body_matrices(y, False)
-        _put_four(block, R_MATS, lane, r)
-        _put_four(block, R_MATS + 4, lane, u)
-        _put_four(block, R_MATS + 8, lane, pm)
-        _put_four(block, R_MATS + 12, lane, pd)
+        store_four(block, R_MATS, lane, r)
+        store_four(block, R_MATS + 4, lane, u)
+        store_four(block, R_MATS + 8, lane, pm)
+        store_four(block, R_MATS + 12, lane, pd)
         n, tau, dc, a = support_frame(prm, (y[layout.Q_X], y[layout.Q_Y]), pm)
         # a disk's min_distance is _disk_geometry's dmin (the same operations)
         dmin, rho, ex, ey = disk_geometry(prm, dc, a[0], a[1])
@@ -210,9 +210,9 @@ def _field(block, k):
     for lane in range(LANES):
         dmin = block[R_MOM * LANES + lane]
         rho = block[R_GEO * LANES + lane]
-        if dmin > _CIRCLE_TRAP_RATIO * rho:
-            j_k = _TWO_PI * block[leg + 3 * LANES + lane] * block[leg + 6 * LANES + lane]
-            u1, u2 = _circle_u_trap(dmin, rho, k)
+        if dmin > CIRCLE_TRAP_RATIO * rho:
+            j_k = TWO_PI * block[leg + 3 * LANES + lane] * block[leg + 6 * LANES + lane]
+            u1, u2 = circle_u_trap(dmin, rho, k)
             _put_six(block, R_FIELD, lane, disk_moments_from(
                 block[(R_P + layout.P_RADIUS) * LANES + lane], j_k, u1, u2,
                 block[(R_GEO + 1) * LANES + lane], block[(R_GEO + 2) * LANES + lane]))
@@ -223,7 +223,7 @@ def _keep_field(block, row, beta_row):
     """The R_FIELD moments into ``row`` where the lane's coefficient is not zero, else zeros."""
     for lane in range(LANES):
         on = block[beta_row * LANES + lane] != 0.0
-        m = _six(block, R_FIELD, lane)
+        m = load_six(block, R_FIELD, lane)
         _put_six(block, row, lane, m if on else (0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
 
 
@@ -240,7 +240,7 @@ def _moments(block, k_rep, k_adh, k_damp, k_fric):
     """contact.field_moments of every lane (zeros for absent fields)."""
     _field(block, k_rep)
     for lane in range(LANES):
-        _put_six(block, M_REP, lane, _six(block, R_FIELD, lane))
+        _put_six(block, M_REP, lane, load_six(block, R_FIELD, lane))
     beta_a = R_P + layout.P_BETA_A
     beta_d = R_P + layout.P_BETA_D
     beta_f = R_P + layout.P_BETA_F
@@ -281,8 +281,8 @@ def _prescribed_drive(block, kind):
             continue
         t = block[R_T * LANES + lane]
         g, x = prescribed_contraction(t, kind, _drive(block, lane))
-        _put_four(block, R_DRIVE, lane, g)
-        _put_four(block, R_DRIVE + 4, lane, x)
+        store_four(block, R_DRIVE, lane, g)
+        store_four(block, R_DRIVE + 4, lane, x)
         block[R_DRIVE_KEY * LANES + lane] = t
         for i in range(layout.ND):
             block[(R_DRIVE_KEY + 1 + i) * LANES + lane] = block[(R_D + i) * LANES + lane]
@@ -292,17 +292,17 @@ def _prescribed_drive(block, kind):
 def _rhs_lanes(block, mode):
     for lane in range(LANES):
         y = _state(block, lane)
-        prm = _params(block, lane)
-        r = _four(block, R_MATS, lane)
-        u = _four(block, R_MATS + 4, lane)
-        pm = _four(block, R_MATS + 8, lane)
-        pd = _four(block, R_MATS + 12, lane)
-        moments = (block[R_MOM * LANES + lane], _six(block, M_REP, lane),
-                   _six(block, M_ADH, lane), _six(block, M_DAMP, lane),
-                   _six(block, M_FRIC, lane))
+        prm = load_params(block, lane)
+        r = load_four(block, R_MATS, lane)
+        u = load_four(block, R_MATS + 4, lane)
+        pm = load_four(block, R_MATS + 8, lane)
+        pd = load_four(block, R_MATS + 12, lane)
+        moments = (block[R_MOM * LANES + lane], load_six(block, M_REP, lane),
+                   load_six(block, M_ADH, lane), load_six(block, M_DAMP, lane),
+                   load_six(block, M_FRIC, lane))
         if mode == MODE_PRESCRIBED:
-            g = _four(block, R_DRIVE, lane)
-            x = _four(block, R_DRIVE + 4, lane)
+            g = load_four(block, R_DRIVE, lane)
+            x = load_four(block, R_DRIVE + 4, lane)
         else:  # dynamics.drive_shape
             g = matrix_of(y[layout.G_TH], y[layout.G_KA], y[layout.G_CH])
             x = (0.0, 0.0, 0.0, 0.0)
@@ -370,12 +370,12 @@ def _energy_lanes(block, prescribed):
     for lane in range(LANES):
         y = _state(block, lane)
         if prescribed:
-            g = _four(block, R_DRIVE, lane)
+            g = load_four(block, R_DRIVE, lane)
         else:
             g = matrix_of(y[layout.G_TH], y[layout.G_KA], y[layout.G_CH])
         block[R_E * LANES + lane] = energy_from(
-            y, _params(block, lane), False, _four(block, R_MATS + 8, lane),
-            _four(block, R_MATS + 12, lane), g, block[R_E * LANES + lane])
+            y, load_params(block, lane), False, load_four(block, R_MATS + 8, lane),
+            load_four(block, R_MATS + 12, lane), g, block[R_E * LANES + lane])
 
 
 @njit(cache=True, error_model="numpy")
@@ -398,14 +398,14 @@ def stored_energy_lanes(block, iprm):
     _field(block, kr - 1)  # contact.contact_potential: I0 of d^-(nu-1)
     for lane in range(LANES):
         block[R_E * LANES + lane] = repulsion_potential(
-            _params(block, lane), kr, block[R_FIELD * LANES + lane])
+            load_params(block, lane), kr, block[R_FIELD * LANES + lane])
     beta_a = R_P + layout.P_BETA_A
     if _any_nonzero(block, beta_a):
         ka = iprm[layout.I_NU_A]
         _field(block, ka - 1)
         for lane in range(LANES):
             w = block[R_E * LANES + lane]
-            w_adh = w - adhesion_potential(_params(block, lane), ka,
+            w_adh = w - adhesion_potential(load_params(block, lane), ka,
                                            block[R_FIELD * LANES + lane])
             block[R_E * LANES + lane] = w_adh if block[beta_a * LANES + lane] != 0.0 else w
     if drive_mode(iprm[layout.I_DRIVE]) == MODE_PRESCRIBED:

@@ -19,9 +19,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from contractile_gym.physics import layout
-from contractile_gym.physics.integrator import ALPHA, B_HAT, GAMMAS, B, C
-from contractile_gym.physics.lanes import LANES, N_ROWS, R_MOM, R_T, R_Y, R_YDOT
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.solver.integrator import ALPHA, B_HAT, GAMMAS, B, C
+from contractile_gym.physics.speed.lanes import LANES, N_ROWS, R_MOM, R_T, R_Y, R_YDOT
 
 NDOF = 5  # a soft body's generalized coordinates
 NYL = layout.NY

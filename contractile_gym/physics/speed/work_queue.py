@@ -19,7 +19,7 @@ from numba import njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-from contractile_gym.physics import layout
+from contractile_gym.physics.model import layout
 
 
 @intrinsic

@@ -48,7 +48,7 @@ Circle -- :func:`circle_moments`
         U2_k = (U1_{k-1} - dmin U1_k) / rho,  U2_0 = 3 pi.
 
     These differences lose about a factor ``(1 + dmin/rho)`` per level, so for
-    ``dmin > rho * _CIRCLE_TRAP_RATIO`` U1 and U2 are instead computed with the trapezoidal rule
+    ``dmin > rho * CIRCLE_TRAP_RATIO`` U1 and U2 are instead computed with the trapezoidal rule
     on the periodic integrand (positive terms only).  Its relative error is about
     ``2 C(N+k-1, k-1) exp(-N alpha)`` with ``alpha = arccosh(A / B)``, the distance of the poles
     of the integrand from the real axis; ``N`` is chosen from that bound (about 60 points at the
@@ -71,12 +71,12 @@ del _gl_x, _gl_w
 
 # Edge: Gauss-Legendre when |db - da| <= _EDGE_GL_RATIO * min(da, db), closed form otherwise.
 _EDGE_GL_RATIO = 0.5
-# Circle: trapezoidal rule for U1, U2 when dmin > _CIRCLE_TRAP_RATIO * rho.
-_CIRCLE_TRAP_RATIO = 1.0
+# Circle: trapezoidal rule for U1, U2 when dmin > CIRCLE_TRAP_RATIO * rho.
+CIRCLE_TRAP_RATIO = 1.0
 # Target relative error of the trapezoidal rule (natural log), ~1e-17 incl. safety factors.
 _TRAP_LOG_TOL = -39.0
 
-_TWO_PI = 2.0 * math.pi
+TWO_PI = 2.0 * math.pi
 # 1/n for the Legendre recurrence (a product is several times cheaper than a division)
 _RECIPROCALS = np.ascontiguousarray(1.0 / np.arange(1, 65, dtype=np.float64))
 _THREE_PI = 3.0 * math.pi
@@ -205,7 +205,7 @@ def _trap_points(q, k):
 
 
 @numba.njit(cache=True, error_model="numpy", fastmath=False)
-def _circle_u_trap(dmin, rho, k):
+def circle_u_trap(dmin, rho, k):
     """U1, U2 by the (geometrically convergent) trapezoidal rule on the periodic integrand."""
     n = _trap_points(dmin / rho, k)
     half = n // 2
@@ -248,9 +248,9 @@ def circle_moments(dmin, rho, k):
         p_km2 = p_km1
         p_km1 = p_next
         pow_k *= inv_s
-    if dmin > _CIRCLE_TRAP_RATIO * rho:
-        u1, u2 = _circle_u_trap(dmin, rho, k)
-        return _TWO_PI * p_km1 * pow_k, u1, u2
+    if dmin > CIRCLE_TRAP_RATIO * rho:
+        u1, u2 = circle_u_trap(dmin, rho, k)
+        return TWO_PI * p_km1 * pow_k, u1, u2
     return circle_from_legendre(dmin, rho, s, k, p_km1, p_km2, p_km3, pow_k)
 
 
@@ -271,16 +271,16 @@ def legendre_step(n, x, p_n, p_nm1):
 def circle_from_legendre(dmin, rho, s, k, p_km1, p_km2, p_km3, pow_k):
     """:func:`circle_moments`' (J, U1, U2) from P_{k-1}, P_{k-2}, P_{k-3} and s^-k
     (the differences of the docstring, for dmin <= rho)."""
-    j_k = _TWO_PI * p_km1 * pow_k
+    j_k = TWO_PI * p_km1 * pow_k
     pow_km1 = pow_k * s  # s^-(k-1)
-    j_km1 = _TWO_PI * p_km2 * pow_km1 if k >= 2 else _TWO_PI
+    j_km1 = TWO_PI * p_km2 * pow_km1 if k >= 2 else TWO_PI
     inv_rho = 1.0 / rho
     u1_k = (j_km1 - dmin * j_k) * inv_rho
     if k >= 2:
-        j_km2 = _TWO_PI * p_km3 * pow_km1 * s if k >= 3 else _TWO_PI
+        j_km2 = TWO_PI * p_km3 * pow_km1 * s if k >= 3 else TWO_PI
         u1_km1 = (j_km2 - dmin * j_km1) * inv_rho
     else:
-        u1_km1 = _TWO_PI
+        u1_km1 = TWO_PI
     u2_k = (u1_km1 - dmin * u1_k) * inv_rho
     return j_k, u1_k, u2_k
 
@@ -301,14 +301,14 @@ def circle_moments3(dmin, rho, k):
     s, x, inv_s = legendre_start(dmin, rho)
     # J_m = 2 pi s^-m P_{m-1}(x), J_0 = 2 pi; keep J_{k-3}, ..., J_k (unused below J_0)
     j3 = j2 = j1 = 0.0
-    j0 = _TWO_PI  # J_0
+    j0 = TWO_PI  # J_0
     p_prev = 0.0
     p_cur = 1.0  # P_0
     s_pow = 1.0  # s^-m
     for m in range(1, k + 1):
         j3, j2, j1 = j2, j1, j0
         s_pow *= inv_s
-        j0 = _TWO_PI * p_cur * s_pow
+        j0 = TWO_PI * p_cur * s_pow
         p_next = legendre_step(m - 1, x, p_cur, p_prev)
         p_prev = p_cur
         p_cur = p_next
@@ -321,8 +321,8 @@ def circle3_from(dmin, rho, k, j0, j1, j2, j3):
     # U1_m = (J_{m-1} - dmin J_m) / rho, U1_0 = 2 pi; same for U2 (U2_0 = 3 pi), U3 (5 pi)
     inv_rho = 1.0 / rho
     u1_k = (j1 - dmin * j0) * inv_rho
-    u1_km1 = (j2 - dmin * j1) * inv_rho if k >= 2 else _TWO_PI
-    u1_km2 = (j3 - dmin * j2) * inv_rho if k >= 3 else _TWO_PI
+    u1_km1 = (j2 - dmin * j1) * inv_rho if k >= 2 else TWO_PI
+    u1_km2 = (j3 - dmin * j2) * inv_rho if k >= 3 else TWO_PI
     u2_k = (u1_km1 - dmin * u1_k) * inv_rho
     u2_km1 = (u1_km2 - dmin * u1_km1) * inv_rho if k >= 2 else _THREE_PI
     u3_k = (u2_km1 - dmin * u2_k) * inv_rho

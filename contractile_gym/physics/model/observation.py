@@ -13,18 +13,18 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from contractile_gym.physics import layout
-from contractile_gym.physics.contact import (
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.contact import (
     contact_potential,
     contact_wrench,
     min_distance,
     support_frame,
 )
-from contractile_gym.physics.drives import MODE_PRESCRIBED, drive_mode, prescribed_contraction
-from contractile_gym.physics.dynamics import body_matrices, euler_tensor, relaxed_shape
-from contractile_gym.physics.kinematics import matrix_of
-from contractile_gym.physics.linalg2 import IDENTITY, ddot, inv, mm
-from contractile_gym.physics.material import strain_energy_density
+from contractile_gym.physics.model.drives import MODE_PRESCRIBED, drive_mode, prescribed_contraction
+from contractile_gym.physics.model.dynamics import body_matrices, euler_tensor, relaxed_shape
+from contractile_gym.physics.model.kinematics import matrix_of
+from contractile_gym.physics.model.linalg2 import IDENTITY, ddot, inv, mm
+from contractile_gym.physics.model.material import strain_energy_density
 
 
 @njit(cache=True, error_model="numpy", inline="always")

@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 
-from contractile_gym.physics import layout
-from contractile_gym.physics.drives import MODE_PRESCRIBED, drive_mode, prescribed_contraction
-from contractile_gym.physics.kinematics import coordinates_of
-from contractile_gym.physics.params import DRIVE_KINDS, BodyModel
+from contractile_gym.physics.model import layout
+from contractile_gym.physics.model.drives import MODE_PRESCRIBED, drive_mode, prescribed_contraction
+from contractile_gym.physics.model.kinematics import coordinates_of
+from contractile_gym.physics.model.params import DRIVE_KINDS, BodyModel
 
 
 def nearest_distance(model: BodyModel, p0, pm) -> float:
