@@ -37,12 +37,12 @@ DEFAULT_MAX_STEPS = 10_000_000
 FIRST_TRIAL_STEP = 1e-4  # s; the controller adapts it within a few steps
 ADHESION_RAMP_PIECES = 10  # steps in which ramp_adhesion spreads a change of beta_a
 # the threaded kernels from this many bodies on (and when numba has more than one thread):
-# stepping pays from 2 bodies (benchmarks/README.md, "Reference counting"), the much
-# cheaper observation only from 8
+# a body's step is long enough for threads to pay from 2 bodies; the much cheaper
+# observation only from 8 (docs/speed_history.md)
 PARALLEL_MIN_BODIES = 2
 PARALLEL_MIN_OBSERVE = 8
-# the stepper in lanes from this many bodies a thread (2 blocks of lanes): it ran 0.98x
-# the threaded kernel's speed with 8 a thread, 1.15-1.25x with 16 (benchmarks/README.md)
+# the stepper in lanes from this many bodies a thread (2 blocks of lanes): with one block
+# a thread the lanes only break even with the threaded kernel (docs/speed_history.md)
 LANES_MIN_PER_THREAD = 2 * LANES
 # "0": every call uses numba's thread count as set (no ThreadGovernor), e.g. to time it
 ADAPTIVE_THREADS = "CONTRACTILE_GYM_ADAPTIVE_THREADS"
@@ -94,11 +94,14 @@ class BodyBatch:
         self.status = np.zeros(n, dtype=np.int64)
         # accepted, rejected steps, and of them those the energy test decided (integrator.COUNT_*)
         self.counters = np.zeros((n, N_COUNTERS), dtype=np.int64)
-        self._kernel = kernel_name(n, self.iprm)
+        self._kernels: dict[int, str] = {}  # thread count -> stepping kernel
         compile_ahead.announce_compile(advance_serial)
-        # a cold cache: a helper compiles the kernels meanwhile (the fallback first)
+        # a cold cache: a helper compiles the kernels meanwhile (the fallbacks first), for
+        # one thread (where the governor starts) and for numba's count
+        counts = dict.fromkeys((1, numba.get_num_threads()))
         compile_ahead.start({name: KERNELS[name] for name in dict.fromkeys(
-            (kernel_name(n, self.iprm, lanes=False), self._kernel))})
+            [kernel_name(n, self.iprm, lanes=False, threads=c) for c in counts]
+            + [kernel_name(n, self.iprm, threads=c) for c in counts])})
         # the stepper's cache: the smooth part of each body's Jacobian and its age (steps)
         self.jac_smooth = np.zeros((n, layout.NQ, 2 * layout.NQ))
         self.jac_age = np.full(n, SMOOTH_FORCE, dtype=np.int64)
@@ -117,13 +120,12 @@ class BodyBatch:
 
         Returns the status per body (0 = ok).  Bodies that failed earlier stay put.
         """
-        if self._kernel is None:  # a model changed
-            self._kernel = kernel_name(len(self), self.iprm)
-        name = self._kernel
+        threads = self._call_threads()
+        name = self.stepping_kernel(threads)
         if compile_ahead.busy(name):  # the lanes still compile: the same steps without them
-            name = kernel_name(len(self), self.iprm, lanes=False)
+            name = kernel_name(len(self), self.iprm, lanes=False, threads=threads)
         compile_ahead.wait(name, warm=self.observe)  # the observation compiles meanwhile
-        failed = self._step_with(name, duration)
+        failed = self._step_with(name, duration, threads)
         if failed and raise_on_failure:
             bad = np.flatnonzero(self.status != layout.STATUS_OK)
             b = int(bad[0])
@@ -132,8 +134,18 @@ class BodyBatch:
                 f"t = {self.t[b]:.6g} s: {STATUS_MESSAGES[int(self.status[b])]}")
         return self.status
 
-    def _step_with(self, name: str, duration: float | np.ndarray) -> int:
-        """Advance by ``duration`` with stepping kernel ``name``; the number failed."""
+    def stepping_kernel(self, threads: int | None = None) -> str:
+        """The name of the kernel (a key of KERNELS) that steps this batch on ``threads``
+        threads (None: numba's count), once its kernels are compiled."""
+        threads = numba.get_num_threads() if threads is None else threads
+        if threads not in self._kernels:
+            self._kernels[threads] = kernel_name(len(self), self.iprm, threads=threads)
+        return self._kernels[threads]
+
+    def _step_with(self, name: str, duration: float | np.ndarray,
+                   threads: int | None = None) -> int:
+        """Advance by ``duration`` with stepping kernel ``name`` on ``threads`` threads
+        (None: numba's count); the number failed."""
         if isinstance(duration, (float, int)):
             np.add(self.t, duration, out=self._t_end)
         else:
@@ -142,18 +154,17 @@ class BodyBatch:
         args = (self.t, self._t_end, self.state, self.prm, self.iprm, self.verts, self.drive,
                 self.tol, self.h, self.status, self.counters, self.max_steps, self.jac_smooth,
                 self.jac_age)
-        if name == "advance_serial":
-            return advance_serial(*args)
-        order = claim_order(self.state, self.prm)  # the likely longest bodies first
-        if self.adaptive_threads:
-            self._record_cycle()
         steps = self._steps_so_far()
-        with self._threads() as threads:
-            if name == "advance_parallel":
-                failed = advance_parallel(*args, order)
-            else:
-                fill = min(LANES, -(-len(self) // threads))  # spread over the threads
-                failed = advance_lanes(*args, order, fill)
+        if name == "advance_serial":
+            failed = advance_serial(*args)
+        else:
+            order = claim_order(self.state, self.prm)  # the likely longest bodies first
+            with self._numba_threads(threads) as count:
+                if name == "advance_parallel":
+                    failed = advance_parallel(*args, order)
+                else:
+                    fill = min(LANES, -(-len(self) // count))  # spread over the threads
+                    failed = advance_lanes(*args, order, fill)
         self._cycle_steps = self._steps_so_far() - steps
         return failed
 
@@ -171,17 +182,27 @@ class BodyBatch:
             self.governor.record(now - self._cycle_start, self._cycle_steps)
         self._cycle_start = now
 
-    @contextlib.contextmanager
-    def _threads(self) -> Iterator[int]:
-        """numba's thread count for one call: the governor's choice (numba's count as set
-        when ``adaptive_threads`` is off); restored afterwards."""
-        previous = numba.get_num_threads()
+    def _call_threads(self) -> int:
+        """The thread count of the next stepping call: the governor's choice, told first
+        how the last call's cycle went (numba's count as set when ``adaptive_threads`` is
+        off)."""
+        threads = numba.get_num_threads()
         if not self.adaptive_threads:
+            return threads
+        if self.governor.options[0] != threads:  # the caller changed numba's count
+            self.governor = ThreadGovernor(threads)
+            self._cycle_start = None
+        self._record_cycle()
+        return self.governor.next_threads()
+
+    @contextlib.contextmanager
+    def _numba_threads(self, threads: int | None) -> Iterator[int]:
+        """numba's thread count set to ``threads`` for one call (None: as it is), and
+        restored afterwards."""
+        previous = numba.get_num_threads()
+        if threads is None or threads == previous:
             yield previous
             return
-        if self.governor.options[0] != previous:  # the caller changed numba's count
-            self.governor = ThreadGovernor(previous)
-        threads = self.governor.next_threads()
         numba.set_num_threads(threads)
         try:
             yield threads
@@ -205,7 +226,7 @@ class BodyBatch:
         the state of the old body need not suit the new one."""
         prm, iprm, verts, drive = model.pack() if packed is None else packed
         self.models[body] = model
-        self._kernel = None  # the kernel may change with the integer parameters
+        self._kernels = {}  # the kernel may change with the integer parameters
         self.prm[body] = prm
         self.iprm[body] = iprm
         self.verts[body] = verts
@@ -218,7 +239,8 @@ class BodyBatch:
         args = (self.t, self.state, self.prm, self.iprm, self.verts, self.drive)
         if len(self) < PARALLEL_MIN_OBSERVE:
             return observe_serial(*args)
-        with self._threads():  # as many as the last steps had
+        threads = self.governor.next_threads() if self.adaptive_threads else None
+        with self._numba_threads(threads):  # as many as the steps have
             return observe_parallel(*args)
 
     def observe_named(self) -> dict[str, np.ndarray]:
@@ -297,11 +319,14 @@ class BodyBatch:
         return rows[:, layout.O_CONTACT]
 
 
-def kernel_name(bodies: int, iprm: np.ndarray | None = None, lanes: bool = True) -> str:
+def kernel_name(bodies: int, iprm: np.ndarray | None = None, lanes: bool = True,
+                threads: int | None = None) -> str:
     """The stepping kernel of a batch of ``bodies`` (a key of KERNELS) with integer
-    parameter rows ``iprm`` (None: the envs' soft disks); ``lanes=False``: the kernel
-    without lanes (the same results, bit for bit: the one used while the lanes compile)."""
-    threads = numba.get_num_threads()
+    parameter rows ``iprm`` (None: the envs' soft disks) on ``threads`` threads (None:
+    numba's count); ``lanes=False``: the kernel without lanes (the same results, bit for
+    bit: the one used while the lanes compile)."""
+    if threads is None:
+        threads = numba.get_num_threads()
     if lanes and bodies >= LANES_MIN_PER_THREAD * threads and (iprm is None or lanes_fit(iprm)):
         return "advance_lanes"
     threaded = bodies >= PARALLEL_MIN_BODIES and threads > 1
@@ -315,8 +340,10 @@ def compile_ahead_for(bodies: int) -> None:
     # in this order: the rest state, then the batch's kernels, the lanes last (the batch
     # steps without them until they are cached)
     compile_ahead.announce_compile(advance_serial)
-    names = dict.fromkeys(("advance_serial", kernel_name(bodies, lanes=False),
-                           kernel_name(bodies)))
+    counts = dict.fromkeys((1, numba.get_num_threads()))  # the governor's two choices
+    names = dict.fromkeys(["advance_serial"]
+                          + [kernel_name(bodies, lanes=False, threads=c) for c in counts]
+                          + [kernel_name(bodies, threads=c) for c in counts])
     compile_ahead.start({name: KERNELS[name] for name in names})
 
 

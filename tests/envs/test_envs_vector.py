@@ -71,7 +71,7 @@ LANE_BATCH = LANES_MIN_PER_THREAD * numba.get_num_threads() + 1
                                            (IDS[1], LANE_BATCH)])
 def test_same_trajectories_as_single_envs(env_id, n):
     venv = _native(env_id, n, max_episode_steps=7)
-    assert (venv.unwrapped.batch._kernel == "advance_lanes") == (n == LANE_BATCH)
+    assert (venv.unwrapped.batch.stepping_kernel() == "advance_lanes") == (n == LANE_BATCH)
     dim = venv.single_action_space.shape[0]
     acts = np.random.default_rng(0).uniform(-1.2, 1.2, (20, n, dim))
     obs, _ = venv.reset(seed=10)

@@ -116,11 +116,12 @@ def test_the_batch_steps_without_lanes_while_they_compile(monkeypatch):
     used = []
     n = batch_module.LANES_MIN_PER_THREAD * numba.get_num_threads()
     batch = _batch(n)
-    assert batch._kernel == "advance_lanes"
-    monkeypatch.setattr(batch, "_step_with", lambda name, d: used.append(name) or 0)
+    assert batch.stepping_kernel() == "advance_lanes"
+    threads = batch.governor.next_threads()  # the count of the calls below
+    monkeypatch.setattr(batch, "_step_with", lambda name, d, t=None: used.append(name) or 0)
     monkeypatch.setattr(compile_ahead, "busy", lambda name: True)
     batch.advance(0.01)
     monkeypatch.setattr(compile_ahead, "busy", lambda name: False)
     batch.advance(0.01)
-    assert used == [kernel_name(n, batch.iprm, lanes=False), "advance_lanes"]
+    assert used == [kernel_name(n, batch.iprm, lanes=False, threads=threads), "advance_lanes"]
     assert batch_module.KERNELS[used[1]] is advance_lanes

@@ -57,14 +57,14 @@ def test_jitted_modules_and_their_imports_are_found_generically(copy):
 
 
 def test_a_source_change_drops_the_cache_and_nothing_else_does(copy):
-    cache = copy / "physics" / "__pycache__"
+    cache = copy / "physics" / "model" / "__pycache__"
     files = _fake_cache(cache)
     assert _numba_cache.check(copy) == 2  # no stamp yet: cache of unknown origin
     files = _fake_cache(cache)
     assert _numba_cache.check(copy) == 0 and all(f.exists() for f in files)
     (copy / "cli.py").write_text((copy / "cli.py").read_text() + "\n# edit\n")
     assert _numba_cache.check(copy) == 0 and all(f.exists() for f in files)
-    layout = copy / "physics" / "layout.py"
+    layout = copy / "physics" / "model" / "layout.py"
     layout.write_text(layout.read_text() + "\n# edit\n")
     assert _numba_cache.check(copy) == 2 and not any(f.exists() for f in files)
     assert (cache / _numba_cache.STAMP_NAME).exists()
@@ -75,7 +75,7 @@ def test_cache_folders_are_the_ones_numba_uses(copy, tmp_path, monkeypatch):
     numba_caching = pytest.importorskip("numba.core.caching")
     import numba
 
-    source = copy / "physics" / "contact.py"
+    source = copy / "physics" / "model" / "contact.py"
 
     def func():
         pass
@@ -135,7 +135,7 @@ def _run(root: Path) -> tuple[float, str]:
 @pytest.mark.slow
 def test_editing_a_callee_changes_the_next_run_and_reverting_restores_it(copy):
     root = copy.parent
-    contact = copy / "physics" / "contact.py"
+    contact = copy / "physics" / "model" / "contact.py"
     original = contact.read_text()
     line = "    beta_f = prm[layout.P_BETA_F]\n"
     assert original.count(line) == 1  # the friction coefficient of wrench_from_moments

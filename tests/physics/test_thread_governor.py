@@ -23,40 +23,72 @@ def _drive(governor: ThreadGovernor, cost: dict[int, float], calls: int) -> list
     return used
 
 
-def test_one_thread_is_taken_when_it_is_faster():
+def _probes(used: list[int], probed: int) -> list[int]:
+    """The lengths of the runs of ``probed`` in ``used``."""
+    other = "1" if probed == 2 else "2"
+    return [len(r) for r in "".join(map(str, used)).split(other) if r]
+
+
+def test_it_starts_with_one_thread_and_keeps_it_where_that_is_faster():
     g = ThreadGovernor(2)
     used = _drive(g, {2: 3.0, 1: 1.0}, 3000)
-    assert g.current == 1 and g.switches == 1
-    first_probe = used.index(1)
+    assert g.current == 1 and g.switches == 0
+    first_probe = used.index(2)
     assert first_probe == thread_governor.WARMUP_CALLS + thread_governor.FIRST_GAP
+    assert used[:first_probe] == [1] * first_probe
+    assert used.count(2) < 0.02 * len(used)  # the probes cost little
+
+
+def test_two_threads_are_taken_after_two_winning_probes():
+    g = ThreadGovernor(2)
+    used = _drive(g, {2: 1.0, 1: 1.6}, 3000)
+    assert g.current == 2 and g.switches == 1
     window = thread_governor.WINDOW
-    after = used[first_probe + window:]  # after the switch: 2 only in its losing probes
-    assert after[:thread_governor.FIRST_GAP] == [1] * thread_governor.FIRST_GAP
-    assert after.count(2) < 0.1 * len(after)
+    # a probe (a window of 2), a fresh window of 1, the confirming probe, then 2 stays
+    first = used.index(2)
+    assert used[first:first + window] == [2] * window
+    assert used[first + window:first + 2 * window] == [1] * window
+    after = used[first + 2 * window:]
+    assert after[:window] == [2] * window and after.count(1) < 0.05 * len(after)
 
 
 def test_a_losing_probe_comes_back_half_as_often():
     g = ThreadGovernor(2)
-    used = _drive(g, {2: 1.0, 1: 1.6}, 8000)
-    assert g.current == 2 and g.switches == 0
-    probes = [i for i in range(1, len(used)) if used[i] == 1 and used[i - 1] == 2]
-    gaps = np.diff(probes)
-    assert len(probes) >= 4 and np.all(gaps[1:] > gaps[:-1])
-    assert used.count(1) < 0.05 * len(used)  # the probes cost little
+    used = _drive(g, {2: 1.2, 1: 1.0}, 8000)
+    assert g.current == 1 and g.switches == 0
+    starts = [i for i in range(1, len(used)) if used[i] == 2 and used[i - 1] == 1]
+    gaps = np.diff(starts)
+    assert len(starts) >= 4 and np.all(gaps[1:] > gaps[:-1])
+    assert used.count(2) < 0.05 * len(used)
 
 
 def test_a_clearly_losing_probe_ends_after_a_few_calls():
     """A collapse (2 threads three times slower) is seen in a few calls, and the probe
     ends there rather than after a whole window; a close loss still gets the window."""
     g = ThreadGovernor(2)
-    used = _drive(g, {2: 1.0, 1: 3.0}, 3000)
-    runs = "".join(map(str, used)).split("2")
-    probes = [len(r) for r in runs if r]
+    probes = _probes(_drive(g, {2: 3.0, 1: 1.0}, 3000), 2)
     assert probes and set(probes) == {thread_governor.EARLY_CALLS}
     g = ThreadGovernor(2)
-    used = _drive(g, {2: 1.0, 1: 1.3}, 3000)
-    probes = [len(r) for r in "".join(map(str, used)).split("2") if r]
+    probes = _probes(_drive(g, {2: 1.2, 1: 1.0}, 3000), 2)
     assert set(probes) == {thread_governor.WINDOW}
+
+
+def test_one_lucky_window_does_not_switch():
+    """A probe that wins once and loses its confirmation leaves the count as it was."""
+    g = ThreadGovernor(2)
+    costs = iter([1.0] * 10_000)
+    used = []
+    probe_calls = 0
+    for _ in range(2000):
+        t = g.next_threads()
+        used.append(t)
+        if t == 2:
+            probe_calls += 1
+            cost = 0.5 if probe_calls <= thread_governor.WINDOW else 3.0  # lucky, then not
+        else:
+            cost = next(costs)
+        g.record(cost * 100, 100)
+    assert g.switches == 0 and g.current == 1
 
 
 def test_it_follows_a_change_of_the_machine():
@@ -86,7 +118,7 @@ def test_one_thread_has_no_choice_and_bad_records_are_ignored():
     for _ in range(500):
         g.record(1.0, 0)  # nothing stepped
         g.record(float("nan"), 10)
-    assert g.next_threads() == 2 and g.switches == 0
+    assert g.next_threads() == 1 and g.switches == 0
     with pytest.raises(ValueError, match="threads"):
         ThreadGovernor(0)
 

@@ -55,7 +55,7 @@ packed_ops = ("vmul", "vadd", "vsub", "vdiv", "vblendv", "vmax", "vand", "vcmp")
 scalar_ops = ("vmul", "vadd", "vsub", "vdiv", "vmax")
 out = {}
 for module, name, signature in json.loads(sys.argv[1]):
-    kernel = getattr(importlib.import_module("contractile_gym.physics." + module), name)
+    kernel = getattr(importlib.import_module("contractile_gym.physics.speed." + module), name)
     fresh = njit(error_model="numpy")(kernel.py_func)
     fresh.compile(signature)
     asm = "".join(fresh.inspect_asm().values())

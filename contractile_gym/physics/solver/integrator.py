@@ -21,8 +21,8 @@ work - dissipation, in which mu_v |X|^2 cancels, likewise.  The energy test: the
 defect  E(y1) - E(y0) - dW + dD  (E = K + U + Phi + W_contact) may be at most
 :func:`energy_step_tolerance` x sqrt(h) if positive (energy created), LOSS_FACTOR x that
 if negative.  Without it the local errors, each within the tolerance, add up over the
-envs' many short steps to a systematic gain or loss (up to +6 % / -22 % of the
-mechanical energy per episode at tol 1e-3, benchmarks/energy_audit.py).
+envs' many short steps to a systematic gain or loss of several per cent of the mechanical
+energy per episode (benchmarks/energy_audit.py).
 
 A body that cannot go on gets a status code; it never returns garbage.
 """
@@ -66,22 +66,20 @@ H_MIN = 1e-14
 # The step matrix S = I - hg Jv - hg^2 Jq (see advance_body) needs a Jacobian part only where
 # it is not negligible there: a part whose entries add at most MATRIX_NEGLIGIBLE to any row
 # of S changes the step by about that much, and a W-method keeps its order with any matrix.
-# At the envs' steps (~1e-4 s, ~80 per control step since the energy test) the contact part
-# is negligible in flight and the smooth part in the short steps of an impact.
+# At the envs' short steps the contact part is negligible in flight, and the smooth part in
+# the still shorter steps of an impact.
 MATRIX_NEGLIGIBLE = 1e-3
 SMOOTH_REFRESH = 20  # accepted steps between refreshes of the smooth part of the Jacobian...
 SMOOTH_REFRESH_MAX = 400  # ... where it matters at the step size; and at the latest
 SMOOTH_FORCE = SMOOTH_REFRESH_MAX  # a jac_age that forces a refresh (new body, changed mass)
-# the contact part's bound (contact_weight) against its true row sums: within 0.1-0.2x on
-# the envs' disk over 300 random steps, from the inertia of the shape coordinates (~m R^2 / 4)
+# contact_weight's bound over-estimates the contact part's row sums (the inertia of the shape
+# coordinates, ~m R^2 / 4, enters it crudely); this factor brings it back near them
 CONTACT_WEIGHT_FACTOR = 16.0
 # step control by the energy balance (see energy_step_tolerance), set by the audit of the
-# envs' action patterns (benchmarks/energy_audit.py, tol 1e-3).  A bound x h (a power,
-# ENERGY_RATE 0.5 of the weight times the contact velocity: +2.8e-4 / -2.1e-3 of every
-# episode's mechanical energy) spends most steps in impacts, whose defects are short and of
-# either sign; x sqrt(h) moves the budget there from the smooth stretches: 21 % fewer steps
-# over the audit's worst patterns, with their residuals within 0.3x / 1.4x of those of x h
-# (benchmarks/README.md, "Where the steps go")
+# envs' action patterns (benchmarks/energy_audit.py).  The bound grows like sqrt(h) rather
+# than h: impacts, whose defects are short and of either sign, then get less of the budget
+# and the smooth stretches more, which takes fewer steps for the same episode residuals
+# (docs/speed_history.md)
 ENERGY_STEP = 0.1
 LOSS_FACTOR = 2.0  # energy a step may lose, in units of what it may create
 ENERGY_MIN_STEP = 1e-6  # s; shorter steps are not refused by the energy test

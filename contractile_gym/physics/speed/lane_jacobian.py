@@ -47,9 +47,9 @@ from contractile_gym.physics.speed.lanes import (
     R_P,
     load_four,
     load_params,
-    store_four,
     load_six,
     state_at,
+    store_four,
 )
 
 # --- rows after the stepper's (lane_algebra.py) -----------------------------------------
@@ -172,7 +172,8 @@ def _columns(block, k_rep, k_adh, k_damp, k_fric):
         n = (prm[layout.P_NX], prm[layout.P_NY])
         ok, cols = jacobian_columns(y, prm, False, y_moments(block, lane),
                                     slopes_of_fields(rep, adh, damp, fric),
-                                    load_four(block, J_MATS, lane), load_four(block, J_MATS + 4, lane),
+                                    load_four(block, J_MATS, lane),
+                                    load_four(block, J_MATS + 4, lane),
                                     load_four(block, J_MATS + 12, lane), n)
         _put_column(block, lane, 0, cols[0])
         _put_column(block, lane, 1, cols[1])

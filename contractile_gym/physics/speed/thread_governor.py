@@ -1,4 +1,4 @@
-"""How many threads a batch's next call gets: all of numba's, or one, whichever is faster.
+"""How many threads a batch's next call gets: one, or all of numba's where that is faster.
 
 Threads pay when they have cores to themselves.  When another process (a learner's
 gradient steps, a second job) takes a core, a thread that has claimed a body can be
@@ -8,10 +8,13 @@ case holds, and it changes while a process runs, so the governor measures: it ru
 batch with the current count, and now and then a few calls with the other one, comparing
 the wall time per integrator step of a call's whole cycle, from its start to the
 next call's (a measure the physics of the moment barely moves; the cycle includes what the
-caller does in between, which threads that spin after a call slow too).  The
-faster count stays; a probe that loses waits twice as long before the next one, and one
-that loses clearly after a few calls (a collapse costs several times) ends there, so that
-probing costs a short run little.
+caller does in between, which threads that spin after a call slow too).
+
+It starts with one thread, the count that cannot collapse, and takes the other only after
+it has won two probes in a row (one lucky window must not cost a whole gap of collapsed
+calls).  A probe that loses waits twice as long before the next one, and one that loses
+clearly after a few calls (a collapse costs several times) ends there, so that probing
+costs a short run little.
 
 The results do not depend on the choice: every body is stepped by the same code whatever
 thread takes it (the stepper's bit-for-bit tests), so only the speed does.
@@ -23,27 +26,29 @@ __all__ = ["ThreadGovernor"]
 
 WARMUP_CALLS = 3  # not measured: the first calls compile and fill caches
 WINDOW = 32  # calls measured per count before a comparison
-FIRST_GAP = 64  # calls before the first probe of the other count
+FIRST_GAP = WINDOW  # calls before the first probe of the other count
 MAX_GAP = 4096  # a probe that keeps losing comes back at least this often
 MARGIN = 0.1  # the other count must be this much faster per step to be taken
 EARLY_CALLS = 4  # a probe this long that is already CLEAR_LOSS slower ends at once
-CLEAR_LOSS = 1.5  # slower per step than this many times the current count: a clear loss
+CLEAR_LOSS = 1.3  # slower per step than this many times the current count: a clear loss
+WINS_TO_SWITCH = 2  # probes in a row the other count must win to be taken
 
 
 class ThreadGovernor:
-    """Chooses between ``threads`` and 1 for each call of one batch (see the module)."""
+    """Chooses between 1 and ``threads`` for each call of one batch (see the module)."""
 
     def __init__(self, threads: int) -> None:
         if threads < 1:
             raise ValueError(f"threads must be >= 1, got {threads!r}")
         self.options = (threads, 1)
-        self.current = threads
+        self.current = 1
         self.gap = FIRST_GAP
         self._calls = 0  # measured calls since the last comparison (or the start)
         self._probing = False
         self._warmup = WARMUP_CALLS
         self._own: list[tuple[float, int]] = []  # the current count's last WINDOW calls
         self._probe: list[tuple[float, int]] = []
+        self._wins = 0  # probes in a row the other count has won
         self.switches = 0
 
     @property
@@ -86,15 +91,20 @@ class ThreadGovernor:
 
     def _compare(self) -> None:
         own, probe = _per_step(self._own), _per_step(self._probe)
-        if probe < (1.0 - MARGIN) * own:
+        won = len(self._probe) >= WINDOW and probe < (1.0 - MARGIN) * own
+        self._wins = self._wins + 1 if won else 0
+        if self._wins >= WINS_TO_SWITCH:
             self.current = self.other
             self._own = self._probe
+            self._wins = 0
             self.switches += 1  # the gap is kept: a lucky window must not start a flip-flop
-        else:
+        elif not won:
             self.gap = min(2 * self.gap, MAX_GAP)
         self._probe = []
         self._probing = False
-        self._calls = 0
+        # after a first win the confirming probe comes as soon as the own count has a
+        # fresh window
+        self._calls = self.gap - WINDOW if self._wins else 0
 
 
 def _per_step(calls: list[tuple[float, int]]) -> float:
