@@ -37,7 +37,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from contractile_gym.agents.config import ALGOS
+from contractile_gym.agents.agent_config import ALGOS
 
 from contractile_gym.cli_args import UsageError, check_parent, path_arg, positive_int
 from contractile_gym.threads import add_threads_argument, available_threads, set_threads
@@ -106,7 +106,7 @@ def fit_budget(cfg: Any, timesteps: int) -> Any:
     """``cfg`` with ``timesteps``; a budget below one PPO rollout shortens the rollout, one
     below the off-policy warm-up shortens the warm-up (to half the budget), so that a short
     benchmark still learns from what it collects."""
-    from contractile_gym.agents.config import fit_ppo_batch, parse_agent_config
+    from contractile_gym.agents.agent_config import fit_ppo_batch, parse_agent_config
 
     data = cfg.to_dict()
     data["total_timesteps"] = timesteps

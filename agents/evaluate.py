@@ -51,7 +51,7 @@ from contractile_gym.cli_args import (
 from contractile_gym.threads import add_threads_argument, set_threads
 
 if TYPE_CHECKING:
-    from contractile_gym.agents.config import AgentConfig
+    from contractile_gym.agents.agent_config import AgentConfig
     from contractile_gym.agents.task_metrics import TaskMetric
     from stable_baselines3.common.policies import BasePolicy
     from stable_baselines3.common.vec_env import VecNormalize
@@ -193,7 +193,7 @@ def evaluate_policy(make_policy: Callable[[Any], Any], env_id: str, env_kwargs: 
 
 
 def _baseline_settings(name: str) -> dict[str, Any]:
-    from contractile_gym.config import read_yaml
+    from contractile_gym.yaml_reader import read_yaml
 
     # a missing baselines.yaml is a ResourceError, not the gait's untuned defaults
     return (read_yaml(resources.agent_config("baselines")) or {}).get(name, {}) or {}
@@ -373,7 +373,7 @@ def load_agent(spec: str, env_id: str | None = None
         env_kwargs = {**settings.get("env_kwargs", {}), "action_mode": gait.action_mode}
         env = env_id or settings.get("env_id") or baselines.DEFAULT_ENV[name]
         return (lambda e: baselines.OpenLoopPolicy(gait, e)), env, env_kwargs, None, spec
-    from contractile_gym.agents.config import load_agent_config
+    from contractile_gym.agents.agent_config import load_agent_config
 
     path = Path(spec)
     run_dir = path if path.is_dir() else run_folder_of_model(path)
@@ -547,7 +547,7 @@ def _output_file(option: str, path: str, suffixes: Sequence[str]) -> Path:
 
 def plan_evaluation(args: argparse.Namespace) -> EvaluationPlan:
     """Check every argument before any episode runs; UsageError names the culprit."""
-    from contractile_gym.agents.config import check_env_kwargs, load_agent_config
+    from contractile_gym.agents.agent_config import check_env_kwargs, load_agent_config
 
     spec = args.agent
     video = _output_file("--video", args.video, VIDEO_SUFFIXES) if args.video else None
@@ -633,7 +633,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"AGENT {args.agent!r}: {err}") from None
     make_policy = _refusing_policy(make_policy, args.agent)
     if args.tol is not None:
-        from contractile_gym.agents.config import check_env_kwargs
+        from contractile_gym.agents.agent_config import check_env_kwargs
 
         env_kwargs = {**env_kwargs, "tol": args.tol}
         try:

@@ -14,7 +14,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from contractile_gym.agents.config import load_agent_config
+from contractile_gym.agents.agent_config import load_agent_config
 from contractile_gym.agents.evaluate import (
     METRICS,
     evaluate_policy,

@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from contractile_gym.agents.config import (
+from contractile_gym.agents.agent_config import (
     ALGO_VALUES,
     ALGOS,
     AgentConfig,
@@ -41,10 +41,12 @@ from contractile_gym.agents.config import (
     fit_ppo_batch,
     parse_agent_config,
 )
-from contractile_gym.agents.config import KEYS as AGENT_KEYS
+from contractile_gym.agents.agent_config import KEYS as AGENT_KEYS
 from contractile_gym.agents.evaluate import PLAIN_POLICY_KWARGS
 
-from contractile_gym.config import ConfigError, read_yaml
+from contractile_gym import checks
+from contractile_gym.checks import ParameterError
+from contractile_gym.yaml_reader import read_yaml
 
 KEYS = {"algo", "env_id", "base", "trials", "timesteps", "eval_episodes", "metric",
         "scheduler", "searcher", "reports", "cpus_per_trial", "seed", "overrides", "space"}
@@ -57,7 +59,7 @@ MAX_TOTAL_STEPS = 10_000_000_000  # trials x timesteps
 OVERRIDE_KEYS = ("n_envs", "normalize", "env_kwargs", "policy_kwargs")
 
 
-class SweepConfigError(ConfigError):
+class SweepConfigError(ParameterError):
     """A broken sweep config; the message names the key."""
 
 
@@ -140,19 +142,12 @@ class SweepConfig:
 
 
 def _int(data: Mapping, key: str, default: int) -> int:
-    value = data.get(key, default)
     low, high = LIMITS[key]
-    if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
-        raise SweepConfigError(f"{key} must be an integer from {low} to {high:,}, got "
-                               f"{value!r}")
-    return value
+    return checks.integer(data.get(key, default), key, ge=low, le=high)
 
 
 def _choice(data: Mapping, key: str, allowed: tuple[str, ...], default: str) -> str:
-    value = data.get(key, default)
-    if value not in allowed:
-        raise SweepConfigError(f"{key} must be one of {', '.join(allowed)}, got {value!r}")
-    return value
+    return checks.choice(data.get(key, default), key, allowed)
 
 
 def _dimension(key: Any, spec: Any, algo: str) -> Dimension:
@@ -193,23 +188,19 @@ def parse_sweep_config(data: Any, source: str = "sweep config") -> SweepConfig:
     """Validate a sweep mapping; every error names the key (and ``source``)."""
     try:
         return _parse(data)
-    except (SweepConfigError, AgentConfigError) as err:
+    except ParameterError as err:  # the sweep's own checks, the agent config's, checks.py's
         raise SweepConfigError(f"{source}: {err}") from None
 
 
 def _parse(data: Any) -> SweepConfig:
     if not isinstance(data, Mapping):
         raise SweepConfigError(f"a sweep config must be a mapping, got {type(data).__name__}")
-    unknown = sorted(set(data) - KEYS)
-    if unknown:
-        raise SweepConfigError(f"unknown key '{unknown[0]}' (allowed: {', '.join(sorted(KEYS))})")
+    checks.mapping(data, "", sorted(KEYS))
     missing = [k for k in REQUIRED if k not in data]
     if missing:
         raise SweepConfigError(f"missing key '{missing[0]}'")
     algo = _choice(data, "algo", ALGOS, "ppo")
-    env_id = data["env_id"]
-    if not isinstance(env_id, str) or not env_id:
-        raise SweepConfigError(f"env_id must be a non-empty string, got {env_id!r}")
+    env_id = checks.text(data["env_id"], "env_id")
     base = data.get("base")
     if base is not None and (not isinstance(base, str) or not Path(base).is_file()):
         raise SweepConfigError(f"base must be the path of a zoo-format YAML file, got {base!r}")
@@ -249,7 +240,7 @@ def check_budget(cfg: SweepConfig) -> None:
 def _check_space(cfg: SweepConfig) -> None:
     """The env and its keywords exist, and every extreme value of every dimension makes a
     valid agent config."""
-    from contractile_gym.agents.config import check_env_kwargs
+    from contractile_gym.agents.agent_config import check_env_kwargs
 
     base = cfg.base_config()
     check_env_kwargs(cfg.env_id, base.env_kwargs, "env_id")
@@ -295,7 +286,7 @@ def wrong_config_message(path: str, wanted: str) -> str | None:
     when it does not (the command's own loader then reports what is wrong)."""
     try:
         kind = config_kind(read_yaml(path))
-    except ConfigError:
+    except ParameterError:
         return None
     if kind is None or kind == wanted:
         return None
@@ -308,6 +299,6 @@ def load_sweep_config(path: str | Path) -> SweepConfig:
     """A SweepConfig from a YAML file (the project's safe, bounded loader)."""
     try:
         data = read_yaml(Path(path))
-    except ConfigError as err:
+    except ParameterError as err:
         raise SweepConfigError(str(err)) from None
     return parse_sweep_config(data, str(path))

@@ -25,8 +25,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import yaml
+from contractile_gym.agents.agent_config import AgentConfig, check_env_kwargs, load_agent_config
 from contractile_gym.agents.algos import build_model
-from contractile_gym.agents.config import AgentConfig, check_env_kwargs, load_agent_config
 from contractile_gym.agents.envs import make_vec_env
 from contractile_gym.agents.evaluate import NORMALIZATION_FILE, save_normalization
 

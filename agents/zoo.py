@@ -25,7 +25,12 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from contractile_gym.agents.config import ALGOS, AgentConfig, AgentConfigError, parse_agent_config
+from contractile_gym.agents.agent_config import (
+    ALGOS,
+    AgentConfig,
+    AgentConfigError,
+    parse_agent_config,
+)
 
 from contractile_gym import resources
 
@@ -48,12 +53,13 @@ def zoo_file(algo: str) -> Path:
 def read_zoo(algo: str, env_id: str, path: str | Path | None = None) -> dict[str, Any]:
     """The entry of ``env_id`` (or the ``default`` one) in a zoo file (the bundled one of
     ``algo`` unless ``path``), read with the project's safe YAML loader."""
-    from contractile_gym.config import ConfigError, read_yaml
+    from contractile_gym.checks import ParameterError
+    from contractile_gym.yaml_reader import read_yaml
 
     path = Path(path) if path is not None else zoo_file(algo)
     try:
         data = read_yaml(path)
-    except ConfigError as err:
+    except ParameterError as err:
         raise AgentConfigError(str(err)) from None
     if not isinstance(data, Mapping):
         raise AgentConfigError(f"{path}: a zoo file must map env ids to hyperparameters")

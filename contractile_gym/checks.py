@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import math
 import reprlib
-from collections.abc import Iterable
+import sys
+from collections.abc import Iterable, Mapping
 from numbers import Integral, Real
 from typing import Any
 
@@ -32,11 +33,28 @@ def show(value: Any) -> str:
     return _REPR.repr(value)
 
 
+def bounds_text(*, gt: float | None = None, ge: float | None = None,
+                lt: float | None = None, le: float | None = None) -> str:
+    """The bounds of a check as a message writes them: ``>= 0``, ``in (0, 0.1]``, or ''."""
+    low = f"({gt:g}" if gt is not None else f"[{ge:g}" if ge is not None else None
+    high = f"{lt:g})" if lt is not None else f"{le:g}]" if le is not None else None
+    if low is not None and high is not None:
+        return f"in {low}, {high}"
+    if low is not None:
+        return f"{'>' if gt is not None else '>='} {low[1:]}"
+    if high is not None:
+        return f"{'<' if lt is not None else '<='} {high[:-1]}"
+    return ""
+
+
 def number(value: Any, path: str, *, gt: float | None = None, ge: float | None = None,
            lt: float | None = None, le: float | None = None) -> float:
     """A finite real number within the given bounds (``bool`` is not a number)."""
     if isinstance(value, bool) or not isinstance(value, Real):
-        raise ParameterError(f"{path} must be a number, got {show(value)}")
+        bounds = bounds_text(gt=gt, ge=ge, lt=lt, le=le)
+        raise ParameterError(f"{path} must be a number{' ' + bounds if bounds else ''}, got "
+                             f"{show(value)}")
+    fits_float(value, path)
     v = float(value)
     if not math.isfinite(v):
         raise ParameterError(f"{path} must be finite, got {show(value)}")
@@ -51,15 +69,33 @@ def number(value: Any, path: str, *, gt: float | None = None, ge: float | None =
     return v
 
 
+def fits_float(value: Any, path: str) -> None:
+    """Refuse an integer anywhere in ``value`` (nested mappings and lists included) that no
+    float can hold: YAML reads ``1000...0`` as an int, and ``float()`` of one above ~1.8e308
+    raises OverflowError far from the key it came from."""
+    if isinstance(value, Mapping):
+        for key, item in value.items():
+            fits_float(item, f"{path}.{key}" if path else str(key))
+    elif isinstance(value, (list, tuple)):
+        for i, item in enumerate(value):
+            fits_float(item, f"{path}[{i}]")
+    elif isinstance(value, Integral) and not isinstance(value, bool):
+        try:
+            float(value)
+        except OverflowError:
+            digits = int(int(value).bit_length() * math.log10(2)) + 1
+            raise ParameterError(f"{path} is too large: an integer of about {digits} digits "
+                                 f"(a number must be below {sys.float_info.max:.3g})") from None
+
+
 def integer(value: Any, path: str, *, ge: int | None = None, le: int | None = None) -> int:
     """An integer (not a float, not a bool) within the given bounds."""
+    bounds = " " + bounds_text(ge=ge, le=le) if ge is not None or le is not None else ""
     if isinstance(value, bool) or not isinstance(value, Integral):
-        raise ParameterError(f"{path} must be an integer, got {show(value)}")
+        raise ParameterError(f"{path} must be an integer{bounds}, got {show(value)}")
     v = int(value)
     if (ge is not None and v < ge) or (le is not None and v > le):
-        lo = "-inf" if ge is None else str(ge)
-        hi = "inf" if le is None else str(le)
-        raise ParameterError(f"{path} must be an integer in [{lo}, {hi}], got {v}")
+        raise ParameterError(f"{path} must be an integer{bounds}, got {v}")
     return v
 
 
@@ -91,3 +127,27 @@ def vector(value: Any, path: str, n: int) -> tuple[float, ...]:
     if not isinstance(value, (list, tuple)) or len(value) != n:
         raise ParameterError(f"{path} must be a list of {n} numbers, got {show(value)}")
     return tuple(number(c, f"{path}[{i}]") for i, c in enumerate(value))
+
+
+def text(value: Any, path: str) -> str:
+    """A non-empty string."""
+    if not isinstance(value, str) or not value:
+        raise ParameterError(f"{path} must be a non-empty string, got {show(value)}")
+    return value
+
+
+def mapping(value: Any, path: str, allowed: Iterable[str] | None = None) -> dict:
+    """A mapping (``None``: an empty one) whose keys are all in ``allowed`` (when given);
+    an unknown key is named by its full path (``path.key``)."""
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise ParameterError(f"{path} must be a mapping, got {show(value)}")
+    if allowed is not None:
+        allowed = tuple(allowed)
+        for key in value:
+            if key not in allowed:
+                where = f"{path}.{key}" if path else str(key)
+                raise ParameterError(f"unknown key {show(where)} (allowed: "
+                                     f"{', '.join(allowed)})")
+    return dict(value)

@@ -26,8 +26,8 @@ from contractile_gym.cli_args import (
     path_arg,
 )
 from contractile_gym.cli_args import positive_float as _positive_float
-from contractile_gym.config import ConfigError
 from contractile_gym.physics.batch import IntegrationError
+from contractile_gym.run_config import ConfigError
 
 # exit codes
 EXIT_OK = 0
@@ -103,7 +103,7 @@ def _simulate_outputs(out: str, video: bool, overwrite: bool = False
 def _refuse_agent_config(path: Path) -> None:
     """An agent config (env_id, ppo, ...) is for 'train', a sweep config (env_id, space, ...)
     for 'sweep'; say so instead of 'unknown key'."""
-    from contractile_gym.config import read_yaml
+    from contractile_gym.yaml_reader import read_yaml
 
     data = read_yaml(path)
     if isinstance(data, dict) and "env_id" in data and "space" in data:
@@ -117,7 +117,7 @@ def _refuse_agent_config(path: Path) -> None:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from contractile_gym.config import load_config
+    from contractile_gym.run_config import load_config
     from contractile_gym.scenarios import resolve_config
     from contractile_gym.simulate import simulate  # the numba core loads only when needed
 

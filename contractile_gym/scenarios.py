@@ -16,7 +16,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from contractile_gym import resources
-from contractile_gym.config import ConfigError, RunConfig, load_config, read_yaml
+from contractile_gym.run_config import ConfigError, RunConfig, load_config
+from contractile_gym.yaml_reader import read_yaml
 
 __all__ = [
     "SCENARIOS",

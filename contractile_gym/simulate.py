@@ -15,7 +15,6 @@ from pathlib import Path
 
 import numpy as np
 
-from contractile_gym.config import RunConfig, load_config
 from contractile_gym.physics.batch import (
     STATUS_MESSAGES,
     BodyBatch,
@@ -24,6 +23,7 @@ from contractile_gym.physics.batch import (
 )
 from contractile_gym.physics.model import layout
 from contractile_gym.physics.model.params import BodyModel
+from contractile_gym.run_config import RunConfig, load_config
 
 __all__ = ["Trajectory", "simulate"]
 

@@ -19,8 +19,8 @@ import sys
 import time
 from pathlib import Path
 
-from contractile_gym.config import load_config
 from contractile_gym.plots import overview
+from contractile_gym.run_config import load_config
 from contractile_gym.scenarios import scenario_names, scenario_path
 from contractile_gym.simulate import simulate
 

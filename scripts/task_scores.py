@@ -23,9 +23,9 @@ import numpy as np
 from contractile_gym.agents import baselines
 
 import contractile_gym  # noqa: F401  (registers the tasks)
-from contractile_gym.config import read_yaml
 from contractile_gym.envs.registry import TASKS
 from contractile_gym.resources import agent_config
+from contractile_gym.yaml_reader import read_yaml
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "task_scores.json"
 # the scripted gait of each task (configs/agents/baselines.yaml) and its measure

@@ -22,13 +22,14 @@ import pytest
 from gymnasium.error import ResetNeeded
 
 import contractile_gym  # noqa: F401  (registers the envs)
-from contractile_gym import config as config_module
 from contractile_gym.checks import ParameterError
-from contractile_gym.config import ConfigError, load_config
 from contractile_gym.envs.env_config import EnvConfig
 from contractile_gym.envs.registry import get_task
 from contractile_gym.physics.model import layout, limits
+from contractile_gym.run_config import ConfigError, load_config
+from contractile_gym.run_config.schema import DRIVE_KEYS, SECTION_KEYS
 from contractile_gym.simulate import simulate
+from contractile_gym.yaml_reader import read_yaml
 
 CRAWL, JUMP = "ContractileCrawl-v0", "ContractileJump-v0"
 BASE = {"body": {"shape": "disk"}, "initial": {"clearance": 0.01}, "run": {"t_end": 0.02}}
@@ -288,7 +289,7 @@ def test_the_alias_bomb_is_small_and_refused_fast(inputs):
     assert len(FILES["bomb.yaml"]) < 400  # 9^9 = 387 million strings once expanded
     start = time.perf_counter()
     with pytest.raises(ConfigError, match="aliases"):
-        config_module.read_yaml(inputs / "bomb.yaml")
+        read_yaml(inputs / "bomb.yaml")
     assert time.perf_counter() - start < 2.0
 
 
@@ -307,17 +308,17 @@ def _schema() -> list[tuple[str, str, object]]:
     rows = []
     for key in ("size", "density", "c1", "mu", "mu_v"):
         rows.append(("body", key, 1e300))
-    for key in config_module._CONTACT:
+    for key in SECTION_KEYS["contact"]:
         rows.append(("contact", key, 10**30 if key.startswith("nu_") else 1e300))
-    for key in config_module._INITIAL:
+    for key in SECTION_KEYS["initial"]:
         value = {"position": [1e300, 0.0], "velocity": [1e300, 0.0],
                  "relaxed_shape": [1e300, 0.0, 0.0, 1e-300]}.get(key, 1e300)
         rows.append(("initial", key, value))
-    for key in config_module._RUN:
+    for key in SECTION_KEYS["run"]:
         rows.append(("run", key, 10**30 if key == "max_steps" else 1e300))
-    for key in config_module._RAMP:
+    for key in SECTION_KEYS["density_ramp"]:
         rows.append(("density_ramp", key, 1e300))
-    for kind, keys in config_module._DRIVE_FIELDS.items():
+    for kind, keys in DRIVE_KEYS.items():
         for key in keys:
             rows.append((f"drive:{kind}", key, [1e300, 0, 0, 1e-300] if key == "g0" else 1e300))
     rows.append(("gravity", "", [1e300, 0.0]))

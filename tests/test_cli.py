@@ -610,7 +610,7 @@ def test_evaluate_table_prints_a_task_metric_that_is_a_common_one_once():
 
 def test_train_takes_a_bundled_config_by_name(tmp_path, monkeypatch):
     import contractile_gym.agents.train as train_module
-    from contractile_gym.agents.config import load_agent_config
+    from contractile_gym.agents.agent_config import load_agent_config
 
     used = []
 
@@ -636,7 +636,7 @@ def test_train_takes_a_bundled_config_by_name(tmp_path, monkeypatch):
     ({"pi": [64], "vf": [64]}, "sac", "unknown key 'vf'"),
 ])
 def test_net_arch_is_checked_before_training(arch, algo, fragment):
-    from contractile_gym.agents.config import AgentConfigError, parse_agent_config
+    from contractile_gym.agents.agent_config import AgentConfigError, parse_agent_config
 
     with pytest.raises(AgentConfigError) as err:
         parse_agent_config({"env_id": "ContractileCrawl-v0", "algo": algo,
@@ -648,7 +648,7 @@ def test_net_arch_is_checked_before_training(arch, algo, fragment):
                                         ({"pi": [32], "vf": [64, 64]}, "ppo"),
                                         ({"pi": [256], "qf": [256, 256]}, "sac")])
 def test_net_arch_forms_sb3_takes_are_accepted(arch, algo):
-    from contractile_gym.agents.config import parse_agent_config
+    from contractile_gym.agents.agent_config import parse_agent_config
 
     cfg = parse_agent_config({"env_id": "ContractileCrawl-v0", "algo": algo,
                               "policy_kwargs": {"net_arch": arch}})

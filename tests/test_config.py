@@ -1,4 +1,4 @@
-"""Tests for contractile_gym.config, contractile_gym.simulate and the CLI's simulate command."""
+"""Tests for contractile_gym.run_config, contractile_gym.simulate and the CLI's simulate command."""
 
 import copy
 import math
@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from contractile_gym.cli import main
-from contractile_gym.config import ConfigError, load_config
 from contractile_gym.physics.batch import IntegrationError
 from contractile_gym.physics.model import layout
+from contractile_gym.run_config import ConfigError, load_config
 from contractile_gym.simulate import Trajectory, simulate
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "configs" / "examples"
@@ -123,7 +123,8 @@ REFUSED = [
     (with_("colour", "red"), "unknown key 'colour'"),
     (with_("contact.nu_x", 3), "unknown key 'contact.nu_x'"),
     (with_("initial.spin", 1.0), "unknown key 'initial.spin'"),
-    (with_("body.density", "heavy"), "body.density must be a number, got 'heavy'"),
+    (with_("body.density", "heavy"),
+     "body.density must be a number in [0.001, 1e+06], got 'heavy'"),
     (with_("body.rigid", "yes"), "body.rigid"),
     (with_("gravity", [0, -9.81, 0]), "gravity"),
     (with_("support.point", "origin"), "support.point"),
@@ -141,7 +142,7 @@ REFUSED = [
      "body.vertices"),
     (with_("body.vertices", [[0, 0], [1, 0], [0, 1]]), "body.vertices"),
     (with_("contact.nu_r", 1), "contact.nu_r must be an integer in [2, 24], got 1"),
-    (with_("contact.nu_r", 8.5), "contact.nu_r must be an integer, got 8.5"),
+    (with_("contact.nu_r", 8.5), "contact.nu_r must be an integer in [2, 24], got 8.5"),
     (with_("contact.nu_r", True), "contact.nu_r"),
     (with_("contact.nu_r", 30), "contact.nu_r"),
     (with_("contact.nu_d", 0), "contact.nu_d"),
@@ -390,7 +391,7 @@ def _sweep_config():
 
 def test_sweep_best_config_has_the_full_budget_and_the_swept_gamma(tmp_path):
     import yaml
-    from contractile_gym.agents.config import load_agent_config
+    from contractile_gym.agents.agent_config import load_agent_config
     from contractile_gym.agents.sweep import write_results
 
     cfg = _sweep_config()

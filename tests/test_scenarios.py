@@ -16,7 +16,6 @@ import numpy as np
 import pytest
 
 from contractile_gym.cli import main
-from contractile_gym.config import ConfigError, load_config
 from contractile_gym.physics.model import layout
 from contractile_gym.plots import (
     material_points,
@@ -26,6 +25,7 @@ from contractile_gym.plots import (
     write_plots,
     write_trajectory_video,
 )
+from contractile_gym.run_config import ConfigError, load_config
 from contractile_gym.scenarios import (
     SCENARIOS,
     load_scenario,

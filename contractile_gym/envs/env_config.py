@@ -1,10 +1,11 @@
 """Every keyword of an environment, checked, with its defaults resolved.
 
 The body and its contact are described in the run configs' vocabulary
-(:func:`contractile_gym.config.parse_body`, :func:`~contractile_gym.config.parse_contact`,
+(:func:`contractile_gym.run_config.parse_body`,
+:func:`~contractile_gym.run_config.parse_contact`,
 docs/config.md): flat keywords (``c1=...``, ``beta_f_at_d0=...``) set single keys, and
 ``body=`` takes the ``body`` and ``contact`` sections of a run config (a YAML path, a
-mapping or a :class:`~contractile_gym.config.RunConfig`), so a scenario's body can be
+mapping or a :class:`~contractile_gym.run_config.RunConfig`), so a scenario's body can be
 trained on as it is.  A wrong value raises a ``ValueError`` naming the key.
 """
 
@@ -21,12 +22,13 @@ from typing import Any
 import numpy as np
 
 from contractile_gym import checks
-from contractile_gym.config import RunConfig, parse_body, parse_contact, read_yaml
 from contractile_gym.envs.randomize import Range, check_ranges, parse_ranges
 from contractile_gym.envs.task import Task
 from contractile_gym.physics.batch import DEFAULT_TOL
 from contractile_gym.physics.model import limits
 from contractile_gym.physics.model.params import BodyModel, Drive, Support
+from contractile_gym.run_config import RunConfig, parse_body, parse_contact
+from contractile_gym.yaml_reader import read_yaml
 
 # The environments' standard body: Fig. 6/9's soft disk (1 m, rho 400, c1 6e4 Pa,
 # mu 100 Pa s) on a floor with the paper's repulsion (nu_r 8, calibrated so a flat face
@@ -171,7 +173,7 @@ class EnvConfig:
              checks.integer(self.max_substeps, "max_substeps", ge=1, le=10**9))
         set_(self, "stretch_limit",
              checks.number(self.stretch_limit, "stretch_limit", gt=1.0, le=3.0))
-        set_(self, "tol", checks.number(self.tol, "tol", ge=1e-10, le=1e-1))
+        set_(self, "tol", limits.check_tol(self.tol))
         set_(self, "ctrl_cost_weight", DEFAULT_CTRL_COST_WEIGHT[mode]
              if self.ctrl_cost_weight is None
              else _nonnegative("ctrl_cost_weight", self.ctrl_cost_weight))

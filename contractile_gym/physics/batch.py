@@ -15,7 +15,7 @@ from collections.abc import Iterator, Sequence
 import numba
 import numpy as np
 
-from contractile_gym.physics.model import layout
+from contractile_gym.physics.model import layout, limits
 from contractile_gym.physics.model.observation import observe_parallel, observe_serial
 from contractile_gym.physics.model.params import BodyModel
 from contractile_gym.physics.solver.integrator import (
@@ -74,8 +74,7 @@ class BodyBatch:
         tol: float = DEFAULT_TOL,
         max_steps: int = DEFAULT_MAX_STEPS,
     ) -> None:
-        if not 0 < tol < 1:
-            raise ValueError(f"tol must lie in (0, 1), got {tol!r}")
+        tol = limits.check_tol(tol)
         n = len(models)
         states = np.array(states, dtype=float, ndmin=2)
         if states.shape != (n, layout.NY):

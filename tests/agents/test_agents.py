@@ -6,8 +6,12 @@ import json
 
 import numpy as np
 import pytest
+from contractile_gym.agents.agent_config import (
+    AgentConfigError,
+    load_agent_config,
+    parse_agent_config,
+)
 from contractile_gym.agents.baselines import Fig8Couple, Fig9Gait, OpenLoopPolicy
-from contractile_gym.agents.config import AgentConfigError, load_agent_config, parse_agent_config
 from contractile_gym.agents.evaluate import evaluate_policy, load_agent
 
 from contractile_gym.cli import main
@@ -109,7 +113,7 @@ def test_learning_curve_says_when_no_episode_has_finished():
                                                           (5000, 2048, 2048), (64, 2 * 7, 14),
                                                           (6, 35, 5)])
 def test_ppo_batch_is_fitted_to_the_largest_divisor_of_the_rollout(batch, rollout, fitted):
-    from contractile_gym.agents.config import fit_ppo_batch
+    from contractile_gym.agents.agent_config import fit_ppo_batch
 
     assert fit_ppo_batch(batch, rollout) == fitted
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import yaml
-from contractile_gym.agents.config import AgentConfigError, parse_agent_config
+from contractile_gym.agents.agent_config import AgentConfigError, parse_agent_config
 from contractile_gym.agents.zoo import (
     config_from_zoo,
     load_zoo_config,

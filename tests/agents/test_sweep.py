@@ -7,7 +7,7 @@ import json
 import pytest
 import yaml
 from contractile_gym.agents import sweep
-from contractile_gym.agents.config import load_agent_config
+from contractile_gym.agents.agent_config import load_agent_config
 from contractile_gym.agents.sweep_config import (
     SweepConfigError,
     load_sweep_config,
@@ -32,7 +32,7 @@ def test_bundled_sweep_config_is_valid():
 
 @pytest.mark.parametrize("change,match", [
     ({"trails": 3}, "unknown key 'trails'"),
-    ({"trials": 0}, "trials must be an integer from 1"),
+    ({"trials": 0}, r"trials must be an integer in \[1, 1000\], got 0"),
     ({"trials": 1000, "timesteps": 100_000_000}, "trials x timesteps"),
     ({"timesteps": 10**9}, "timesteps must be an integer"),
     ({"env_id": "ContractileFly-v0"}, "'ContractileFly-v0' is not a contractile_gym"),

@@ -6,8 +6,8 @@ import gymnasium as gym
 import pytest
 
 import contractile_gym  # noqa: F401
-from contractile_gym.config import load_config
 from contractile_gym.paper import D0, FIG9_FRICTION_AT_D0
+from contractile_gym.run_config import load_config
 
 FIG9 = "configs/scenarios/fig9_crawl.yaml"
 

@@ -11,12 +11,12 @@ from numba import njit
 
 import contractile_gym  # noqa: F401
 from contractile_gym.checks import ParameterError
-from contractile_gym.config import parse_yaml
 from contractile_gym.envs import ContractileEnv, ContractileVectorEnv, Task
 from contractile_gym.envs import randomize as rz
 from contractile_gym.envs.env_config import BODY_KEYS, CONTACT_KEYS
 from contractile_gym.envs.registry import register_task
 from contractile_gym.physics.model import layout
+from contractile_gym.yaml_reader import parse_yaml
 
 CRAWL, JUMP = "ContractileCrawl-v0", "ContractileJump-v0"
 # ranges that settle fast (a few ms per draw) but change the body visibly

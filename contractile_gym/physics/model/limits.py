@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from contractile_gym import checks
 from contractile_gym.checks import ParameterError
 
 # one-value ranges (inclusive)
@@ -32,7 +33,7 @@ RATE_MAX = 1.0e4  # 1/s: initial angular velocity and stretch rates
 COUPLE_MAX = 1.0e12  # Pa: drive couples
 DRIVE_RATE_MAX = 1.0e4  # 1/s: drive frequencies and contraction rates
 G_ENTRY_MAX = 100.0  # entries of a relaxed shape G (det 1): stretches up to about 100
-TOL_RANGE = (1.0e-12, 0.1)  # integrator tolerance (run.tol, the envs' tol)
+TOL_RANGE = (1.0e-12, 0.1)  # integrator tolerance (run.tol, the envs' tol, BodyBatch)
 
 # contact coefficients
 ALPHA_R_RATIO = 1.0e6  # a given alpha_r within this factor of the calibrated value
@@ -50,6 +51,12 @@ STEPS_MAX = 20_000  # refused beyond (about 1 s of wall time per control step an
 def d0_range(size: float) -> tuple[float, float]:
     """The admissible contact.d0 (m) for a body of this size (m)."""
     return D0_OVER_SIZE[0] * size, D0_OVER_SIZE[1] * size
+
+
+def check_tol(tol: float, path: str = "tol") -> float:
+    """The integrator tolerance within TOL_RANGE, as a float; the one range of every layer
+    (run.tol, the envs' tol, a BodyBatch's tol)."""
+    return checks.number(tol, path, ge=TOL_RANGE[0], le=TOL_RANGE[1])
 
 
 def check_d0(d0: float, size: float, size_key: str = "body.size") -> None:

@@ -23,13 +23,14 @@ exploration noise as the zoo writes it: ``noise_type: normal``, ``noise_std: 0.1
 from __future__ import annotations
 
 import copy
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from contractile_gym.config import ConfigError, read_yaml
+from contractile_gym import checks
+from contractile_gym.checks import ParameterError, show
+from contractile_gym.yaml_reader import read_yaml
 
 ALGOS = ("ppo", "sac", "td3")
 KEYS = {
@@ -70,7 +71,7 @@ ALGO_VALUES = {
 NORMALIZE_KEYS = {"norm_obs", "norm_reward", "clip_obs", "clip_reward", "gamma", "epsilon"}
 
 
-class AgentConfigError(ConfigError):
+class AgentConfigError(ParameterError):
     """A broken agent config; the message names the key."""
 
 
@@ -131,55 +132,46 @@ def fit_ppo_batch(batch_size: int, rollout: int) -> int:
     return size
 
 
-def _int(data: Mapping, key: str, minimum: int) -> int:
-    v = data[key]
-    if isinstance(v, bool) or not isinstance(v, int) or v < minimum:
-        raise AgentConfigError(f"{key} must be an integer >= {minimum}, got {v!r}")
-    return v
-
-
-def _mapping(data: Mapping, key: str, allowed: set[str] | None = None) -> dict[str, Any]:
-    v = data[key]
-    if v is None:
-        return {}
-    if not isinstance(v, Mapping):
-        raise AgentConfigError(f"{key} must be a mapping, got {v!r}")
-    if allowed is not None:
-        unknown = sorted(set(v) - allowed)
-        if unknown:
-            raise AgentConfigError(f"unknown key '{key}.{unknown[0]}' (allowed: "
-                                   f"{', '.join(sorted(allowed))})")
-    return dict(v)
+# the networks a dict net_arch may size: PPO's policy and value function, the
+# off-policy algorithms' actor and critics
+NET_ARCH_KEYS = {"ppo": ("pi", "vf"), "sac": ("pi", "qf"), "td3": ("pi", "qf")}
+OPTIONAL_VALUES = ("clip_range_vf", "target_kl")  # None switches them off
 
 
 def _check_value(name: str, value: Any, kind: str, low: Any) -> None:
     """One hyperparameter of kind ``kind`` (see ``PPO_VALUES``); the error names it."""
-    if value is None and name.split(".")[1] in ("clip_range_vf", "target_kl"):  # None: off
+    if value is None and name.split(".")[1] in OPTIONAL_VALUES:
         return
     if kind == "bool":
-        ok = isinstance(value, bool)
+        checks.boolean(value, name)
     elif kind == "integer":
-        ok = isinstance(value, int) and not isinstance(value, bool) and value >= low
+        checks.integer(value, name, ge=low)
     elif kind == "choice":
-        ok = value in low
-    elif kind == "ent_coef" and isinstance(value, str):  # "auto" or "auto_0.1", as SB3's
+        checks.choice(value, name, low)
+    elif kind == "number":
+        checks.number(value, name, ge=low)
+    elif not _is_ent_coef(value):  # ent_coef, target_entropy
+        raise ParameterError(f"{name} must be a number, 'auto' or 'auto_<initial value>', got "
+                             f"{show(value)}")
+
+
+def _is_ent_coef(value: Any) -> bool:
+    """A finite number, or "auto" / "auto_<initial value>" as SB3 reads them."""
+    if isinstance(value, str):
         head, _, tail = value.partition("_")
-        ok = head == "auto" and (not tail or _is_number(tail))
-    else:
-        minimum = low if kind == "number" else -math.inf  # ent_coef, target_entropy: any
-        ok = (isinstance(value, (int, float)) and not isinstance(value, bool)
-              and _finite(value) and value >= minimum)
-    if not ok:
-        want = {"bool": "true or false", "integer": f"an integer >= {low}",
-                "number": f"a number >= {low:g}" if kind == "number" else "",
-                "choice": f"one of {low}",
-                "ent_coef": "a number, 'auto' or 'auto_<initial value>'"}[kind]
-        raise AgentConfigError(f"{name} must be {want}, got {value!r}")
-
-
-# the networks a dict net_arch may size: PPO's policy and value function, the
-# off-policy algorithms' actor and critics
-NET_ARCH_KEYS = {"ppo": ("pi", "vf"), "sac": ("pi", "qf"), "td3": ("pi", "qf")}
+        if head != "auto":
+            return False
+        if not tail:
+            return True
+        try:
+            value = float(tail)
+        except ValueError:
+            return False
+    try:
+        checks.number(value, "ent_coef")
+    except ParameterError:
+        return False
+    return True
 
 
 def _check_net_arch(arch: Any, algo: str) -> None:
@@ -190,65 +182,60 @@ def _check_net_arch(arch: Any, algo: str) -> None:
     def widths(value: Any, name: str) -> None:
         if not isinstance(value, list) or not all(
                 isinstance(n, int) and not isinstance(n, bool) and n >= 1 for n in value):
-            raise AgentConfigError(f"{name} must be a list of layer widths (integers >= 1), "
-                                   f"e.g. [64, 64], got {value!r}")
+            raise ParameterError(f"{name} must be a list of layer widths (integers >= 1), "
+                                 f"e.g. [64, 64], got {show(value)}")
 
     if isinstance(arch, Mapping):
         unknown = sorted(set(map(str, arch)) - set(keys))
         if unknown:
-            raise AgentConfigError(f"policy_kwargs.net_arch: unknown key {unknown[0]!r} (a "
-                                   f"{algo} net_arch mapping has {' and '.join(keys)})")
+            raise ParameterError(f"policy_kwargs.net_arch: unknown key {unknown[0]!r} (a "
+                                 f"{algo} net_arch mapping has {' and '.join(keys)})")
         for key, value in arch.items():
             widths(value, f"policy_kwargs.net_arch.{key}")
     elif isinstance(arch, list):
         widths(arch, "policy_kwargs.net_arch")
     else:
-        raise AgentConfigError(f"policy_kwargs.net_arch must be a list of layer widths, e.g. "
-                               f"[64, 64], or a mapping {{{keys[0]}: [...], {keys[1]}: [...]}}, "
-                               f"got {arch!r}")
+        raise ParameterError(f"policy_kwargs.net_arch must be a list of layer widths, e.g. "
+                             f"[64, 64], or a mapping {{{keys[0]}: [...], {keys[1]}: [...]}}, "
+                             f"got {show(arch)}")
 
 
-def _finite(value: float) -> bool:
-    try:
-        return math.isfinite(value)
-    except OverflowError:  # an int with more digits than a float can hold
-        return False
-
-
-def _is_number(text: str) -> bool:
-    try:
-        return math.isfinite(float(text))
-    except ValueError:
-        return False
+# top-level integers -> their smallest value
+INTEGER_MINIMUM = {"n_envs": 1, "total_timesteps": 1, "eval_episodes": 1, "seed": 0,
+                   "checkpoint_every": 0}
+POLICIES = ("MlpPolicy",)
 
 
 def parse_agent_config(data: Mapping[str, Any]) -> AgentConfig:
-    """Validate a config mapping; every error names the offending key."""
+    """Validate a config mapping; every error is an :class:`AgentConfigError` naming the
+    offending key."""
+    try:
+        return _parse(data)
+    except AgentConfigError:
+        raise
+    except ParameterError as err:  # a check of contractile_gym.checks
+        raise AgentConfigError(str(err)) from None
+
+
+def _parse(data: Mapping[str, Any]) -> AgentConfig:
     if not isinstance(data, Mapping):
         raise AgentConfigError(f"an agent config must be a mapping, got {type(data).__name__}")
-    unknown = sorted(set(data) - KEYS)
-    if unknown:
-        raise AgentConfigError(f"unknown key '{unknown[0]}' (allowed: {', '.join(sorted(KEYS))})")
-    if not isinstance(data.get("env_id"), str) or not data.get("env_id"):
-        raise AgentConfigError(f"env_id must be a non-empty string, got {data.get('env_id')!r}")
-    out: dict[str, Any] = {"env_id": data["env_id"]}
+    checks.mapping(data, "", sorted(KEYS))
+    out: dict[str, Any] = {"env_id": checks.text(data.get("env_id"), "env_id")}
     defaults = AgentConfig(env_id="x")
-    for key in ("n_envs", "total_timesteps", "seed", "checkpoint_every", "eval_episodes"):
+    for key, minimum in INTEGER_MINIMUM.items():
         if key in data:
-            out[key] = _int(data, key, 1 if key in ("n_envs", "total_timesteps",
-                                                    "eval_episodes") else 0)
-    algo = data.get("algo", "ppo")
-    if algo not in ALGOS:
-        raise AgentConfigError(f"algo must be one of {', '.join(ALGOS)}, got {algo!r}")
+            out[key] = checks.integer(data[key], key, ge=minimum)
+    algo = checks.choice(data.get("algo", "ppo"), "algo", ALGOS)
     out["algo"] = algo
     others = sorted((set(ALGOS) - {algo}) & set(data))
     if others:
         raise AgentConfigError(f"section '{others[0]}' does not belong to algo {algo!r} "
                                f"(the {algo} keyword arguments go under '{algo}')")
     for key, allowed in (("env_kwargs", None), ("policy_kwargs", None),
-                         (algo, set(ALGO_VALUES[algo]))):
+                         (algo, sorted(ALGO_VALUES[algo]))):
         if key in data:
-            out[key] = _mapping(data, key, allowed)
+            out[key] = checks.mapping(data[key], key, allowed)
     if "normalize" in data:
         v = data["normalize"]
         if v is False or v is None:
@@ -256,11 +243,9 @@ def parse_agent_config(data: Mapping[str, Any]) -> AgentConfig:
         elif v is True:
             out["normalize"] = dict(defaults.normalize)
         else:
-            out["normalize"] = _mapping(data, "normalize", NORMALIZE_KEYS)
+            out["normalize"] = checks.mapping(v, "normalize", sorted(NORMALIZE_KEYS))
     if "policy" in data:
-        if data["policy"] not in ("MlpPolicy",):
-            raise AgentConfigError(f"policy must be 'MlpPolicy', got {data['policy']!r}")
-        out["policy"] = data["policy"]
+        out["policy"] = checks.choice(data["policy"], "policy", POLICIES)
     for key, value in out.get(algo, {}).items():
         _check_value(f"{algo}.{key}", value, *ALGO_VALUES[algo][key])
     if "net_arch" in out.get("policy_kwargs", {}):
@@ -284,7 +269,7 @@ def load_agent_config(source: str | Path | Mapping[str, Any]) -> AgentConfig:
         return parse_agent_config(source)
     try:
         data = read_yaml(Path(source))
-    except ConfigError as err:
+    except ParameterError as err:
         raise AgentConfigError(str(err)) from err
     try:
         return parse_agent_config(data)
