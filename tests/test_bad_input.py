@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 import time
 import warnings
 from pathlib import Path
@@ -25,6 +26,7 @@ import contractile_gym  # noqa: F401  (registers the envs)
 from contractile_gym.checks import ParameterError
 from contractile_gym.envs.env_config import EnvConfig
 from contractile_gym.envs.registry import get_task
+from contractile_gym.physics.batch import BodyBatch
 from contractile_gym.physics.model import layout, limits
 from contractile_gym.run_config import ConfigError, load_config
 from contractile_gym.run_config.schema import DRIVE_KEYS, SECTION_KEYS
@@ -299,6 +301,39 @@ def test_anchors_and_aliases_of_modest_size_still_load(inputs):
                                     "initial: {clearance: 0.01}\n")
     cfg_ = load_config(inputs / "ok.yaml")
     assert cfg_.plots.points == {"A": (0.0, -0.5), "B": (0.0, -0.5)}
+
+
+
+# --------------------------------------------------------------------------- one tol range
+
+def _tol_in_every_layer(tol: float) -> None:
+    """``tol`` as a run config's run.tol, an env keyword and a BodyBatch argument."""
+    config = load_config(cfg(run__tol=tol))
+    assert config.run.tol == tol
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # a tight tol makes the env's cost estimate warn
+        assert EnvConfig.for_task(get_task(CRAWL), tol=tol).tol == tol
+    assert BodyBatch([config.model], config.state0[None], tol=tol).tol == tol
+
+
+@pytest.mark.parametrize("tol", limits.TOL_RANGE)
+def test_every_layer_accepts_the_ends_of_the_tol_range(tol):
+    _tol_in_every_layer(tol)
+
+
+@pytest.mark.parametrize("tol, message", [
+    (limits.TOL_RANGE[0] / 2, "tol must be >= 1e-12, got 5e-13"),
+    (limits.TOL_RANGE[1] * 2, "tol must be <= 0.1, got 0.2"),
+    ("1e-3", "tol must be a number in [1e-12, 0.1], got '1e-3'"),
+])
+def test_every_layer_refuses_a_tol_outside_the_range_by_name(tol, message):
+    config = load_config(BASE)
+    with pytest.raises(ParameterError, match=re.escape(f"run.{message}")):
+        load_config(cfg(run__tol=tol))
+    with pytest.raises(ParameterError, match=re.escape(message)):
+        EnvConfig.for_task(get_task(CRAWL), tol=tol)
+    with pytest.raises(ParameterError, match=re.escape(message)):
+        BodyBatch([config.model], config.state0[None], tol=tol)
 
 
 # --------------------------------------------------------------------------- sweeps

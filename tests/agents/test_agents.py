@@ -39,6 +39,34 @@ def test_broken_agent_configs_are_refused(data, match):
         parse_agent_config(data)
 
 
+
+@pytest.mark.parametrize("change,message", [
+    ({"n_envs": 0}, "n_envs must be an integer >= 1, got 0"),
+    ({"seed": 1.5}, "seed must be an integer >= 0, got 1.5"),
+    ({"env_id": 3}, "env_id must be a non-empty string, got 3"),
+    ({"policy": "CnnPolicy"}, "policy must be one of MlpPolicy, got 'CnnPolicy'"),
+    ({"normalize": "yes"}, "normalize must be a mapping, got 'yes'"),
+    ({"normalize": {"norm_obz": True}}, "unknown key 'normalize.norm_obz' (allowed: clip_obs,"),
+    ({"ppo": {"learning_rate": "fast"}}, "ppo.learning_rate must be a number >= 0, got 'fast'"),
+    ({"ppo": {"gamma": 10**400}}, "ppo.gamma is too large: an integer of about 401 digits"),
+    ({"ppo": {"use_sde": 1}}, "ppo.use_sde must be true or false, got 1"),
+    ({"ppo": {"n_epochs": 0}}, "ppo.n_epochs must be an integer >= 1, got 0"),
+    ({"algo": "td3", "td3": {"noise_type": "ou"}}, "td3.noise_type must be one of normal, got"),
+    ({"algo": "sac", "sac": {"ent_coef": "auto_x"}}, "sac.ent_coef must be a number, 'auto' or"),
+])
+def test_agent_config_messages_name_the_key_and_what_it_takes(change, message):
+    with pytest.raises(AgentConfigError) as err:
+        parse_agent_config({"env_id": "ContractileCrawl-v0", **change})
+    assert message in str(err.value)
+
+
+def test_agent_config_keeps_the_values_it_checks():
+    cfg = parse_agent_config({"env_id": "ContractileCrawl-v0", "algo": "sac", "sac": {
+        "ent_coef": "auto_0.1", "learning_rate": 3, "target_entropy": -2.5}})
+    assert cfg.sac == {"ent_coef": "auto_0.1", "learning_rate": 3, "target_entropy": -2.5}
+    assert type(cfg.sac["learning_rate"]) is int  # checked, not converted
+
+
 def test_override_keeps_batch_size_a_divisor():
     cfg = load_agent_config("configs/agents/ppo_crawl.yaml").with_overrides(n_envs=6)
     assert (cfg.n_envs * cfg.ppo["n_steps"]) % cfg.ppo["batch_size"] == 0
