@@ -33,18 +33,20 @@ def show(value: Any) -> str:
     return _REPR.repr(value)
 
 
+def _bound(v: float) -> str:
+    return str(v) if isinstance(v, Integral) else f"{v:g}"  # integers in full
+
+
 def bounds_text(*, gt: float | None = None, ge: float | None = None,
                 lt: float | None = None, le: float | None = None) -> str:
     """The bounds of a check as a message writes them: ``>= 0``, ``in (0, 0.1]``, or ''."""
-    low = f"({gt:g}" if gt is not None else f"[{ge:g}" if ge is not None else None
-    high = f"{lt:g})" if lt is not None else f"{le:g}]" if le is not None else None
-    if low is not None and high is not None:
-        return f"in {low}, {high}"
-    if low is not None:
-        return f"{'>' if gt is not None else '>='} {low[1:]}"
-    if high is not None:
-        return f"{'<' if lt is not None else '<='} {high[:-1]}"
-    return ""
+    lower = (">", gt) if gt is not None else (">=", ge) if ge is not None else None
+    upper = ("<", lt) if lt is not None else ("<=", le) if le is not None else None
+    if lower and upper:
+        return (f"in {'(' if lower[0] == '>' else '['}{_bound(lower[1])}, "
+                f"{_bound(upper[1])}{')' if upper[0] == '<' else ']'}")
+    bound = lower or upper
+    return f"{bound[0]} {_bound(bound[1])}" if bound else ""
 
 
 def number(value: Any, path: str, *, gt: float | None = None, ge: float | None = None,
