@@ -75,10 +75,10 @@ def body_sections(source: str | Path | Mapping | RunConfig) -> tuple[dict, dict]
     raw = read_yaml(source) if isinstance(source, (str, Path)) else source
     if not isinstance(raw, Mapping) or "body" not in raw:
         raise checks.ParameterError(f"body must be a run config (a YAML file or mapping with "
-                                    f"a 'body' section), got {source!r}")
+                                    f"a 'body' section), got {checks.show(source)}")
     for name in ("body", "contact"):  # checked key by key where they are parsed
         if raw.get(name) is not None and not isinstance(raw[name], Mapping):
-            raise checks.ParameterError(f"{name} must be a mapping, got {raw[name]!r}")
+            raise checks.ParameterError(f"{name} must be a mapping, got {checks.show(raw[name])}")
     return dict(raw["body"] or {}), dict(raw.get("contact") or {})
 
 
