@@ -37,11 +37,6 @@ KEYS = {
     "env_id", "env_kwargs", "n_envs", "normalize", "policy", "policy_kwargs", "algo",
     *ALGOS, "total_timesteps", "seed", "checkpoint_every", "eval_episodes",
 }
-PPO_KEYS = {
-    "learning_rate", "n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range",
-    "clip_range_vf", "normalize_advantage", "ent_coef", "vf_coef", "max_grad_norm", "use_sde",
-    "sde_sample_freq", "target_kl",
-}
 # PPO values checked here, so that a bad one stops a run before its folder exists:
 # key -> (kind, smallest value)
 PPO_VALUES = {
@@ -68,6 +63,14 @@ ALGO_VALUES = {
     "td3": {**_OFF_POLICY, "policy_delay": ("integer", 1),
             "target_policy_noise": ("number", 0.0), "target_noise_clip": ("number", 0.0)},
 }
+# top-level integers -> their smallest value
+INTEGER_MINIMUM = {"n_envs": 1, "total_timesteps": 1, "eval_episodes": 1, "seed": 0,
+                   "checkpoint_every": 0}
+POLICIES = ("MlpPolicy",)
+OPTIONAL_VALUES = ("clip_range_vf", "target_kl")  # hyperparameters that None switches off
+# the networks a dict net_arch may size: PPO's policy and value function, the
+# off-policy algorithms' actor and critics
+NET_ARCH_KEYS = {"ppo": ("pi", "vf"), "sac": ("pi", "qf"), "td3": ("pi", "qf")}
 NORMALIZE_KEYS = {"norm_obs", "norm_reward", "clip_obs", "clip_reward", "gamma", "epsilon"}
 
 
@@ -132,11 +135,6 @@ def fit_ppo_batch(batch_size: int, rollout: int) -> int:
     return size
 
 
-# the networks a dict net_arch may size: PPO's policy and value function, the
-# off-policy algorithms' actor and critics
-NET_ARCH_KEYS = {"ppo": ("pi", "vf"), "sac": ("pi", "qf"), "td3": ("pi", "qf")}
-OPTIONAL_VALUES = ("clip_range_vf", "target_kl")  # None switches them off
-
 
 def _check_value(name: str, value: Any, kind: str, low: Any) -> None:
     """One hyperparameter of kind ``kind`` (see ``PPO_VALUES``); the error names it."""
@@ -199,11 +197,6 @@ def _check_net_arch(arch: Any, algo: str) -> None:
                              f"[64, 64], or a mapping {{{keys[0]}: [...], {keys[1]}: [...]}}, "
                              f"got {show(arch)}")
 
-
-# top-level integers -> their smallest value
-INTEGER_MINIMUM = {"n_envs": 1, "total_timesteps": 1, "eval_episodes": 1, "seed": 0,
-                   "checkpoint_every": 0}
-POLICIES = ("MlpPolicy",)
 
 
 def parse_agent_config(data: Mapping[str, Any]) -> AgentConfig:
