@@ -6,8 +6,12 @@ import json
 
 import numpy as np
 import pytest
+from contractile_gym.agents.agent_config import (
+    AgentConfigError,
+    load_agent_config,
+    parse_agent_config,
+)
 from contractile_gym.agents.baselines import Fig8Couple, Fig9Gait, OpenLoopPolicy
-from contractile_gym.agents.config import AgentConfigError, load_agent_config, parse_agent_config
 from contractile_gym.agents.evaluate import evaluate_policy, load_agent
 
 from contractile_gym.cli import main
@@ -33,6 +37,34 @@ def test_bundled_agent_configs_load(name):
 def test_broken_agent_configs_are_refused(data, match):
     with pytest.raises(AgentConfigError, match=match):
         parse_agent_config(data)
+
+
+
+@pytest.mark.parametrize("change,message", [
+    ({"n_envs": 0}, "n_envs must be an integer >= 1, got 0"),
+    ({"seed": 1.5}, "seed must be an integer >= 0, got 1.5"),
+    ({"env_id": 3}, "env_id must be a non-empty string, got 3"),
+    ({"policy": "CnnPolicy"}, "policy must be one of MlpPolicy, got 'CnnPolicy'"),
+    ({"normalize": "yes"}, "normalize must be a mapping, got 'yes'"),
+    ({"normalize": {"norm_obz": True}}, "unknown key 'normalize.norm_obz' (allowed: clip_obs,"),
+    ({"ppo": {"learning_rate": "fast"}}, "ppo.learning_rate must be a number >= 0, got 'fast'"),
+    ({"ppo": {"gamma": 10**400}}, "ppo.gamma is too large: an integer of about 401 digits"),
+    ({"ppo": {"use_sde": 1}}, "ppo.use_sde must be true or false, got 1"),
+    ({"ppo": {"n_epochs": 0}}, "ppo.n_epochs must be an integer >= 1, got 0"),
+    ({"algo": "td3", "td3": {"noise_type": "ou"}}, "td3.noise_type must be one of normal, got"),
+    ({"algo": "sac", "sac": {"ent_coef": "auto_x"}}, "sac.ent_coef must be a number, 'auto' or"),
+])
+def test_agent_config_messages_name_the_key_and_what_it_takes(change, message):
+    with pytest.raises(AgentConfigError) as err:
+        parse_agent_config({"env_id": "ContractileCrawl-v0", **change})
+    assert message in str(err.value)
+
+
+def test_agent_config_keeps_the_values_it_checks():
+    cfg = parse_agent_config({"env_id": "ContractileCrawl-v0", "algo": "sac", "sac": {
+        "ent_coef": "auto_0.1", "learning_rate": 3, "target_entropy": -2.5}})
+    assert cfg.sac == {"ent_coef": "auto_0.1", "learning_rate": 3, "target_entropy": -2.5}
+    assert type(cfg.sac["learning_rate"]) is int  # checked, not converted
 
 
 def test_override_keeps_batch_size_a_divisor():
@@ -109,7 +141,7 @@ def test_learning_curve_says_when_no_episode_has_finished():
                                                           (5000, 2048, 2048), (64, 2 * 7, 14),
                                                           (6, 35, 5)])
 def test_ppo_batch_is_fitted_to_the_largest_divisor_of_the_rollout(batch, rollout, fitted):
-    from contractile_gym.agents.config import fit_ppo_batch
+    from contractile_gym.agents.agent_config import fit_ppo_batch
 
     assert fit_ppo_batch(batch, rollout) == fitted
 
