@@ -1,10 +1,10 @@
-"""The environment numbers docs/envs.md quotes come from ``scripts/docs_numbers.py``.
+"""The environment numbers docs/envs.md quotes come from ``docgen/docs_numbers.py``.
 
 The script writes them to ``docs/numbers.json`` (values and their quoted form) with the
 sentences that quote them.  Here: every such sentence appears in the docs with the JSON's
 numbers, and the seed-0 gait rows are recomputed and must agree with the JSON to 0.5 %
 (the docs quote three significant figures).  After a change of the physics or the
-environments, run ``python scripts/docs_numbers.py`` and update the sentences it lists.
+environments, run ``python docgen/docs_numbers.py`` and update the sentences it lists.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ ABS = 1e-9  # for values that are zero (the frictionless crawl's x)
 
 def _script():
     spec = importlib.util.spec_from_file_location("docs_numbers",
-                                                  ROOT / "scripts" / "docs_numbers.py")
+                                                  ROOT / "docgen" / "docs_numbers.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -46,7 +46,7 @@ def test_the_docs_quote_the_recorded_numbers(doc):
     text = _flat((ROOT / doc).read_text(encoding="utf-8"))
     missing = [q.format(**RECORD["formatted"]) for q in RECORD["quotes"][doc]
                if _flat(q.format(**RECORD["formatted"])) not in text]
-    assert not missing, f"{doc} does not say (run scripts/docs_numbers.py): {missing}"
+    assert not missing, f"{doc} does not say (run docgen/docs_numbers.py): {missing}"
 
 
 @pytest.mark.parametrize("full", [
@@ -62,20 +62,20 @@ def test_the_gait_rows_recompute(full):
 
 def test_the_pretrained_figures_are_those_of_their_evaluations():
     """agents/pretrained/README.md quotes each controller's evaluation.json: after a
-    `pretrained_tools refresh`, run scripts/docs_numbers.py."""
+    `pretrained_tools refresh`, run docgen/docs_numbers.py."""
     now = _script().measure_pretrained()
     assert len(now) == 4 * 2 * 4 * 4
     for key, value in now.items():
         assert value == RECORD["values"][key], key
 
 
-# --- the gallery: docs/gallery.md quotes docs/gallery/gallery.json (scripts/make_gallery.py)
+# --- the gallery: docs/gallery.md quotes docs/gallery/gallery.json (docgen/make_gallery.py)
 GALLERY = json.loads((ROOT / "docs" / "gallery" / "gallery.json").read_text(encoding="utf-8"))
 
 
 def _gallery_script():
     spec = importlib.util.spec_from_file_location("make_gallery",
-                                                  ROOT / "scripts" / "make_gallery.py")
+                                                  ROOT / "docgen" / "make_gallery.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -88,7 +88,7 @@ def test_the_gallery_quotes_its_json():
     assert sorted(GALLERY["scenarios"]) == sorted(scenario_names())
     text = (ROOT / "docs" / "gallery.md").read_text(encoding="utf-8")
     table = text.split(script.BEGIN, 1)[1].split(script.END, 1)[0].strip()
-    assert table == script.run_table(GALLERY), "run scripts/make_gallery.py"
+    assert table == script.run_table(GALLERY), "run docgen/make_gallery.py"
     for name, e in GALLERY["scenarios"].items():
         assert e["residual_text"] == f"{e['residual']:.2g}"
         assert (ROOT / "docs" / "gallery" / f"{name}.png").is_file()

@@ -46,8 +46,8 @@ SHORTENED = {
     # sets up .venv from nothing (minutes, ~1 GB of downloads) and runs the whole suite,
     # this test included: CI (.ci/run) runs exactly this pair on a clean clone.  Here:
     # the script parses, and the suite collects.
-    "bash scripts/bootstrap.sh && .venv/bin/python -m pytest":
-        "bash -n scripts/bootstrap.sh && .venv/bin/python -m pytest --collect-only -q "
+    "bash .ci/bootstrap.sh && .venv/bin/python -m pytest":
+        "bash -n .ci/bootstrap.sh && .venv/bin/python -m pytest --collect-only -q "
         "-p no:cacheprovider",
     # trains for minutes (20,000 SAC steps): 1,200 (200 gradient steps), one episode
     ".venv/bin/contractile-gym quickstart":

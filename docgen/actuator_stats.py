@@ -6,7 +6,7 @@ Each control interval is stepped as EnvCore.step does (no bound), and three valu
 recorded per interval: |Q|_F and the power vol Q . X at the start of the interval (what the
 bounds act on) and the largest |Q|_F and |power| at sub-samples inside the interval.
 
-    .venv/bin/python scripts/actuator_stats.py [--steps 1500] [--episodes 4]
+    .venv/bin/python docgen/actuator_stats.py [--steps 1500] [--episodes 4]
         [--couple-max PA] [--power-max W_PER_M]   # the same runs with bounds applied
 """
 

@@ -1,7 +1,7 @@
 """Regenerate the gallery: docs/gallery/<scenario>.png, docs/gallery/gallery.json and the
 run table of docs/gallery.md.
 
-    .venv/bin/python scripts/make_gallery.py [--only NAME ...] [--out docs/gallery]
+    .venv/bin/python docgen/make_gallery.py [--only NAME ...] [--out docs/gallery]
 
 Each scenario is simulated in full (1-2 minutes for all twelve on 2 cores) and drawn with
 ``contractile_gym.plots.overview`` as a palette PNG (kept well under 80 kB).
@@ -26,7 +26,7 @@ from contractile_gym.simulate import simulate
 
 ROOT = Path(__file__).resolve().parents[1]
 GALLERY_MD = ROOT / "docs" / "gallery.md"
-BEGIN = "<!-- gallery-runs: written by scripts/make_gallery.py from gallery/gallery.json -->"
+BEGIN = "<!-- gallery-runs: written by docgen/make_gallery.py from gallery/gallery.json -->"
 END = "<!-- /gallery-runs -->"
 
 
@@ -74,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
         record["scenarios"][name] = entry(name, traj)
         print(f"{name}: {traj.t[-1]:g} s simulated in {traj.wall_time:.2f} s, residual "
               f"{traj.relative_energy_residual:.2g}; {path} ({path.stat().st_size // 1024} kB)")
-    record["command"] = "python scripts/make_gallery.py"
+    record["command"] = "python docgen/make_gallery.py"
     if not args.only:
         record["wall_time_s"] = round(time.perf_counter() - start, 1)
     json_path.write_text(json.dumps(record, indent=1, sort_keys=True) + "\n")

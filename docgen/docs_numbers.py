@@ -1,8 +1,8 @@
 """Measure the numbers that docs/envs.md and agents/pretrained/README.md quote, and write
 docs/numbers.json.
 
-    .venv/bin/python scripts/docs_numbers.py            # prints them, writes docs/numbers.json
-    .venv/bin/python scripts/docs_numbers.py --check    # prints them, compares with the JSON
+    .venv/bin/python docgen/docs_numbers.py            # prints them, writes docs/numbers.json
+    .venv/bin/python docgen/docs_numbers.py --check    # prints them, compares with the JSON
 
 Every episode is seeded (``reset(seed=s)``; random actions from
 ``numpy.random.default_rng(s).uniform(-1, 1)``), at the environments' default keywords
@@ -232,7 +232,7 @@ def main(argv: list[str] | None = None) -> int:
                    help="compare with docs/numbers.json instead of writing it")
     args = p.parse_args(argv)
     values = {**measure_gaits(), **measure_baselines(), **measure_pretrained()}
-    record = {"command": "python scripts/docs_numbers.py", "seeds": list(SEEDS),
+    record = {"command": "python docgen/docs_numbers.py", "seeds": list(SEEDS),
               "tol": "the environments' default (1e-3) unless a key says tol1e-4",
               "values": values, "formatted": formatted(values), "quotes": QUOTES}
     for key, text in record["formatted"].items():

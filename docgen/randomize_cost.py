@@ -5,7 +5,7 @@ with new seeds (every draw is a new body: its resting state is settled, the cold
 then the same seeds again (the draws are served by the cache), against the same env
 without ``randomize``; and, for scale, 1000 random-action steps (one episode).
 
-    .venv/bin/python scripts/randomize_cost.py [--resets 40]
+    .venv/bin/python docgen/randomize_cost.py [--resets 40]
 """
 
 from __future__ import annotations
