@@ -5,7 +5,7 @@ the workload in a child process, samples it with ``perf record``, and then asks 
 attached to the same still-running child, for the function at every sampled address.
 The shares are of all samples of the process (the Python and Gymnasium layer, NumPy,
 libm and the OpenMP threads included); ``--group`` sums them into the named parts that
-benchmarks/README.md discusses (reference counting, transcendental functions, threads).
+docs/speed_history.md discusses (reference counting, transcendental functions, threads).
 
     python benchmarks/jit_profile.py [--env ContractileCrawl-v0] [--num-envs 1]
         [--warmup 12] [--seconds 6] [--json F]

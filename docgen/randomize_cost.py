@@ -1,6 +1,6 @@
 """What a reset costs with ``randomize`` (docs/envs.md, Randomized bodies).
 
-Times ``reset(seed=s)`` of ContractileCrawl-v0 with the issue's example ranges: first
+Times ``reset(seed=s)`` of ContractileCrawl-v0 with the ranges of docs/envs.md's example: first
 with new seeds (every draw is a new body: its resting state is settled, the cold cost),
 then the same seeds again (the draws are served by the cache), against the same env
 without ``randomize``; and, for scale, 1000 random-action steps (one episode).

@@ -37,12 +37,12 @@ DEFAULT_MAX_STEPS = 10_000_000
 FIRST_TRIAL_STEP = 1e-4  # s; the controller adapts it within a few steps
 ADHESION_RAMP_PIECES = 10  # steps in which ramp_adhesion spreads a change of beta_a
 # the threaded kernels from this many bodies on (and when numba has more than one thread):
-# stepping pays from 2 bodies (benchmarks/README.md, "Reference counting"), the much
+# stepping pays from 2 bodies (docs/speed_history.md, "Reference counting"), the much
 # cheaper observation only from 8
 PARALLEL_MIN_BODIES = 2
 PARALLEL_MIN_OBSERVE = 8
 # the stepper in lanes from this many bodies a thread (2 blocks of lanes): it ran 0.98x
-# the threaded kernel's speed with 8 a thread, 1.15-1.25x with 16 (benchmarks/README.md)
+# the threaded kernel's speed with 8 a thread, 1.15-1.25x with 16 (docs/speed_history.md)
 LANES_MIN_PER_THREAD = 2 * LANES
 # "0": every call uses numba's thread count as set (no ThreadGovernor), e.g. to time it
 ADAPTIVE_THREADS = "CONTRACTILE_GYM_ADAPTIVE_THREADS"

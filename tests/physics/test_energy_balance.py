@@ -50,7 +50,7 @@ def test_soft_contractile_run(case):
 
 def test_energy_bound_per_step_grows_as_sqrt_h_with_the_stated_values():
     """integrator.energy_step_tolerance: for the envs' disk at tol 1e-3 a step may create
-    0.33 W x h at h = 0.25 ms and 1.7 W x h at 10 us (its docstring, benchmarks/README)."""
+    0.33 W x h at h = 0.25 ms and 1.7 W x h at 10 us (its docstring, docs/speed_history.md)."""
     import math
 
     from contractile_gym.physics.model.params import BodyModel, Contact, Material

@@ -81,7 +81,7 @@ CONTACT_WEIGHT_FACTOR = 16.0
 # episode's mechanical energy) spends most steps in impacts, whose defects are short and of
 # either sign; x sqrt(h) moves the budget there from the smooth stretches: 21 % fewer steps
 # over the audit's worst patterns, with their residuals within 0.3x / 1.4x of those of x h
-# (benchmarks/README.md, "Where the steps go")
+# (docs/speed_history.md, "Where the steps go")
 ENERGY_STEP = 0.1
 LOSS_FACTOR = 2.0  # energy a step may lose, in units of what it may create
 ENERGY_MIN_STEP = 1e-6  # s; shorter steps are not refused by the energy test

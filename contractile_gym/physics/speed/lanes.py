@@ -4,7 +4,7 @@ A *block* holds LANES bodies component-major: one float64 array in which every q
 is a row of LANES numbers (``block[row * LANES + lane]``).  The kernels loop over the
 lanes innermost, and each loop body is the scalar code of :mod:`dynamics` inlined
 (arithmetic only), so LLVM's loop vectorizer runs it on 4 lanes per instruction (AVX2
-``ymm``; 512-bit ``zmm`` code, forced, ran slower here: benchmarks/README.md "Lanes").
+``ymm``; 512-bit ``zmm`` code, forced, ran slower here: docs/speed_history.md "Lanes").
 The operations of a lane are those of :func:`dynamics.evaluate` in the same order, so the
 results are bit for bit the same (``tests/physics/test_lanes.py``).
 
@@ -57,7 +57,7 @@ from contractile_gym.physics.model.dynamics import body_matrices, rhs_terms
 from contractile_gym.physics.model.kinematics import matrix_of
 from contractile_gym.physics.model.observation import energy_from
 
-LANES = 8  # 2 vectors of 4 a loop: about as fast as 4 or 16 lanes (benchmarks/README.md)
+LANES = 8  # 2 vectors of 4 a loop: about as fast as 4 or 16 lanes (docs/speed_history.md)
 NM = 25  # a moments tuple flattened: dmin, then 6 each of repulsion, adhesion, damping, friction
 
 # --- rows of a block -------------------------------------------------------------------
