@@ -23,6 +23,7 @@ from contractile_gym.physics.model import actuation, layout
 
 PCTS = (50, 90, 99, 100)
 SUBSAMPLES = 4  # observation points inside an interval for the in-interval maxima
+DEFAULT_STEPS, DEFAULT_EPISODES = 1500, 4  # 30 s episodes; docgen/docs_numbers.py runs these
 
 
 def run(policy: str, steps: int, seed: int, couple_max: float = np.inf,
@@ -63,8 +64,10 @@ def run(policy: str, steps: int, seed: int, couple_max: float = np.inf,
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", type=int, default=1500, help="control steps per episode")
-    ap.add_argument("--episodes", type=int, default=4, help="random-action episodes")
+    ap.add_argument("--steps", type=int, default=DEFAULT_STEPS,
+                    help="control steps per episode")
+    ap.add_argument("--episodes", type=int, default=DEFAULT_EPISODES,
+                    help="random-action episodes")
     ap.add_argument("--couple-max", type=float, default=np.inf, help="bound on |Q| (Pa)")
     ap.add_argument("--power-max", type=float, default=np.inf, help="bound on |P| (W/m)")
     args = ap.parse_args()

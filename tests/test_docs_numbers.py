@@ -1,10 +1,11 @@
-"""The environment numbers docs/envs.md quotes come from ``docgen/docs_numbers.py``.
+"""The numbers docs/envs.md and docs/physics.md quote come from ``docgen/docs_numbers.py``.
 
 The script writes them to ``docs/numbers.json`` (values and their quoted form) with the
 sentences that quote them.  Here: every such sentence appears in the docs with the JSON's
-numbers, and the seed-0 gait rows are recomputed and must agree with the JSON to 0.5 %
-(the docs quote three significant figures).  After a change of the physics or the
-environments, run ``python docgen/docs_numbers.py`` and update the sentences it lists.
+numbers, and the seed-0 gait rows, the Fig. 8 runs of docs/physics.md and the actuator
+figures are recomputed and must agree with the JSON to 0.5 % (the docs quote two or three
+significant figures).  After a change of the physics or the environments, run
+``python docgen/docs_numbers.py`` and update the sentences it lists.
 """
 
 from __future__ import annotations
@@ -34,6 +35,12 @@ def _flat(text: str) -> str:
     return re.sub(r"\s+", " ", text)
 
 
+def _agree(now: dict[str, float]) -> None:
+    """Recomputed values agree with the recorded ones."""
+    for key, value in now.items():
+        assert value == pytest.approx(RECORD["values"][key], rel=REL, abs=ABS), key
+
+
 def test_the_json_is_what_the_script_writes():
     script = _script()
     assert RECORD["quotes"] == script.QUOTES
@@ -56,8 +63,33 @@ def test_the_docs_quote_the_recorded_numbers(doc):
 def test_the_gait_rows_recompute(full):
     now = _script().measure_gaits(full)
     assert len(now) >= (10 if full else 7)
-    for key, value in now.items():
-        assert value == pytest.approx(RECORD["values"][key], rel=REL, abs=ABS), key
+    _agree(now)
+
+
+def test_the_fig8_runs_recompute():
+    """docs/physics.md's Fig. 8: the scenario and its variant with Fig. 6's body (a few s)."""
+    now = _script().measure_fig8()
+    assert len(now) >= 2 * 4 + 2 * 8
+    _agree(now)
+
+
+def test_the_fig8_scenario_reads_the_same_at_tol_1e_7():
+    """physics.md says the scenario's figures are the same, to the digits quoted, at its own
+    tol (1e-6) and at 1e-7."""
+    f = RECORD["formatted"]
+    for key in ("first_mm", "first_t", "peak_mm", "peak_t"):
+        assert f[f"fig8_scenario_tol1e-7_{key}"] == f[f"fig8_scenario_{key}"], key
+
+
+def test_the_actuator_figures_recompute():
+    """docs/envs.md's and physics.md's |Q| and power figures (actuator_stats.py's runs,
+    about 10 s); the bounds they discuss leave the gait unchanged and scale some random
+    steps."""
+    now = _script().measure_actuators()
+    assert now["actuator_bounded_gait_scaled_percent"] == 0.0
+    assert 0.0 < now["actuator_bounded_random_scaled_percent"] < 100.0
+    assert now["actuator_gait_q_max"] < now["actuator_random_q_max"]
+    _agree(now)
 
 
 def test_the_pretrained_figures_are_those_of_their_evaluations():
