@@ -9,23 +9,14 @@
 # given.  The couple enters the schema as qa_a = -Q0 (qa_a is the horizontal xx entry),
 # so that Q > 0 elongates the relaxed shape vertically, as in the paper's Fig. 8e.
 # Chosen:
-#   mu_v = 1e8 Pa s, Q0 = 0.95e8 Pa (with c1 = 6e4, mu_v = 1e7..1e10 give the same largest
-#     lift to 0.5 %, 1e6 6 % less).
+#   mu_v = 1e8 Pa s, Q0 = 0.95e8 Pa: G follows Q (for this body mu_v = 1e7..1e10 give the
+#     same largest lift to 0.01 %).
 #   c1 = 1e4 Pa, rho = 400, mu = 100 Pa s: with these the body clearly jumps at the paper's
-#     amplitude: the lowest point is 6.7 cm up at t = 0.32 s (52x its resting distance),
-#     18 cm at 0.7 s, 31 cm at 1.57 s.  Any c1 in 5e3..1.5e4 gives jumps of 0.2-0.3 m.
+#     amplitude; its shear frequency (6.4 Hz) is near the 2.5 Hz drive, which it amplifies.
+#     The body of Fig. 6 (c1 = 6e4) only hops at this amplitude, and its hops are sensitive
+#     to the amplitude and the tolerance: docs/physics.md, "Fig. 8", gives both bodies' lift.
 #   The start is the body's rest state under its weight (found by a run with mu = 3e3):
 #     chi = 0.976353, lowest point at 1.29277 mm, G = I.
-# Not as expected with Fig. 6's body (c1 = 6e4, rho = 400, mu = 100), at Q0/mu_v = 0.95:
-#   the lowest point only hops to 1.06 cm (8.2x rest, t = 0.66 s) and stays within ~1 cm
-#   over 3 s; with the opposite sign of Q (or qa_a = +Q0 from the undeformed disk at
-#   mu_v = 1e6) it reaches 6.0 mm (4.6x), resp. 2.4 mm (1.9x).  A jump of the lowest point
-#   beyond 0.1 m needs Q0/mu_v >= 1.06 (0.31 m by 4 s; 1.08: 0.44 m, 1.2: 0.48 m by 3 s);
-#   the quasi-static estimate R (Q0/mu_v) (2 pi/T) > g gives 1.25.  Amplitude scan with
-#   c1 = 6e4 (max lowest-point distance over 3 s): 0.5: 1.6 mm, 0.7: 2.5 mm, 0.8: 4.7 mm,
-#   0.9: 10.7 mm, 1.0: 7.7 mm, 1.08: 0.44 m.  A stiffer body (c1 >= 1e5) hops even less;
-#   a softer one, whose shear frequency (6.4 Hz for c1 = 1e4) is nearer the 2.5 Hz drive,
-#   is pumped into real jumps.
 body:
   shape: disk
   size: 1.0
