@@ -7,14 +7,14 @@ quote, and write docs/numbers.json.
 Every episode is seeded (``reset(seed=s)``; random actions from
 ``numpy.random.default_rng(s).uniform(-1, 1)``), at the environments' default keywords
 unless a row says otherwise, so the numbers are reproducible on any machine up to
-round-off.  The environments' rows take about 20 s, most of it compiling; the Fig. 8
-variant of docs/physics.md (its scenario with Fig. 6's body, at tol 1e-6 and 1e-7, several
-amplitudes) several minutes.  The actuator figures are those of ``actuator_stats.py``
-(its default runs, and the same runs with the bounds docs/envs.md discusses).  The
-pretrained controllers' figures are read from their ``evaluation.json`` (written by
-``pretrained_tools refresh``).
+round-off (about a minute on 2 cores, a third of it compiling).  docs/physics.md's Fig. 8
+figures come from its scenario and from the variant with Fig. 6's body (at tol 1e-6 and
+1e-7, several amplitudes); the actuator figures from ``actuator_stats.py``'s default runs,
+and the same runs with the bounds docs/envs.md discusses.  The pretrained controllers'
+figures are read from their ``evaluation.json`` (written by ``pretrained_tools refresh``).
 ``tests/test_docs_numbers.py`` checks that the docs quote exactly what the JSON holds and
-recomputes a cheap subset.
+recomputes all but the full-episode baselines (the tol-1e-4 and changed-friction gait
+rows only among the slow tests).
 """
 
 from __future__ import annotations
@@ -65,7 +65,7 @@ FIG8_PHYSICS_PREFIXES = ("fig8_scenario", "fig8_c1_6e4", "fig8_q")
 # the actuator bounds docs/envs.md weighs (Pa, W/m)
 ACTUATOR_COUPLE_MAX, ACTUATOR_POWER_MAX = 4.5e4, 3.5e4
 
-# Sentences of docs/envs.md, each with the keys of the numbers it quotes (formatted as
+# Sentences of the docs, each with the keys of the numbers it quotes (formatted as
 # below); the test checks that each appears in the docs, so the docs and the JSON agree.
 QUOTES = {
     "docs/envs.md": [

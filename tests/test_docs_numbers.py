@@ -73,12 +73,13 @@ def test_the_fig8_runs_recompute():
     _agree(now)
 
 
-def test_the_fig8_scenario_reads_the_same_at_tol_1e_7():
-    """physics.md says the scenario's figures are the same, to the digits quoted, at its own
-    tol (1e-6) and at 1e-7."""
+def test_the_fig8_runs_said_to_agree_at_tol_1e_7_do():
+    """physics.md says the scenario's figures, and the variant's at Q0/mu_v = 1.2, are the
+    same to the digits quoted at the scenario's tol (1e-6) and at 1e-7."""
     f = RECORD["formatted"]
     for key in ("first_mm", "first_t", "peak_mm", "peak_t"):
         assert f[f"fig8_scenario_tol1e-7_{key}"] == f[f"fig8_scenario_{key}"], key
+    assert f["fig8_q120_tol1e-7_peak_mm"] == f["fig8_q120_peak_mm"]
 
 
 def test_the_actuator_figures_recompute():
