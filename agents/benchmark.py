@@ -10,9 +10,9 @@ PPO runs on every task of the registry, SAC and TD3 on the tasks named in
 ``configs/zoo/<algo>.yml`` (the task's own, else ``default``), budgets the options.  Each
 trained seed is evaluated on ``--eval-episodes`` deterministic episodes with seeds
 ``EVAL_SEED + i``; so are the baselines: random actions, zero action, and the paper's
-gaits tuned on the task (``configs/agents/baselines.yaml``).  Reported per task and
+gaits tuned on the task (its ``Task.baselines``).  Reported per task and
 agent: return (mean +- std over seeds; over episodes for a baseline), the task's metric
-(``contractile_gym.agents.task_metrics``), cost of transport, training wall time and
+(``Task.metric``), cost of transport, training wall time and
 steps per second.  Writes ``OUT/benchmark.json``, ``OUT/benchmark.md`` and one learning
 curve per task, ``OUT/benchmark/<task>.png`` (mean return of the last 10 episodes against
 env steps, mean +- std band over seeds).
@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 from contractile_gym.agents.config import ALGOS
 
-from contractile_gym.cli_args import UsageError, check_parent, path_arg, positive_int
+from contractile_gym.cli_args import HelpFormatter, UsageError, check_parent, path_arg, positive_int
 from contractile_gym.threads import add_threads_argument, available_threads, set_threads
 
 OFF_POLICY = ("sac", "td3")
@@ -125,27 +125,6 @@ def fit_budget(cfg: Any, timesteps: int) -> Any:
 # ----------------------------------------------------------------------------- runs
 
 
-class RandomPolicy:
-    """Uniform random actions from a seeded generator (an SB3-like ``predict``)."""
-
-    def __init__(self, env: Any, seed: int = EVAL_SEED) -> None:
-        self.space = env.action_space
-        self.space.seed(seed)
-
-    def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        return self.space.sample(), state
-
-
-class ZeroPolicy:
-    """The zero action: the body is left to its passive dynamics."""
-
-    def __init__(self, env: Any) -> None:
-        self.action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
-
-    def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        return self.action, state
-
-
 def _finite_mean(values: Sequence[float]) -> float | None:
     finite = [v for v in values if math.isfinite(v)]
     return float(np.mean(finite)) if finite else None
@@ -155,11 +134,12 @@ def evaluate_agent(make_policy: Callable[[Any], Any], env_id: str, env_kwargs: d
               episodes: int, max_steps: int | None, normalizer: Any, label: str
               ) -> dict[str, Any]:
     """Per-episode returns, task metric and cost of transport of one policy."""
-    from contractile_gym.agents.evaluate import evaluate_policy
-    from contractile_gym.agents.task_metrics import env_task_metric
+    from contractile_gym.agents.episodes import evaluate_policy
+
+    from contractile_gym.envs.registry import get_task
 
     res = evaluate_policy(make_policy, env_id, env_kwargs, episodes, EVAL_SEED, max_steps,
-                          normalizer, label=label, task_metric=env_task_metric(env_id))
+                          normalizer, label=label, task_metric=get_task(env_id).metric)
     returns = [e.episode_return for e in res.episodes]
     cot = [e.cost_of_transport for e in res.episodes]
     return {"returns": returns, "task_metric": res.task_metric, "costs_of_transport": cot,
@@ -170,7 +150,7 @@ def evaluate_agent(make_policy: Callable[[Any], Any], env_id: str, env_kwargs: d
 
 def run_job(job: Job) -> dict[str, Any]:
     """Train one seed (our trainer, the zoo entry's hyperparameters) and evaluate it."""
-    from contractile_gym.agents.evaluate import load_agent
+    from contractile_gym.agents.loading import load_agent
     from contractile_gym.agents.train import train
     from contractile_gym.agents.zoo import load_zoo_config
 
@@ -187,26 +167,25 @@ def run_job(job: Job) -> dict[str, Any]:
 
 
 def scripted_baselines(env_id: str) -> list[str]:
-    """The scripted gaits of ``env_id`` (``baseline:NAME`` specs): the paper's tuned on
-    it, and the gaits written for one task (no -paper / -tuned pair)."""
-    from contractile_gym.agents import baselines
-    from contractile_gym.agents.evaluate import _baseline_settings
+    """The scripted gaits of ``env_id`` (``baseline:NAME`` specs) tuned on it: its
+    ``Task.baselines`` but the paper's own values."""
+    from contractile_gym.envs.registry import get_task
 
-    return [f"baseline:{name}" for name in baselines.GAITS if not name.endswith("-paper")
-            and (_baseline_settings(name).get("env_id") or baselines.DEFAULT_ENV[name])
-            == env_id]
+    return [f"baseline:{name}" for name in get_task(env_id).tuned_baselines]
 
 
 def run_baselines(env_id: str, episodes: int, max_steps: int | None) -> dict[str, Any]:
     """Random, zero-action and scripted baselines of one task, on the evaluation seeds."""
-    from contractile_gym.agents.evaluate import load_agent
+    from contractile_gym.agents.baselines import RandomPolicy, ZeroPolicy
+    from contractile_gym.agents.loading import load_agent
 
-    out = {"random": evaluate_agent(RandomPolicy, env_id, {}, episodes, max_steps, None, "random"),
+    out = {"random": evaluate_agent(lambda env: RandomPolicy(env, EVAL_SEED), env_id, {},
+                                    episodes, max_steps, None, "random"),
            "zero": evaluate_agent(ZeroPolicy, env_id, {}, episodes, max_steps, None, "zero")}
     for spec in scripted_baselines(env_id):
         make_policy, _, env_kwargs, _, label = load_agent(spec, env_id)
         out[spec.split(":", 1)[1]] = evaluate_agent(make_policy, env_id, env_kwargs, episodes,
-                                               max_steps, None, label)
+                                                    max_steps, None, label)
     return out
 
 
@@ -288,12 +267,10 @@ def _stats(values: Sequence[float | None]) -> dict[str, float] | None:
 def summarize(env_id: str, runs: list[dict[str, Any]], baselines: dict[str, Any]
               ) -> dict[str, Any]:
     """A task's results: learned agents over seeds, baselines over episodes."""
-    from contractile_gym.agents.task_metrics import task_metric
-
     from contractile_gym.envs.registry import get_task
 
     task = get_task(env_id)
-    metric = task_metric(task.name)
+    metric = task.metric
     agents: dict[str, Any] = {}
     for algo in ALGOS:
         mine = [r for r in runs if r["algo"] == algo]
@@ -569,11 +546,26 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    """``contractile-gym benchmark ...`` (the same checks and one-line errors)."""
-    from contractile_gym.cli import main as cli_main
+HELP = "train PPO, SAC and TD3 over seeds on every task, beside baselines"
+DESCRIPTION = ("The learning benchmark: every registered task, PPO with several seeds and SAC "
+               "and TD3 on crawl, jump and climb at fixed budgets, each seed evaluated on "
+               "seeded episodes beside random, zero-action and scripted baselines; writes "
+               "JSON, a markdown table and learning curves.")
 
-    return cli_main(["benchmark", *(sys.argv[1:] if argv is None else argv)])
+
+def add_subcommand(subparsers: argparse._SubParsersAction) -> None:
+    """Register ``contractile-gym benchmark``."""
+    p = subparsers.add_parser("benchmark", help=HELP, description=DESCRIPTION,
+                              formatter_class=HelpFormatter)
+    build_parser(p)
+    p.set_defaults(func=run)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m contractile_gym.agents.benchmark ...``: ``contractile-gym benchmark``."""
+    from contractile_gym.commands import run_subcommand
+
+    return run_subcommand(add_subcommand, sys.argv[1:] if argv is None else argv)
 
 
 if __name__ == "__main__":

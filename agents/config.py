@@ -319,8 +319,9 @@ def check_env_kwargs(env_id: str, env_kwargs: Mapping[str, Any], source: str | P
         constructors.append(load_env_creator(spec.vector_entry_point))
     named = [{n for n, p in inspect.signature(c).parameters.items()
               if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)} for c in constructors]
-    # render_mode and the vector env's own arguments are set by the tools, not the config
-    own = set.intersection(*named) - {"render_mode", "num_envs", "autoreset_mode"}
+    # render_mode, the task and the vector env's own arguments are set by the tools (the
+    # task by env_id), not the config
+    own = set.intersection(*named) - {"render_mode", "num_envs", "autoreset_mode", "task"}
     physics = ({f.name for f in fields(EnvConfig)} - {"task", "task_values"}) | set(task.keywords)
     allowed = own | physics | {"max_episode_steps"}
     for key in env_kwargs:

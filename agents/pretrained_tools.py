@@ -4,7 +4,7 @@
         --baseline baseline:fig9-tuned
 
 (RUN_DIR a run folder of ``contractile-gym train`` or of the benchmark, any algorithm; the
-baseline one of ``configs/agents/baselines.yaml`` for the same task)
+baseline one of the scripted gaits of the same task, ``Task.baselines``)
 
 writes ``agents/pretrained/NAME/`` with the model, its normalisation statistics, config,
 training summary, the evaluation next to the baseline's (5 episodes each), and a short
@@ -31,23 +31,22 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from contractile_gym.agents.evaluate import (
+from contractile_gym.agents.episodes import evaluate_policy
+from contractile_gym.agents.loading import load_agent, same_tolerance
+from contractile_gym.agents.normalization import (
     NORMALIZATION_FILE,
-    evaluate_policy,
-    load_agent,
     load_normalization,
-    same_tolerance,
     save_normalization,
 )
-from contractile_gym.agents.task_metrics import env_task_metric
 
 from contractile_gym import resources
+from contractile_gym.envs.registry import get_task
 from contractile_gym.machine import cpu_model
 
 PRETRAINED = resources.pretrained_dir()  # agents/pretrained, shipped with the package
 CHECK_STEPS = 200  # length of the reference episode replayed by the test
 CHECK_SEED = 0
-BASELINE_HELP = ("the gait to compare with, baseline:NAME of configs/agents/baselines.yaml "
+BASELINE_HELP = ("the gait to compare with, baseline:NAME of the task's scripted gaits "
                  "for the same task (fig9-tuned, fig8-tuned, climb-shear, reach-fig9)")
 
 
@@ -99,7 +98,7 @@ def refresh(name: str, baseline: str, episodes: int = 5) -> Path:
             reference = env_kwargs
         else:
             env_kwargs = same_tolerance(env_kwargs, reference)
-        metric = env_task_metric(env_id)
+        metric = get_task(env_id).metric
         res = evaluate_policy(make_policy, env_id, env_kwargs, episodes=episodes,
                               normalizer=normalizer, label=lab, task_metric=metric)
         evaluation[label] = {"agent": spec if label == "baseline" else name,

@@ -15,13 +15,9 @@ import sys
 from pathlib import Path
 
 from contractile_gym.agents.config import load_agent_config
-from contractile_gym.agents.evaluate import (
-    METRICS,
-    evaluate_policy,
-    load_agent,
-    plot_learning_curve,
-    same_tolerance,
-)
+from contractile_gym.agents.curves import plot_learning_curve
+from contractile_gym.agents.episodes import METRICS, evaluate_policy
+from contractile_gym.agents.loading import load_agent, same_tolerance
 from contractile_gym.agents.train import (
     add_run_folder_arguments,
     check_run_folder,
@@ -30,7 +26,13 @@ from contractile_gym.agents.train import (
 )
 
 from contractile_gym import resources
-from contractile_gym.cli_args import PROG, nonnegative_int, positive_int, progress_enabled
+from contractile_gym.cli_args import (
+    PROG,
+    HelpFormatter,
+    nonnegative_int,
+    positive_int,
+    progress_enabled,
+)
 from contractile_gym.threads import set_threads
 
 CONFIG = "sac_crawl"  # configs/agents/sac_crawl.yaml, shipped with the package
@@ -101,11 +103,24 @@ def run(args: argparse.Namespace) -> int:
     return code
 
 
-def main(argv: list[str] | None = None) -> int:
-    """``contractile-gym quickstart ...`` (the same checks and one-line errors)."""
-    from contractile_gym.cli import main as cli_main
+HELP = "train a crawler briefly and compare it with the Fig. 9 gait"
+DESCRIPTION = ("Train PPO for a short budget, evaluate it beside the paper's Fig. 9 gait, and "
+               "write a video and the learning curve.")
 
-    return cli_main(["quickstart", *(sys.argv[1:] if argv is None else argv)])
+
+def add_subcommand(subparsers: argparse._SubParsersAction) -> None:
+    """Register ``contractile-gym quickstart``."""
+    p = subparsers.add_parser("quickstart", help=HELP, description=DESCRIPTION,
+                              formatter_class=HelpFormatter)
+    build_parser(p)
+    p.set_defaults(func=run)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m contractile_gym.agents.quickstart ...``: ``contractile-gym quickstart``."""
+    from contractile_gym.commands import run_subcommand
+
+    return run_subcommand(add_subcommand, sys.argv[1:] if argv is None else argv)
 
 
 if __name__ == "__main__":

@@ -38,7 +38,7 @@ from contractile_gym.agents.sweep_config import (
     wrong_config_message,
 )
 
-from contractile_gym.cli_args import UsageError, check_parent, path_arg, positive_int
+from contractile_gym.cli_args import HelpFormatter, UsageError, check_parent, path_arg, positive_int
 
 INSTALL_HINT = "pip install 'contractile-gym[sweep]' (or: pip install 'ray[tune]' optuna)"
 SCORE = "score"  # the metric every report carries
@@ -111,7 +111,7 @@ def _report_callback(every: int, total: int):
 def run_trial(params: dict[str, Any], cfg: SweepConfig) -> None:
     """One Tune trial (runs in a Ray worker): train, report, evaluate."""
     from contractile_gym.agents.benchmark import evaluate_agent
-    from contractile_gym.agents.evaluate import load_agent
+    from contractile_gym.agents.loading import load_agent
     from contractile_gym.agents.train import train
     from ray import tune
 
@@ -132,9 +132,9 @@ def run_trial(params: dict[str, Any], cfg: SweepConfig) -> None:
 
 def _mode(cfg: SweepConfig) -> str:
     if cfg.metric == "task_metric":
-        from contractile_gym.agents.task_metrics import env_task_metric
+        from contractile_gym.envs.registry import get_task
 
-        metric = env_task_metric(cfg.env_id)
+        metric = get_task(cfg.env_id).metric
         return "max" if metric is None or metric.higher_is_better else "min"
     return "max"
 
@@ -281,11 +281,27 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    """``contractile-gym sweep ...`` (the same checks and one-line errors)."""
-    from contractile_gym.cli import main as cli_main
+HELP = "search hyperparameters with Ray Tune (configs/sweeps/*.yaml)"
+DESCRIPTION = ("A Ray Tune search (ASHA scheduler, Optuna or random searcher) of one "
+               "algorithm's hyperparameters on one task, on this machine or a Ray cluster "
+               "(--address); every trial trains with contractile-gym's trainer and is scored "
+               "on evaluation episodes; the best config is written as an agent config and in "
+               "rl-baselines3-zoo's format.  Needs the sweep extra.")
 
-    return cli_main(["sweep", *(sys.argv[1:] if argv is None else argv)])
+
+def add_subcommand(subparsers: argparse._SubParsersAction) -> None:
+    """Register ``contractile-gym sweep``."""
+    p = subparsers.add_parser("sweep", help=HELP, description=DESCRIPTION,
+                              formatter_class=HelpFormatter)
+    build_parser(p)
+    p.set_defaults(func=run)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m contractile_gym.agents.sweep ...``: ``contractile-gym sweep``."""
+    from contractile_gym.commands import run_subcommand
+
+    return run_subcommand(add_subcommand, sys.argv[1:] if argv is None else argv)
 
 
 if __name__ == "__main__":

@@ -42,7 +42,7 @@ from contractile_gym.agents.config import (
     parse_agent_config,
 )
 from contractile_gym.agents.config import KEYS as AGENT_KEYS
-from contractile_gym.agents.evaluate import PLAIN_POLICY_KWARGS
+from contractile_gym.agents.loading import PLAIN_POLICY_KWARGS
 
 from contractile_gym.config import ConfigError, read_yaml
 

@@ -28,9 +28,10 @@ import yaml
 from contractile_gym.agents.algos import build_model
 from contractile_gym.agents.config import AgentConfig, check_env_kwargs, load_agent_config
 from contractile_gym.agents.envs import make_vec_env
-from contractile_gym.agents.evaluate import NORMALIZATION_FILE, save_normalization
+from contractile_gym.agents.normalization import NORMALIZATION_FILE, save_normalization
 
 from contractile_gym.cli_args import (
+    HelpFormatter,
     UsageError,
     check_writable,
     nonnegative_int,
@@ -244,11 +245,24 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    """``contractile-gym train ...`` (the same checks and one-line errors)."""
-    from contractile_gym.cli import main as cli_main
+HELP = "train PPO, SAC or TD3 from an agent config (configs/agents/*.yaml)"
+DESCRIPTION = ("Train a controller (PPO, SAC or TD3) on the native vector environment; the run "
+               "folder gets the model, normalisation statistics, logs and checkpoints.")
 
-    return cli_main(["train", *(sys.argv[1:] if argv is None else argv)])
+
+def add_subcommand(subparsers: argparse._SubParsersAction) -> None:
+    """Register ``contractile-gym train``."""
+    p = subparsers.add_parser("train", help=HELP, description=DESCRIPTION,
+                              formatter_class=HelpFormatter)
+    build_parser(p)
+    p.set_defaults(func=run)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m contractile_gym.agents.train ...``: ``contractile-gym train``."""
+    from contractile_gym.commands import run_subcommand
+
+    return run_subcommand(add_subcommand, sys.argv[1:] if argv is None else argv)
 
 
 if __name__ == "__main__":

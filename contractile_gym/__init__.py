@@ -6,7 +6,8 @@ Layers (each imports only those before it):
 
 Importing the package registers its tasks with Gymnasium (``ContractileCrawl-v0``,
 ``ContractileJump-v0``, ...): each task module (``contractile_gym/envs/<task>.py``)
-registers itself.
+registers itself; so do the tasks of installed packages that declare an entry point in
+the ``contractile_gym.tasks`` group (docs/envs.md, "Your own task").
 """
 
 __version__ = "0.1.0"
@@ -17,9 +18,10 @@ _numba_cache.check()  # before any jitted module loads: a stale cache must not b
 
 
 def _register_envs() -> None:
-    from contractile_gym.envs.registry import register_builtin_tasks
+    from contractile_gym.envs.registry import load_plugin_tasks, register_builtin_tasks
 
     register_builtin_tasks()
+    load_plugin_tasks()
 
 
 _register_envs()

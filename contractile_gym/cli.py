@@ -1,7 +1,10 @@
 """The ``contractile-gym`` command line.
 
-Each subcommand is one ``_add_<name>(subparsers)`` function that registers its parser and
-sets ``func`` to a handler ``(args) -> exit code``; add it to ``_COMMANDS`` to enable it.
+Each subcommand is one ``add_subcommand(subparsers)`` function that registers its parser
+and sets ``func`` to a handler ``(args) -> exit code``: the two here (``simulate``,
+``scenarios``) and those of the installed entry points of ``contractile_gym.commands``
+(the agents' ``train``, ``evaluate``, ``benchmark``, ``sweep``, ``quickstart``: see
+:mod:`contractile_gym.commands`).
 
     contractile-gym simulate configs/examples/rigid_disk_drop.yaml --t-end 1 --out run.npz
     contractile-gym simulate fig4_friction --out out/ --video     # a bundled scenario
@@ -12,7 +15,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 
 from contractile_gym import __version__
@@ -26,17 +29,13 @@ from contractile_gym.cli_args import (
     path_arg,
 )
 from contractile_gym.cli_args import positive_float as _positive_float
+from contractile_gym.commands import (
+    EXIT_OK,
+    AddSubcommand,
+    dispatch,
+    installed_subcommands,
+)
 from contractile_gym.config import ConfigError
-from contractile_gym.physics.batch import IntegrationError
-
-# exit codes
-EXIT_OK = 0
-EXIT_FAILED = 1  # the run itself failed (the integrator stopped)
-EXIT_USAGE = 2  # a bad config or bad arguments (argparse uses 2 too)
-EXIT_INTERRUPTED = 130  # Ctrl-C, as a shell reports it
-
-# simulate's up-front limits: what the compiled core can count, what fits in memory
-
 
 # --------------------------------------------------------------------------- simulate
 
@@ -187,52 +186,9 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-# agents' subcommands: (help, description); each contractile_gym.agents.NAME module
-# has build_parser/run
-_AGENT_COMMANDS = {
-    "train": ("train PPO, SAC or TD3 from an agent config (configs/agents/*.yaml)",
-              "Train a controller (PPO, SAC or TD3) on the native vector environment; the run "
-              "folder gets the model, normalisation statistics, logs and checkpoints."),
-    "evaluate": ("evaluate a run, a model or a paper gait (baseline:fig9-paper, ...)",
-                 "Deterministic episodes with distance, peak clearance, speed, energy and "
-                 "cost of transport; optional video and learning curve."),
-    "benchmark": ("train PPO, SAC and TD3 over seeds on every task, beside baselines",
-                  "The learning benchmark: every registered task, PPO with several seeds and "
-                  "SAC and TD3 on crawl, jump and climb at fixed budgets, each seed evaluated "
-                  "on seeded episodes beside random, zero-action and scripted baselines; "
-                  "writes JSON, a markdown table and learning curves."),
-    "sweep": ("search hyperparameters with Ray Tune (configs/sweeps/*.yaml)",
-              "A Ray Tune search (ASHA scheduler, Optuna or random searcher) of one "
-              "algorithm's hyperparameters on one task, on this machine or a Ray cluster "
-              "(--address); every trial trains with contractile-gym's trainer and is scored "
-              "on evaluation episodes; the best config is written as an agent config and "
-              "in rl-baselines3-zoo's format.  Needs the sweep extra."),
-    "quickstart": ("train a crawler briefly and compare it with the Fig. 9 gait",
-                   "Train PPO for a short budget, evaluate it beside the paper's Fig. 9 gait, "
-                   "and write a video and the learning curve."),
-}
-
-
-def _agent_command(name: str) -> Callable[[argparse._SubParsersAction], None]:
-    """The ``add`` function of the agents' subcommand ``name``."""
-
-    def add(subparsers: argparse._SubParsersAction) -> None:
-        import importlib
-
-        module = importlib.import_module(f"contractile_gym.agents.{name}")
-        help_, description = _AGENT_COMMANDS[name]
-        p = subparsers.add_parser(name, help=help_, description=description,
-                                  formatter_class=HelpFormatter)
-        module.build_parser(p)
-        p.set_defaults(func=module.run)
-
-    return add
-
-
 # --------------------------------------------------------------------------- main
 
-_COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
-    _add_simulate, _add_scenarios, *(_agent_command(name) for name in _AGENT_COMMANDS)]
+BUILTIN_COMMANDS: list[AddSubcommand] = [_add_simulate, _add_scenarios]
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -242,30 +198,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}",
                         help="print the version and exit")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for add in _COMMANDS:
+    for add in [*BUILTIN_COMMANDS, *installed_subcommands()]:
         add(subparsers)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code (errors go to stderr, no traceback)."""
-    args = build_parser().parse_args(argv)
-    prog = f"{PROG} {args.command}"
-    try:
-        return args.func(args)
-    except (UsageError, ConfigError) as err:  # ConfigError: a bad config file or key
-        print(f"{prog}: error: {err}", file=sys.stderr)
-        return EXIT_USAGE
-    except IntegrationError as err:
-        print(f"{prog}: {err}", file=sys.stderr)
-        return EXIT_FAILED
-    except OSError as err:  # e.g. a full disk while writing
-        print(f"{prog}: {err}", file=sys.stderr)
-        return EXIT_FAILED
-    except KeyboardInterrupt:
-        print(f"{prog}: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
-
+    return dispatch(build_parser().parse_args(argv))
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -6,7 +6,7 @@ and ``agents/pretrained/`` as package data of ``contractile_gym.agents`` (see
 wheel.  A missing file is an error (:class:`ResourceError`), never a silent default.
 
 >>> scenario_config("fig4_friction")          # .../contractile_gym/configs/scenarios/...
->>> agent_config("baselines")                 # .../configs/agents/baselines.yaml
+>>> agent_config("ppo_crawl")                 # .../configs/agents/ppo_crawl.yaml
 >>> pretrained_dir("crawl_contraction")       # .../contractile_gym/agents/pretrained/...
 """
 

@@ -172,8 +172,10 @@ def test_evaluate_checks_the_runs_recorded_env_kwargs(tmp_path):
 
 
 def test_evaluate_shows_progress_only_when_asked(capsys):
-    from contractile_gym.agents.baselines import Fig9Gait, OpenLoopPolicy
-    from contractile_gym.agents.evaluate import evaluate_policy
+    from contractile_gym.agents.baselines import OpenLoopPolicy
+    from contractile_gym.agents.episodes import evaluate_policy
+
+    from contractile_gym.envs.crawl import Fig9Gait
 
     def run(progress: bool) -> str:
         evaluate_policy(lambda env: OpenLoopPolicy(Fig9Gait(), env), "ContractileCrawl-v0",
@@ -567,16 +569,16 @@ def test_simulate_refuses_to_overwrite_a_run_without_the_flag(tmp_path, capsys, 
         assert npz.read_bytes()[:2] == b"PK"  # an .npz archive now
 
 
-def test_evaluate_help_and_docstring_list_every_baseline():
+def test_evaluate_help_lists_every_registered_baseline():
     import re
 
-    from contractile_gym.agents import baselines, evaluate
+    from contractile_gym.envs.registry import TASKS
 
     help_ = re.sub(r"-\s+", "-", " ".join(_subparsers()["evaluate"].format_help().split()))
-    doc = " ".join(evaluate.__doc__.split())
-    for name in baselines.GAITS:
+    names = [name for task in TASKS.values() for name in task.baselines]
+    assert {"fig9-paper", "fig9-tuned", "fig8-tuned", "climb-shear", "reach-fig9"} <= set(names)
+    for name in names:
         assert name in help_, name
-        assert f"``{name}``" in doc, name
 
 
 def test_evaluate_finds_the_run_of_a_checkpoint(tmp_path, capsys):
@@ -595,7 +597,7 @@ def test_evaluate_finds_the_run_of_a_checkpoint(tmp_path, capsys):
 
 
 def test_evaluate_table_prints_a_task_metric_that_is_a_common_one_once():
-    from contractile_gym.agents.evaluate import EpisodeMetrics, EvalResult
+    from contractile_gym.agents.episodes import EpisodeMetrics, EvalResult
 
     episode = EpisodeMetrics(1.0, 0.5, 0.1, 0.05, 10.0, 2.0, 100)
     crawl = EvalResult("gait", "ContractileCrawl-v0", [episode], task_metric=[0.5],

@@ -78,7 +78,7 @@ def test_the_wheel_ships_the_configs_and_the_pretrained_controllers(wheel):
         names = set(zf.namelist())
     for name in ("fig4_friction", "fig9_crawl"):
         assert f"contractile_gym/configs/scenarios/{name}.yaml" in names
-    for name in ("baselines", "ppo_crawl"):
+    for name in ("ppo_crawl", "sac_crawl"):
         assert f"contractile_gym/configs/agents/{name}.yaml" in names
     assert "contractile_gym/agents/pretrained/crawl_contraction/model.zip" in names
     for algo in ("ppo", "sac", "td3"):  # the benchmark and the sweeps read them
@@ -93,7 +93,7 @@ def test_the_wheel_is_imported_from_the_new_venv(installed):
                 "import json, contractile_gym\n"
                 "from contractile_gym import resources as r\n"
                 "print(json.dumps([contractile_gym.__file__, str(r.agent_config('ppo_crawl')),"
-                " str(r.agent_config('baselines')), str(r.scenario_config('fig4_friction')),"
+                " str(r.scenario_config('fig4_friction')),"
                 " str(r.pretrained_dir('crawl_contraction') / 'model.zip')]))"],
                cwd=work, env=env).stdout
     venv_dir = bin_dir.parent.resolve()
@@ -111,9 +111,10 @@ def test_cli_runs_from_the_wheel_outside_the_repository(installed):
     out = _run([cli, "evaluate", "baseline:fig9-tuned", "--episodes", "1", "--json"],
                cwd=work, env=env).stdout
     result = json.loads(out[out.index("{"):])
-    # the tuned gait of configs/agents/baselines.yaml, not the gait's untuned defaults:
-    # the same episode as from this checkout
-    from contractile_gym.agents.evaluate import evaluate_policy, load_agent
+    # the crawl task's tuned gait, not the gait's untuned defaults: the same episode as
+    # from this checkout
+    from contractile_gym.agents.episodes import evaluate_policy
+    from contractile_gym.agents.loading import load_agent
 
     make_policy, env_id, env_kwargs, normalizer, label = load_agent("baseline:fig9-tuned")
     here = evaluate_policy(make_policy, env_id, env_kwargs, episodes=1, label=label)

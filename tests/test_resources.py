@@ -24,7 +24,7 @@ def test_the_repository_configs_folder_is_the_installed_one():
     for name in SCENARIOS:
         assert scenario_path(name).read_bytes() == (ROOT / "configs" / "scenarios"
                                                     / f"{name}.yaml").read_bytes()
-    for name in ("baselines", "ppo_crawl", "ppo_jump", "ppo_crawl_couple",
+    for name in ("ppo_crawl", "ppo_jump", "ppo_crawl_couple",
                  "ppo_jump_contraction"):
         assert resources.agent_config(name).is_file()
     for name in ("crawl_contraction", "jump_contraction"):
@@ -45,13 +45,8 @@ def no_configs(monkeypatch):
 
 
 def test_missing_configs_are_reported_not_replaced(no_configs, capsys):
-    from contractile_gym.agents.evaluate import load_agent
-
     with pytest.raises(resources.ResourceError, match="reinstall"):
         scenario_path("fig4_friction")
-    # the baseline's tuned parameters are required, not replaced by the gait's defaults
-    with pytest.raises(resources.ResourceError):
-        load_agent("baseline:fig9-tuned")
     assert main(["scenarios"]) != 0
     assert "contractile_gym.no_configs_here" in capsys.readouterr().err
     assert main(["simulate", "fig4_friction", "--t-end", "0.01"]) != 0

@@ -1,19 +1,54 @@
-"""ContractileReach-v0: crawl to a target drawn on either side of the start, and stop there."""
+"""ContractileReach-v0: crawl to a target drawn on either side of the start, and stop there.
+
+Crawl to a target on the support and stay there at rest.
+
+ContractileCrawl-v0's body, support and actions; at every reset a target is drawn
+at a distance uniform in [``target_min``, ``target_max``] = [0.3, 1] m from the start,
+on either side with equal odds, so a policy must find the direction, turn around
+when it overshoots, and stop.
+
+## Action space  ``Box(-1, 1, (3,), float32)`` (contraction) / ``(2,)`` (couple)
+
+As ContractileCrawl-v0.
+
+## Observation space  ``Box(17,)`` float32 (18 with the x position)
+
+ContractileCrawl-v0's 16 entries, then ``target - x`` (m, clipped to +-1e4).
+
+## Reward
+
+``approach_reward_weight * sign(target - x) * (x(t + dt) - x(t)) / dt`` (the speed
+towards the target) ``+ rest_reward`` (0.1) on every step that ends within
+``rest_radius`` (0.05 m) of the target (staying there means having stopped), minus
+the control cost as in Crawl.
+
+## Episode
+
+As ContractileCrawl-v0: no termination, truncated at 1000 steps (20 s).  ``info``:
+the common keys (docs/envs.md), ``distance_to_target``, ``reward_approach``,
+``reward_rest`` and ``target`` (its x).
+"""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numba import njit
 
-from contractile_gym import checks
+from contractile_gym import checks, paper
 from contractile_gym.envs.registry import register_task
-from contractile_gym.envs.single import ContractileEnv
-from contractile_gym.envs.task import Task, TaskKeyword
-from contractile_gym.envs.vector import ContractileVectorEnv
+from contractile_gym.envs.task import (
+    Infos,
+    ScriptedBaseline,
+    Task,
+    TaskDoc,
+    TaskKeyword,
+    TaskMetric,
+)
 from contractile_gym.physics.model import layout
 
 # the reward's params row (the order of the keywords)
@@ -60,6 +95,59 @@ def _length(value: Any, name: str) -> float:
     return checks.number(value, name, ge=0.0, le=100.0)
 
 
+def final_distance(env: Any, first: Mapping[str, Any], infos: Infos) -> float:
+    """The distance to the target at the episode's end."""
+    return float(infos[-1]["distance_to_target"])
+
+
+@dataclass
+class ReachCrawl:
+    """Reach: the tuned Fig. 9 gait towards the target's side, one gait period at a time,
+    frozen (no drive: the body, an ellipse, stops rolling) within ``stop_radius``.
+
+    Closed loop: it reads ``target - x`` (the observation's last entry) and the speed
+    (fourth from last).  The direction is chosen only at the start of a period, since
+    switching within one breaks the gait's rhythm and pumps the body into rolling, and
+    the drive pauses while the body is faster than ``max_speed``.
+    """
+
+    period: float = 1.15
+    gamma0: float = 1.28
+    spin_ratio: float = 0.2
+    stop_radius: float = 0.03  # m
+    restart_radius: float = 0.06  # m: a frozen body sets off again beyond this
+    max_speed: float = 0.15  # m/s: faster, the drive pauses until the body slows to half
+    action_mode: str = field(default="contraction", init=False)
+    _start: int | None = field(default=None, init=False, repr=False)  # step the period began
+    _forward: bool = field(default=True, init=False, repr=False)
+    _paused: bool = field(default=False, init=False, repr=False)
+
+    def reset(self) -> None:
+        self._start = None
+        self._paused = False
+
+    def action(self, step: int, env: Any, observation: Any = None) -> np.ndarray:
+        obs = np.asarray(observation, dtype=float)
+        offset, vx = float(obs[-1]), float(obs[-4])
+        n = max(1, int(round(self.period / env.dt)))
+        if abs(vx) > self.max_speed or (self._paused and abs(vx) > 0.5 * self.max_speed):
+            self._paused = True  # a frozen ellipse stops rolling
+            return np.zeros(3)
+        self._paused = False
+        if self._start is not None and abs(offset) <= self.stop_radius:
+            self._start = None  # arrived: freeze
+        if self._start is None:
+            if abs(offset) <= self.restart_radius:
+                return np.zeros(3)
+            self._start, self._forward = step, offset > 0
+        elif (step - self._start) % n == 0:
+            self._forward = offset > 0  # a new period: turn if it overshot
+        gait = paper.Fig9Gait(period=self.period, gamma0=self.gamma0,
+                              spin_ratio=self.spin_ratio, mirror=self._forward)
+        x = gait.rate(step - self._start, env.dt)
+        return np.clip(np.array([x[0, 0], x[0, 1], x[1, 0]]) / env.config.max_rate, -1, 1)
+
+
 REACH = Task(
     name="reach",
     env_id="ContractileReach-v0",
@@ -89,47 +177,19 @@ REACH = Task(
     reward_threshold=3.1,
     caption=lambda info: (f"x = {info['x_position']:+.3f} m, target "
                           f"{info['target']:+.3f} m"),
+    metric=TaskMetric("final_distance", "m", "distance to the target at the end",
+                      final_distance, higher_is_better=False),
+    # crawl's tuned Fig. 9 gait towards the target, the side chosen once a period, paused
+    # while faster than 0.15 m/s, frozen (no drive) within 3 cm, set off again beyond 6 cm.
+    # Chosen over max_speed {0.05, 0.1, 0.15, 0.3, 0.5} x gamma0 {1.15, 1.28} x stop_radius
+    # {0.03, 0.05} (6 episodes each, by return and final distance), then 0.15 and 0.3 on
+    # the 10 episodes of the score table (return 5.3 against -0.6)
+    baselines={"reach-fig9": ScriptedBaseline(ReachCrawl, {
+        "period": 1.15, "gamma0": 1.28, "spin_ratio": 0.2, "stop_radius": 0.03,
+        "restart_radius": 0.06, "max_speed": 0.15})},
+    doc=TaskDoc("crawl to a target drawn on either side of the start and stay there",
+                '`"contraction"`', "never terminates"),
 )
 
 
-class ReachEnv(ContractileEnv):
-    r"""Crawl to a target on the support and stay there at rest.
-
-    ContractileCrawl-v0's body, support and actions; at every reset a target is drawn
-    at a distance uniform in [``target_min``, ``target_max``] = [0.3, 1] m from the start,
-    on either side with equal odds, so a policy must find the direction, turn around
-    when it overshoots, and stop.
-
-    ## Action space  ``Box(-1, 1, (3,), float32)`` (contraction) / ``(2,)`` (couple)
-
-    As ContractileCrawl-v0.
-
-    ## Observation space  ``Box(17,)`` float32 (18 with the x position)
-
-    ContractileCrawl-v0's 16 entries, then ``target - x`` (m, clipped to +-1e4).
-
-    ## Reward
-
-    ``approach_reward_weight * sign(target - x) * (x(t + dt) - x(t)) / dt`` (the speed
-    towards the target) ``+ rest_reward`` (0.1) on every step that ends within
-    ``rest_radius`` (0.05 m) of the target (staying there means having stopped), minus
-    the control cost as in Crawl.
-
-    ## Episode
-
-    As ContractileCrawl-v0: no termination, truncated at 1000 steps (20 s).  ``info``:
-    the common keys (docs/envs.md), ``distance_to_target``, ``reward_approach``,
-    ``reward_rest`` and ``target`` (its x).
-    """
-
-    task = REACH
-
-
-class ReachVectorEnv(ContractileVectorEnv):
-    """Native vector version of ContractileReach-v0."""
-
-    task = REACH
-
-
-register_task(REACH, "contractile_gym.envs.reach:ReachEnv",
-              "contractile_gym.envs.reach:ReachVectorEnv")
+register_task(REACH)

@@ -27,7 +27,8 @@ from contractile_gym.envs.vector import ContractileVectorEnv
 
 
 def vector_env_class(env_id: str) -> type[ContractileVectorEnv]:
-    """The native vector env class registered for ``env_id``."""
+    """The native vector env class registered for ``env_id`` (called with
+    ``gym.spec(env_id).kwargs``, the task's id for the shared class)."""
     from gymnasium.envs.registration import load_env_creator
 
     get_task(env_id)  # a clear error for an unknown id
@@ -49,7 +50,7 @@ class ContractileSB3VecEnv(VecEnv):
             max_episode_steps = task.max_episode_steps
         self.venv: ContractileVectorEnv = vector_env_class(env_id)(
             num_envs, max_episode_steps=max_episode_steps,
-            autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
+            autoreset_mode=AutoresetMode.SAME_STEP, **{**gym.spec(env_id).kwargs, **kwargs})
         self.env_id = env_id
         self._actions: np.ndarray | None = None
         super().__init__(num_envs, self.venv.single_observation_space,

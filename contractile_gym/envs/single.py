@@ -21,21 +21,23 @@ from contractile_gym.envs.core import (
 )
 from contractile_gym.envs.env_config import EnvConfig
 from contractile_gym.envs.features import observation_bounds
-from contractile_gym.envs.task import Task
+from contractile_gym.envs.task import Task, env_task
 from contractile_gym.physics.batch import BodyBatch, compile_ahead_for
 from contractile_gym.physics.model import layout
 from contractile_gym.physics.model.params import BodyModel
 
 
 class ContractileEnv(gym.Env):
-    """One body of a task (subclasses set ``task``; see the task module's docstring)."""
+    """One body of ``task`` (a :class:`Task` or its registered env id, which ``gym.make``
+    passes; see the task module's docstring)."""
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
     task: Task
 
     def __init__(self, render_mode: str | None = None, width: int = 480, height: int = 320,
-                 pixels_per_meter: float = 120.0, trace_length: int = 500,
-                 **kwargs: Any) -> None:
+                 pixels_per_meter: float = 120.0, trace_length: int = 500, *,
+                 task: Task | str | None = None, **kwargs: Any) -> None:
+        self.task = env_task(task, type(self))
         compile_ahead_for(1)  # a cold numba cache: the stepper compiles meanwhile
         self.config = EnvConfig.for_task(self.task, **kwargs)
         self._core = EnvCore(self.config, 1)
@@ -145,7 +147,7 @@ class ContractileEnv(gym.Env):
             self._renderer = Renderer(width=w, height=h, pixels_per_meter=self._ppm,
                                       render_mode=self.render_mode,
                                       fps=float(self.metadata["render_fps"]), follow=True,
-                                      window_title=type(self).__name__)
+                                      window_title=self.task.env_id)
         core = self._core
         trace = np.array(self._trace) if self._trace_length and len(self._trace) > 1 else None
         caption = self.task.caption(core.info_of(0))

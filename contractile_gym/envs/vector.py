@@ -42,7 +42,7 @@ from contractile_gym.envs.core import (
 )
 from contractile_gym.envs.env_config import EnvConfig
 from contractile_gym.envs.features import observation_bounds
-from contractile_gym.envs.task import Task
+from contractile_gym.envs.task import Task, env_task
 from contractile_gym.physics.batch import compile_ahead_for
 from contractile_gym.physics.model import layout
 
@@ -50,8 +50,8 @@ TRACE_LENGTH = 500  # centre positions kept per sub-environment for rendering
 
 
 class ContractileVectorEnv(VectorEnv):
-    """``num_envs`` bodies of one task stepped together (see the module docstring);
-    subclasses set ``task``."""
+    """``num_envs`` bodies of ``task`` (a :class:`Task` or its registered env id, which
+    ``gym.make_vec`` passes) stepped together (see the module docstring)."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50,
                 "autoreset_mode": AutoresetMode.NEXT_STEP}
@@ -60,7 +60,9 @@ class ContractileVectorEnv(VectorEnv):
     def __init__(self, num_envs: int = 1, *, max_episode_steps: int | None = None,
                  autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
                  render_mode: str | None = None, width: int = 480, height: int = 320,
-                 pixels_per_meter: float = 120.0, **kwargs: Any) -> None:
+                 pixels_per_meter: float = 120.0, task: Task | str | None = None,
+                 **kwargs: Any) -> None:
+        self.task = env_task(task, type(self))
         self.num_envs = checks.integer(num_envs, "num_envs", ge=1, le=1_000_000)
         if max_episode_steps is not None:
             max_episode_steps = checks.integer(max_episode_steps, "max_episode_steps", ge=1,

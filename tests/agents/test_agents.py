@@ -6,11 +6,14 @@ import json
 
 import numpy as np
 import pytest
-from contractile_gym.agents.baselines import Fig8Couple, Fig9Gait, OpenLoopPolicy
+from contractile_gym.agents.baselines import OpenLoopPolicy
 from contractile_gym.agents.config import AgentConfigError, load_agent_config, parse_agent_config
-from contractile_gym.agents.evaluate import evaluate_policy, load_agent
+from contractile_gym.agents.episodes import evaluate_policy
+from contractile_gym.agents.loading import load_agent
 
 from contractile_gym.cli import main
+from contractile_gym.envs.crawl import Fig9Gait
+from contractile_gym.envs.jump import Fig8Couple
 
 
 @pytest.mark.parametrize("name", ["ppo_crawl", "ppo_crawl_couple", "ppo_jump",
@@ -81,7 +84,7 @@ def test_train_save_load_evaluate_loop(tmp_path, capsys):
 
 
 def test_baselines_are_compared_at_the_controllers_tolerance():
-    from contractile_gym.agents.evaluate import same_tolerance
+    from contractile_gym.agents.loading import same_tolerance
 
     base = {"action_mode": "contraction"}
     assert same_tolerance(base, {"action_mode": "couple", "tol": 1e-4}) == {
@@ -91,7 +94,7 @@ def test_baselines_are_compared_at_the_controllers_tolerance():
 
 
 def test_learning_curve_says_when_no_episode_has_finished():
-    from contractile_gym.agents.evaluate import learning_curve_figure
+    from contractile_gym.agents.curves import learning_curve_figure
 
     empty = learning_curve_figure([{"time/total_timesteps": "2048", "rollout/ep_rew_mean": ""}])
     texts = [t.get_text() for t in empty.axes[0].texts]
@@ -115,7 +118,6 @@ def test_ppo_batch_is_fitted_to_the_largest_divisor_of_the_rollout(batch, rollou
 
 
 def test_cost_of_transport_uses_the_episodes_own_weight_under_randomize():
-    from contractile_gym.agents.evaluate import evaluate_policy, load_agent
 
     make_policy, env_id, env_kwargs, normalizer, label = load_agent("baseline:fig9-tuned")
     heavy = {**env_kwargs, "randomize": {"density": [1600.0, 1600.0]}}  # 4x the standard 400

@@ -102,7 +102,7 @@ def test_off_policy_run_trains_and_evaluate_loads_the_same_policy(tmp_path, algo
     without unpickling: its actions equal the trained model's."""
     import gymnasium as gym
     from contractile_gym.agents.benchmark import fit_budget
-    from contractile_gym.agents.evaluate import load_agent
+    from contractile_gym.agents.loading import load_agent
     from contractile_gym.agents.train import train
     from stable_baselines3 import SAC, TD3
 

@@ -8,7 +8,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 from contractile_gym.agents import benchmark
-from contractile_gym.agents.task_metrics import TASK_METRICS, task_metric
 from contractile_gym.agents.zoo import load_zoo_config
 
 from contractile_gym.cli import main
@@ -68,12 +67,15 @@ def test_task_metrics_read_the_episode_infos():
         class config:  # noqa: N801
             task_values = {"forward_direction": -1.0}
 
-    first = {"x_position": 1.0, "clearance": 0.001}
-    infos = [{"x_position": 0.5, "clearance": 0.004}, {"x_position": 0.2, "clearance": 0.002}]
-    assert task_metric("crawl").value(Env, first, infos) == pytest.approx(0.8)
-    assert task_metric("jump").value(Env, first, infos) == 0.004
-    assert task_metric("no_such_task") is None
-    assert set(TASK_METRICS) <= {t.name for t in TASKS.values()} | {"climb", "reach"}
+    first = {"x_position": 1.0, "clearance": 0.001, "distance_to_target": 0.7}
+    infos = [{"x_position": 0.5, "clearance": 0.004, "distance_to_target": 0.3},
+             {"x_position": 0.2, "clearance": 0.002, "distance_to_target": 0.1}]
+    metric = {t.name: t.metric for t in TASKS.values()}
+    assert metric["crawl"].value(Env, first, infos) == pytest.approx(0.8)  # towards -x
+    assert metric["jump"].value(Env, first, infos) == 0.004
+    assert metric["climb"].value(Env, first, infos) == pytest.approx(-0.8)  # slid down
+    assert metric["reach"].value(Env, first, infos) == 0.1
+    assert not metric["reach"].higher_is_better
 
 
 @pytest.mark.slow

@@ -19,9 +19,9 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from contractile_gym.agents.evaluate import (
+from contractile_gym.agents.loading import load_agent
+from contractile_gym.agents.normalization import (
     NORMALIZATION_FILE,
-    load_agent,
     load_normalization,
     save_normalization,
 )

@@ -18,9 +18,10 @@ import numpy as np
 import pytest
 
 import contractile_gym  # noqa: F401
-from contractile_gym.envs.crawl import CRAWL, CrawlEnv
+from contractile_gym.envs.crawl import CRAWL
 from contractile_gym.envs.env_config import EnvConfig
 from contractile_gym.envs.jump import JUMP
+from contractile_gym.envs.single import ContractileEnv
 from contractile_gym.paper import Fig8Couple, Fig9Gait
 from contractile_gym.physics.model import layout
 
@@ -214,7 +215,7 @@ def test_kwargs_of_the_other_task_and_unknown_ones_are_refused():
     with pytest.raises(TypeError, match="not_a_kwarg"):
         gym.make(IDS[0], not_a_kwarg=1)
     with pytest.raises(ValueError, match="render_mode"):
-        CrawlEnv(render_mode="ascii")
+        ContractileEnv(render_mode="ascii", task=CRAWL)
 
 
 def test_defaults_are_resolved_per_mode():

@@ -13,9 +13,10 @@ import pytest
 from gymnasium.vector import AutoresetMode, VectorEnv
 
 import contractile_gym  # noqa: F401
-from contractile_gym.envs.crawl import CrawlVectorEnv
-from contractile_gym.envs.jump import JumpVectorEnv
+from contractile_gym.envs.crawl import CRAWL
+from contractile_gym.envs.jump import JUMP
 from contractile_gym.envs.sb3 import ContractileSB3VecEnv
+from contractile_gym.envs.vector import ContractileVectorEnv
 from contractile_gym.physics.batch import LANES_MIN_PER_THREAD
 from contractile_gym.physics.model import layout
 
@@ -28,14 +29,15 @@ def _native(env_id, n, **kw):
 
 def test_make_vec_gives_the_native_env():
     venv = _native(IDS[0], 4)
-    assert isinstance(venv, VectorEnv) and isinstance(venv.unwrapped, CrawlVectorEnv)
+    assert isinstance(venv, VectorEnv) and isinstance(venv.unwrapped, ContractileVectorEnv)
+    assert venv.unwrapped.task is CRAWL
     assert venv.num_envs == 4 and len(venv.unwrapped.batch) == 4
     assert venv.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
     assert venv.unwrapped.max_episode_steps == 1000  # from the registered spec
     assert venv.observation_space.shape == (4, 16) and venv.action_space.shape == (4, 3)
     assert venv.single_action_space == gym.make(IDS[0]).action_space
     jump = _native(IDS[1], 2)
-    assert isinstance(jump.unwrapped, JumpVectorEnv) and jump.action_space.shape == (2, 2)
+    assert jump.unwrapped.task is JUMP and jump.action_space.shape == (2, 2)
     assert jump.unwrapped.max_episode_steps == 500
     obs, info = jump.reset(seed=0)
     assert obs.shape == (2, 16) and obs.dtype == np.float32 and obs in jump.observation_space
@@ -146,7 +148,7 @@ def test_vector_bad_actions():
 
 
 def test_vector_failure_truncates_only_that_env():
-    venv = CrawlVectorEnv(2, max_substeps=3)
+    venv = ContractileVectorEnv(2, task=CRAWL, max_substeps=3)
     venv.reset(seed=0)
     a = np.array([[1.0, 1.0, 1.0], [0.0, 0.0, 0.0]])
     for _ in range(30):
@@ -158,7 +160,8 @@ def test_vector_failure_truncates_only_that_env():
 
 
 def test_vector_rgb_array():
-    venv = CrawlVectorEnv(2, render_mode="rgb_array", width=120, height=80)
+    venv = ContractileVectorEnv(2, task=CRAWL, render_mode="rgb_array", width=120,
+                                height=80)
     venv.reset(seed=0)
     venv.step(np.zeros((2, 3)))
     frames = venv.render()
@@ -198,8 +201,8 @@ def test_ppo_learns_on_the_native_vector_env():
 
 
 def test_a_failing_body_truncates_only_that_body():
-    venv = CrawlVectorEnv(3)
-    ref = CrawlVectorEnv(3)
+    venv = ContractileVectorEnv(3, task="ContractileCrawl-v0")
+    ref = ContractileVectorEnv(3, task="ContractileCrawl-v0")
     venv.reset(seed=0)
     ref.reset(seed=0)
     batch = venv.batch

@@ -216,10 +216,7 @@ def test_reach_rewards_the_speed_towards_the_target_and_staying_there():
 def test_the_scripted_gait_beats_random_actions(env_id, gait, margin):
     """Over 300 steps and 3 seeds the scripted gait's mean return beats random actions'
     by ``margin`` (docs/envs.md "Task scores" has the full-episode numbers)."""
-    from contractile_gym.config import read_yaml
-    from contractile_gym.resources import agent_config
-
-    params = read_yaml(agent_config("baselines"))[gait]["params"]
+    params = TASKS[env_id].baselines[gait].params
     scripted, random = [], []
     for seed in range(3):
         env = gym.make(env_id)
