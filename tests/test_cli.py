@@ -670,3 +670,31 @@ def test_evaluate_reports_a_model_its_config_contradicts_as_a_usage_error(tmp_pa
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1
     assert err.startswith(f"contractile-gym evaluate: error: AGENT '{run}': ")
     assert "trained with policy_kwargs" in err
+
+
+def test_agents_register_their_own_subcommands(capsys):
+    from contractile_gym.agents import evaluate
+
+    from contractile_gym.commands import installed_subcommands
+
+    names = {add.__module__.rsplit(".", 1)[-1] for add in installed_subcommands()}
+    assert names == {"train", "evaluate", "benchmark", "sweep", "quickstart"}
+    assert set(_subparsers()) == names | {"simulate", "scenarios"}
+    # a module's own entry runs as the command line does: the same checks and errors
+    assert evaluate.main(["baseline:no-such-gait"]) == 2
+    assert "unknown baseline 'baseline:no-such-gait'" in capsys.readouterr().err
+
+
+def test_a_broken_subcommand_plugin_is_skipped_with_a_warning(monkeypatch):
+    from importlib import metadata
+
+    from contractile_gym import commands
+
+    real = list(metadata.entry_points(group=commands.ENTRY_POINT_GROUP))
+    bad = metadata.EntryPoint("bad", "no_such_module_here:add_subcommand",
+                              commands.ENTRY_POINT_GROUP)
+    monkeypatch.setattr(commands.metadata, "entry_points", lambda group: [*real, bad])
+    with pytest.warns(RuntimeWarning, match="'bad'.*no_such_module_here"):
+        parser = build_parser()
+    (sub,) = [a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction"]
+    assert "evaluate" in sub.choices and "bad" not in sub.choices
