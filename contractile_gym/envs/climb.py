@@ -58,29 +58,29 @@ from contractile_gym.envs.task import (
     TaskKeyword,
     TaskMetric,
 )
-from contractile_gym.physics.model import layout
 
 CLIMB_WEIGHT, HOLD_REWARD, DETACH_DISTANCE = 0, 1, 2  # the reward's params row
 R_CLIMB, ADHESION = 0, 1  # the task's terms
 
 
 @njit(cache=True, error_model="numpy")
-def climb_reward(terms, active, params, task_state, task_terms, obs, terminated):
+def climb_reward(step, active, params, task_state, task_terms, obs, terminated):
     """climb_reward_weight * upward speed along the support + hold_reward - control
     cost; terminated when the nearest distance to the support exceeds detach_distance."""
     last = obs.shape[1] - 1
-    for b in range(terms.shape[0]):
+    for b in range(step.shape[0]):
         if not active[b]:
             continue
-        r_climb = params[CLIMB_WEIGHT] * terms[b, layout.T_X_VELOCITY]
+        s = step[b]
+        r_climb = params[CLIMB_WEIGHT] * s.x_velocity
         if not math.isfinite(r_climb):
             r_climb = 0.0
         task_terms[b, R_CLIMB] = r_climb
-        task_terms[b, ADHESION] = terms[b, layout.T_ADHESION]
-        obs[b, last] = terms[b, layout.T_ADHESION]
-        detached = terms[b, layout.T_CLEARANCE] > params[DETACH_DISTANCE]
+        task_terms[b, ADHESION] = s.adhesion
+        obs[b, last] = s.adhesion
+        detached = s.clearance > params[DETACH_DISTANCE]
         r_hold = 0.0 if detached else params[HOLD_REWARD]
-        terms[b, layout.T_REWARD] = r_climb + r_hold + terms[b, layout.T_REWARD_CTRL]
+        s.reward = r_climb + r_hold + s.reward_ctrl
         terminated[b] = detached
 
 

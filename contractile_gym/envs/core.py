@@ -44,6 +44,15 @@ COMMON_INFO = {
     "energy_scale": layout.T_ENERGY_SCALE,
 }
 _INFO_NAMES = tuple(COMMON_INFO)
+# every step term by name: the record a task's reward reads and writes, one per body
+# (a view of the (N, NT) terms array, so reading a field by name costs what indexing did)
+STEP_TERM_COLUMNS = {**COMMON_INFO, "vx": layout.T_VX, "vy": layout.T_VY,
+                     "rest_clearance": layout.T_REST_CLEARANCE, "reward": layout.T_REWARD,
+                     "adhesion": layout.T_ADHESION}
+assert sorted(STEP_TERM_COLUMNS.values()) == list(range(layout.NT))
+STEP_TERMS = np.dtype({"names": list(STEP_TERM_COLUMNS), "formats": ["f8"] * layout.NT,
+                       "offsets": [8 * c for c in STEP_TERM_COLUMNS.values()],
+                       "itemsize": 8 * layout.NT})
 assert list(COMMON_INFO.values()) == list(range(layout.NT_INFO))
 RESET_INFO = ("x_position", "y_position", "clearance", "energy", "energy_dissipated",
               "actuator_work", "energy_scale")
@@ -154,6 +163,7 @@ class EnvCore:
         self.obs_dim = (17 if self.include_x else 16) + len(self.task.observation_extras)
         self.obs = np.zeros((self.n, self.obs_dim), dtype=np.float32)
         self.terms = np.zeros((self.n, layout.NT))
+        self.step_terms = self.terms.view(STEP_TERMS)[:, 0]  # (N,) records on the same memory
         self.task_terms = np.zeros((self.n, len(self.task.term_names)))
         self.task_state = np.zeros((self.n, len(self.task.state_names)))
         self.terminated = np.zeros(self.n, dtype=np.bool_)
@@ -304,8 +314,8 @@ class EnvCore:
         if self.randomizer is not None:  # w holds weight 1: the lane's own weight here
             self.terms[active, layout.T_REWARD_CTRL] /= self.weights[active]
         self.terms[:, layout.T_ADHESION] = self.adhesion
-        self._reward(self.terms, active, self.task_params, self.task_state, self.task_terms,
-                     self.obs, self.terminated)
+        self._reward(self.step_terms, active, self.task_params, self.task_state,
+                     self.task_terms, self.obs, self.terminated)
 
     # --- info --------------------------------------------------------------------
     def info_of(self, i: int) -> dict[str, float]:

@@ -90,23 +90,23 @@ from contractile_gym.envs.task import (
     TaskKeyword,
     TaskMetric,
 )
-from contractile_gym.physics.model import layout
 
 FORWARD_WEIGHT, DIRECTION = 0, 1  # the reward's params row
 R_FORWARD = 0  # the task's terms
 
 
 @njit(cache=True, error_model="numpy")
-def crawl_reward(terms, active, params, task_state, task_terms, obs, terminated):
+def crawl_reward(step, active, params, task_state, task_terms, obs, terminated):
     """forward_reward_weight * direction * x_velocity - control cost."""
-    for b in range(terms.shape[0]):
+    for b in range(step.shape[0]):
         if not active[b]:
             continue
-        r_fwd = params[FORWARD_WEIGHT] * params[DIRECTION] * terms[b, layout.T_X_VELOCITY]
+        s = step[b]
+        r_fwd = params[FORWARD_WEIGHT] * params[DIRECTION] * s.x_velocity
         if not math.isfinite(r_fwd):
             r_fwd = 0.0
         task_terms[b, R_FORWARD] = r_fwd
-        terms[b, layout.T_REWARD] = r_fwd + terms[b, layout.T_REWARD_CTRL]
+        s.reward = r_fwd + s.reward_ctrl
 
 
 def _direction(value: Any, name: str) -> float:

@@ -61,28 +61,28 @@ from contractile_gym.envs.task import (
     TaskKeyword,
     TaskMetric,
 )
-from contractile_gym.physics.model import layout
 
 HEIGHT_WEIGHT, RISE_WEIGHT = 0, 1  # the reward's params row
 HEIGHT, R_HEIGHT, R_RISE = 0, 1, 2  # the task's terms
 
 
 @njit(cache=True, error_model="numpy")
-def jump_reward(terms, active, params, task_state, task_terms, obs, terminated):
+def jump_reward(step, active, params, task_state, task_terms, obs, terminated):
     """height_reward_weight * max(d - d_rest, 0) + rise_reward_weight * y_velocity - cost."""
-    for b in range(terms.shape[0]):
+    for b in range(step.shape[0]):
         if not active[b]:
             continue
-        height = terms[b, layout.T_CLEARANCE] - terms[b, layout.T_REST_CLEARANCE]
+        s = step[b]
+        height = s.clearance - s.rest_clearance
         r_height = params[HEIGHT_WEIGHT] * max(height, 0.0)
-        r_rise = params[RISE_WEIGHT] * terms[b, layout.T_Y_VELOCITY]
+        r_rise = params[RISE_WEIGHT] * s.y_velocity
         if not (math.isfinite(r_height) and math.isfinite(r_rise)):
             r_height = 0.0
             r_rise = 0.0
         task_terms[b, HEIGHT] = height
         task_terms[b, R_HEIGHT] = r_height
         task_terms[b, R_RISE] = r_rise
-        terms[b, layout.T_REWARD] = r_height + r_rise + terms[b, layout.T_REWARD_CTRL]
+        s.reward = r_height + r_rise + s.reward_ctrl
 
 
 def peak_clearance(env: Any, first: Mapping[str, Any], infos: Infos) -> float:

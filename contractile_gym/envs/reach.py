@@ -49,7 +49,6 @@ from contractile_gym.envs.task import (
     TaskKeyword,
     TaskMetric,
 )
-from contractile_gym.physics.model import layout
 
 # the reward's params row (the order of the keywords)
 APPROACH_WEIGHT, REST_REWARD, REST_RADIUS, TARGET_MIN, TARGET_MAX = range(5)
@@ -59,16 +58,17 @@ TARGET_BOUND = 1.0e4  # m, the observation's bound on target - x
 
 
 @njit(cache=True, error_model="numpy")
-def reach_reward(terms, active, params, task_state, task_terms, obs, terminated):
+def reach_reward(step, active, params, task_state, task_terms, obs, terminated):
     """approach_reward_weight * speed towards the target + rest_reward on a step that
     ends within rest_radius of it - control cost."""
     last = obs.shape[1] - 1
-    for b in range(terms.shape[0]):
+    for b in range(step.shape[0]):
         if not active[b]:
             continue
-        offset = task_state[b, TARGET] - terms[b, layout.T_X]
+        s = step[b]
+        offset = task_state[b, TARGET] - s.x_position
         towards = 1.0 if offset > 0.0 else -1.0
-        r_approach = params[APPROACH_WEIGHT] * towards * terms[b, layout.T_X_VELOCITY]
+        r_approach = params[APPROACH_WEIGHT] * towards * s.x_velocity
         r_rest = params[REST_REWARD] if abs(offset) <= params[REST_RADIUS] else 0.0
         if not math.isfinite(r_approach):
             r_approach = 0.0
@@ -77,7 +77,7 @@ def reach_reward(terms, active, params, task_state, task_terms, obs, terminated)
         task_terms[b, R_REST] = r_rest
         task_terms[b, TARGET_X] = task_state[b, TARGET]
         obs[b, last] = min(TARGET_BOUND, max(-TARGET_BOUND, offset))
-        terms[b, layout.T_REWARD] = r_approach + r_rest + terms[b, layout.T_REWARD_CTRL]
+        s.reward = r_approach + r_rest + s.reward_ctrl
         terminated[b] = False
 
 

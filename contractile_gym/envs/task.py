@@ -88,13 +88,16 @@ class Task:
     """One task: registered id, episode length, default action mode, reward.
 
     ``reward`` is a compiled kernel
-    ``reward(terms, active, params, task_state, task_terms, obs, terminated)``: from the
-    common step terms (``terms``, (N, layout.NT)) of the ``active`` bodies, the task's
-    keyword values (``params``, in the order of ``keywords``) and its per-body state
+    ``reward(step, active, params, task_state, task_terms, obs, terminated)``: ``step`` holds
+    one record of named step terms per body (``step[b].x_velocity``, ``.clearance``,
+    ``.rest_clearance``, ``.reward_ctrl``, ``.adhesion``, ...: the info keys of
+    ``contractile_gym.envs.core.COMMON_INFO`` and ``vx``, ``vy``, ``rest_clearance``,
+    ``reward``, ``adhesion``).  From those of the ``active`` bodies, the task's keyword
+    values (``params``, in the order of ``keywords``) and its per-body state
     (``task_state``, (N, len(state_names)), drawn by ``reset_state``) it writes
-    ``terms[:, layout.T_REWARD]``, its own named terms ``task_terms`` (N, len(term_names)),
-    reported in ``info`` under the names ``term_names``, the last
-    ``len(observation_extras)`` columns of ``obs`` and ``terminated`` (N,) (bool).
+    ``step[b].reward``, its own named terms ``task_terms`` (N, len(term_names)), reported
+    in ``info`` under the names ``term_names``, the last ``len(observation_extras)``
+    columns of ``obs`` and ``terminated`` (N,) (bool).
     """
 
     name: str  # short name, e.g. "crawl"

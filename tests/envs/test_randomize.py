@@ -261,10 +261,10 @@ def test_both_env_checkers_pass_with_randomize(env_id, mode):
 
 # --- a task with the adhesion channel: the level-1 adhesion follows the drawn body -------
 @njit(cache=True)
-def _hold_reward(terms, active, params, task_state, task_terms, obs, terminated):
-    for b in range(terms.shape[0]):
+def _hold_reward(step, active, params, task_state, task_terms, obs, terminated):
+    for b in range(step.shape[0]):
         if active[b]:
-            terms[b, layout.T_REWARD] = terms[b, layout.T_REWARD_CTRL]
+            step[b].reward = step[b].reward_ctrl
 
 
 HOLD = Task(name="hold", env_id="ContractileToyHold-v0", max_episode_steps=5,

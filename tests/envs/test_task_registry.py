@@ -24,7 +24,6 @@ from contractile_gym.cli import main
 from contractile_gym.envs import ContractileEnv, ContractileVectorEnv, Task, TaskKeyword
 from contractile_gym.envs.registry import TASKS, get_task, register_task
 from contractile_gym.envs.task import ScriptedBaseline, TaskDoc, TaskMetric
-from contractile_gym.physics.model import layout
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -32,12 +31,13 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 @njit(cache=True)
-def _stand_tall_reward(terms, active, params, task_state, task_terms, obs, terminated):
-    for b in range(terms.shape[0]):
+def _stand_tall_reward(step, active, params, task_state, task_terms, obs, terminated):
+    for b in range(step.shape[0]):
         if active[b]:
-            r = params[0] * terms[b, layout.T_Y_VELOCITY]
+            s = step[b]  # the body's step terms, by name
+            r = params[0] * s.y_velocity
             task_terms[b, 0] = r
-            terms[b, layout.T_REWARD] = r + terms[b, layout.T_REWARD_CTRL]
+            s.reward = r + s.reward_ctrl
 
 
 def _rise(env, first, infos):
@@ -202,13 +202,12 @@ def test_a_baseline_name_is_taken_once():
 PLUGIN = """
 from numba import njit
 from contractile_gym.envs import Task
-from contractile_gym.physics.model import layout
 
 @njit(cache=True)
-def still_reward(terms, active, params, task_state, task_terms, obs, terminated):
-    for b in range(terms.shape[0]):
+def still_reward(step, active, params, task_state, task_terms, obs, terminated):
+    for b in range(step.shape[0]):
         if active[b]:
-            terms[b, layout.T_REWARD] = terms[b, layout.T_REWARD_CTRL]
+            step[b].reward = step[b].reward_ctrl
 
 STILL = Task(name="still", env_id="ContractilePluginStill-v0", max_episode_steps=3,
              default_action_mode="couple", reward=still_reward)
