@@ -30,7 +30,9 @@ from contractile_gym.cli_args import (
 )
 from contractile_gym.cli_args import positive_float as _positive_float
 from contractile_gym.commands import (
+    ENTRY_POINT_GROUP,
     EXIT_OK,
+    EXIT_USAGE,
     AddSubcommand,
     dispatch,
     installed_subcommands,
@@ -189,6 +191,10 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
 # --------------------------------------------------------------------------- main
 
 BUILTIN_COMMANDS: list[AddSubcommand] = [_add_simulate, _add_scenarios]
+BUILTIN_NAMES = ("simulate", "scenarios")
+NOT_INSTALLED = (f"no {ENTRY_POINT_GROUP} entry points are installed, so the agents' "
+                 "subcommands (train, evaluate, ...) are missing: reinstall the package "
+                 "(pip install -e . in a clone)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -198,14 +204,29 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}",
                         help="print the version and exit")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for add in [*BUILTIN_COMMANDS, *installed_subcommands()]:
+    installed = installed_subcommands()
+    if not installed:  # an install whose metadata predates the entry points
+        parser.epilog = NOT_INSTALLED
+    for add in [*BUILTIN_COMMANDS, *installed]:
         add(subparsers)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code (errors go to stderr, no traceback)."""
-    return dispatch(build_parser().parse_args(argv))
+    parser = build_parser()
+    command = argv_command(argv)
+    if parser.epilog == NOT_INSTALLED and command not in (None, *BUILTIN_NAMES):
+        print(f"{PROG}: error: {NOT_INSTALLED}", file=sys.stderr)
+        return EXIT_USAGE
+    return dispatch(parser.parse_args(argv))
+
+
+def argv_command(argv: Sequence[str] | None) -> str | None:
+    """The subcommand named on the command line (its first word not an option)."""
+    words = sys.argv[1:] if argv is None else list(argv)
+    return next((w for w in words if not w.startswith("-")), None)
+
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -698,3 +698,13 @@ def test_a_broken_subcommand_plugin_is_skipped_with_a_warning(monkeypatch):
         parser = build_parser()
     (sub,) = [a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction"]
     assert "evaluate" in sub.choices and "bad" not in sub.choices
+
+
+def test_an_install_without_the_agents_entry_points_says_to_reinstall(monkeypatch, capsys):
+    from contractile_gym import commands
+
+    monkeypatch.setattr(commands.metadata, "entry_points", lambda group: [])
+    assert main(["evaluate", "baseline:fig9-tuned"]) == 2
+    err = capsys.readouterr().err
+    assert "contractile_gym.commands" in err and "reinstall" in err
+    assert main(["scenarios"]) == 0  # the package's own subcommands still run
