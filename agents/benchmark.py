@@ -5,8 +5,8 @@
                               [--td3-steps N] [--ppo-seeds N] [--off-policy-seeds N]
                               [--eval-episodes 10] [--jobs N] [--report-only]
 
-PPO runs on every task of the registry, SAC and TD3 on the tasks named in
-``OFF_POLICY_TASKS`` that are registered; hyperparameters are the zoo-format entries of
+PPO runs on every task of the registry, SAC and TD3 on the tasks that say so
+(``Task.off_policy_benchmark``); hyperparameters are the zoo-format entries of
 ``configs/zoo/<algo>.yml`` (the task's own, else ``default``), budgets the options.  Each
 trained seed is evaluated on ``--eval-episodes`` deterministic episodes with seeds
 ``EVAL_SEED + i``; so are the baselines: random actions, zero action, and the paper's
@@ -43,7 +43,6 @@ from contractile_gym.cli_args import HelpFormatter, UsageError, check_parent, pa
 from contractile_gym.threads import add_threads_argument, available_threads, set_threads
 
 OFF_POLICY = ("sac", "td3")
-OFF_POLICY_TASKS = ("crawl", "jump", "climb")  # task names SAC and TD3 run on, if present
 DEFAULT_STEPS = {"ppo": 200_000, "sac": 10_000, "td3": 10_000}
 DEFAULT_SEEDS = {"ppo": 3, "sac": 2, "td3": 2}
 EVAL_SEED = 1000  # evaluation episodes use seeds EVAL_SEED + i (training uses 0, 1, ...)
@@ -86,14 +85,15 @@ def benchmark_tasks(env_ids: Sequence[str] | None = None) -> list[str]:
 def plan_jobs(env_ids: Sequence[str], algos: Sequence[str], seeds: dict[str, int],
               steps: dict[str, int], runs: Path, eval_episodes: int = 10,
               eval_max_steps: int | None = None, threads: int = 1) -> list[Job]:
-    """Every (task, algo, seed) run: PPO on each task, SAC/TD3 on ``OFF_POLICY_TASKS``."""
+    """Every (task, algo, seed) run: PPO on each task, SAC/TD3 on those whose
+    ``Task.off_policy_benchmark`` is set."""
     from contractile_gym.envs.registry import get_task
 
     jobs = []
     for env_id in env_ids:
         task = get_task(env_id)
         for algo in algos:
-            if algo in OFF_POLICY and task.name not in OFF_POLICY_TASKS:
+            if algo in OFF_POLICY and not task.off_policy_benchmark:
                 continue
             for seed in range(seeds[algo]):
                 jobs.append(Job(env_id, algo, seed, steps[algo],

@@ -158,6 +158,7 @@ CLIMB = Task(
     # best baseline's mean, rounded up (above every algorithm's level: climb-shear's mean 176)
     reward_threshold=180.0,
     caption=lambda info: f"height {info['x_position']:+.3f} m, adhesion {info['adhesion']:.2f}",
+    off_policy_benchmark=True,
     metric=TaskMetric("height_climbed", "m", "height climbed along the support",
                       height_climbed),
     # chosen over period {0.4, 0.6} s x rate {0.6, 0.8, 1.0} x the swing's adhesion level

@@ -162,6 +162,7 @@ CRAWL = Task(
     # best baseline's mean, rounded up (SAC's level, mean 2108 - std 40 over seeds)
     reward_threshold=2100.0,
     caption=lambda info: f"x = {info['x_position']:+.3f} m",
+    off_policy_benchmark=True,
     metric=TaskMetric("distance", "m", "distance crawled forward", distance_crawled),
     baselines={
         "fig9-paper": ScriptedBaseline(Fig9Gait, {"period": 1.15, "gamma0": 1.2,

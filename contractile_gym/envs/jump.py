@@ -119,6 +119,7 @@ JUMP = Task(
     # best baseline's mean, rounded up (TD3's level, mean 1291 - std 670 over seeds)
     reward_threshold=630.0,
     caption=lambda info: f"lowest point {1e3 * info['clearance']:.1f} mm",
+    off_policy_benchmark=True,
     metric=TaskMetric("peak_clearance", "m", "highest clearance of the lowest point",
                       peak_clearance),
     # Fig. 8's couple Q = Q0 sin(2 pi t / T)(n n - tau tau), Q0 = ratio * mu_v, with the

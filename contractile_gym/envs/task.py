@@ -123,6 +123,9 @@ class Task:
     # scripted controllers, by name (unique over all tasks: ``baseline:NAME`` names one)
     baselines: Mapping[str, ScriptedBaseline] = field(default_factory=dict)
     doc: TaskDoc | None = None  # its row in the docs' table of tasks
+    # the learning benchmark trains SAC and TD3 on it too (PPO runs on every task): their
+    # gradient steps make a seed cost minutes, so only where they are worth comparing
+    off_policy_benchmark: bool = False
 
     def __reduce__(self):
         # a task is a registered singleton: pickles (envs sent to subprocesses) name it

@@ -26,7 +26,7 @@ def test_plan_runs_ppo_everywhere_and_off_policy_on_its_tasks(tmp_path):
         assert sorted(j.seed for j in mine if j.algo == "ppo") == [0, 1, 2]
         off = sorted((j.algo, j.seed) for j in mine if j.algo != "ppo")
         expected = ([("sac", 0), ("sac", 1), ("td3", 0), ("td3", 1)]
-                    if task.name in benchmark.OFF_POLICY_TASKS else [])
+                    if task.off_policy_benchmark else [])
         assert off == expected
     assert len({j.run_dir for j in jobs}) == len(jobs)  # one folder per run
 
@@ -147,3 +147,5 @@ def test_registered_thresholds_are_the_benchmarks():
     for env_id in builtin_env_ids():
         assert TASKS[env_id].reward_threshold == \
             doc["tasks"][env_id]["suggested_reward_threshold"], env_id
+        # the page ran SAC on the tasks that ask for the off-policy algorithms
+        assert ("sac" in doc["tasks"][env_id]["agents"]) == TASKS[env_id].off_policy_benchmark
