@@ -6,8 +6,10 @@ as an SB3 learner's gradient steps do).  Longer runs than threads.py's cells (ab
 missing.
 
     python benchmarks/threads_ab.py      # writes benchmarks/results_threads_ab.json
+    python benchmarks/threads_ab.py --repeats 6 --settings process --sizes 8   # more of some
 """
 
+import argparse
 import json
 import os
 import statistics
@@ -21,18 +23,22 @@ n, th, beside = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3]
 numba.set_num_threads(th)
 if beside == "torch":
     import threading, torch
-    a = torch.randn(512, 512)
+    a, stop = torch.randn(512, 512), threading.Event()
     def learner():
-        while True:
+        while not stop.is_set():
             a @ a
-    threading.Thread(target=learner, daemon=True).start()
+    learner_thread = threading.Thread(target=learner)
+    learner_thread.start()
 venv = gym.make_vec("ContractileCrawl-v0", num_envs=n, vectorization_mode="vector_entry_point")
 rng = np.random.default_rng(0); venv.reset(seed=0)
 for _ in range(30): venv.step(rng.uniform(-1, 1, venv.action_space.shape))
 steps = {8: 3000, 64: 600, 256: 250}[n]
 t = time.perf_counter()
 for _ in range(steps): venv.step(rng.uniform(-1, 1, venv.action_space.shape))
-print(n * steps / (time.perf_counter() - t))
+print(n * steps / (time.perf_counter() - t), flush=True)
+if beside == "torch":  # a torch thread still running at exit aborts the interpreter
+    stop.set()
+    learner_thread.join()
 '''
 CONFIGS = (("fixed1", 1, "0"), ("fixed2", 2, "0"), ("governed", 2, "1"))
 
@@ -52,16 +58,21 @@ SETTINGS = ("alone", "process", "torch")
 
 
 def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--repeats", type=int, default=REPEATS, help="runs of each cell in all")
+    p.add_argument("--settings", nargs="+", default=SETTINGS, choices=SETTINGS)
+    p.add_argument("--sizes", nargs="+", type=int, default=SIZES, choices=SIZES)
+    args = p.parse_args()
     res: dict[str, list[int]] = {}
     if os.path.exists(RESULTS):
         with open(RESULTS) as f:
             res = json.load(f)
-    for beside in SETTINGS:
+    for beside in args.settings:
         busy = (subprocess.Popen([sys.executable, "-c", "while True: pass"])
                 if beside == "process" else None)
         try:
-            for repeat in range(REPEATS):
-                for n in SIZES:
+            for repeat in range(args.repeats):
+                for n in args.sizes:
                     for name, threads, adaptive in CONFIGS:
                         key = f"{beside} N={n} {name}"
                         if len(res.get(key, [])) > repeat:
