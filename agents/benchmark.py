@@ -39,7 +39,8 @@ from typing import Any
 import numpy as np
 from contractile_gym.agents.agent_config import ALGOS
 
-from contractile_gym.cli_args import HelpFormatter, UsageError, check_parent, path_arg, positive_int
+from contractile_gym.cli_args import UsageError, check_parent, path_arg, positive_int
+from contractile_gym.commands import add_parser
 from contractile_gym.threads import add_threads_argument, available_threads, set_threads
 
 OFF_POLICY = ("sac", "td3")
@@ -555,10 +556,7 @@ DESCRIPTION = ("The learning benchmark: every registered task, PPO with several 
 
 def add_subcommand(subparsers: argparse._SubParsersAction) -> None:
     """Register ``contractile-gym benchmark``."""
-    p = subparsers.add_parser("benchmark", help=HELP, description=DESCRIPTION,
-                              formatter_class=HelpFormatter)
-    build_parser(p)
-    p.set_defaults(func=run)
+    add_parser(subparsers, "benchmark", HELP, DESCRIPTION, build_parser, run)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -31,7 +31,6 @@ from contractile_gym.agents.loading import load_agent, run_folder_of_model
 
 from contractile_gym.cli_args import (
     PROG,
-    HelpFormatter,
     UsageError,
     check_existing_folder,
     check_output_file,
@@ -42,6 +41,7 @@ from contractile_gym.cli_args import (
     positive_int,
     progress_enabled,
 )
+from contractile_gym.commands import add_parser
 from contractile_gym.envs.registry import get_task
 from contractile_gym.threads import add_threads_argument, set_threads
 
@@ -53,10 +53,7 @@ DESCRIPTION = ("Deterministic episodes with distance, peak clearance, speed, ene
 
 def add_subcommand(subparsers: argparse._SubParsersAction) -> None:
     """Register ``contractile-gym evaluate``."""
-    p = subparsers.add_parser("evaluate", help=HELP, description=DESCRIPTION,
-                              formatter_class=HelpFormatter)
-    build_parser(p)
-    p.set_defaults(func=run)
+    add_parser(subparsers, "evaluate", HELP, DESCRIPTION, build_parser, run)
 
 
 def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:

@@ -28,11 +28,11 @@ from contractile_gym.agents.train import (
 from contractile_gym import resources
 from contractile_gym.cli_args import (
     PROG,
-    HelpFormatter,
     nonnegative_int,
     positive_int,
     progress_enabled,
 )
+from contractile_gym.commands import add_parser
 from contractile_gym.threads import set_threads
 
 CONFIG = "sac_crawl"  # configs/agents/sac_crawl.yaml, shipped with the package
@@ -110,10 +110,7 @@ DESCRIPTION = ("Train PPO for a short budget, evaluate it beside the paper's Fig
 
 def add_subcommand(subparsers: argparse._SubParsersAction) -> None:
     """Register ``contractile-gym quickstart``."""
-    p = subparsers.add_parser("quickstart", help=HELP, description=DESCRIPTION,
-                              formatter_class=HelpFormatter)
-    build_parser(p)
-    p.set_defaults(func=run)
+    add_parser(subparsers, "quickstart", HELP, DESCRIPTION, build_parser, run)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -38,7 +38,8 @@ from contractile_gym.agents.sweep_config import (
     wrong_config_message,
 )
 
-from contractile_gym.cli_args import HelpFormatter, UsageError, check_parent, path_arg, positive_int
+from contractile_gym.cli_args import UsageError, check_parent, path_arg, positive_int
+from contractile_gym.commands import add_parser
 
 INSTALL_HINT = "pip install 'contractile-gym[sweep]' (or: pip install 'ray[tune]' optuna)"
 SCORE = "score"  # the metric every report carries
@@ -291,10 +292,7 @@ DESCRIPTION = ("A Ray Tune search (ASHA scheduler, Optuna or random searcher) of
 
 def add_subcommand(subparsers: argparse._SubParsersAction) -> None:
     """Register ``contractile-gym sweep``."""
-    p = subparsers.add_parser("sweep", help=HELP, description=DESCRIPTION,
-                              formatter_class=HelpFormatter)
-    build_parser(p)
-    p.set_defaults(func=run)
+    add_parser(subparsers, "sweep", HELP, DESCRIPTION, build_parser, run)
 
 
 def main(argv: list[str] | None = None) -> int:

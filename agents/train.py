@@ -31,7 +31,6 @@ from contractile_gym.agents.envs import make_vec_env
 from contractile_gym.agents.normalization import NORMALIZATION_FILE, save_normalization
 
 from contractile_gym.cli_args import (
-    HelpFormatter,
     UsageError,
     check_writable,
     nonnegative_int,
@@ -39,6 +38,7 @@ from contractile_gym.cli_args import (
     positive_int,
     progress_enabled,
 )
+from contractile_gym.commands import add_parser
 from contractile_gym.threads import add_threads_argument, set_threads
 
 if TYPE_CHECKING:
@@ -252,10 +252,7 @@ DESCRIPTION = ("Train a controller (PPO, SAC or TD3) on the native vector enviro
 
 def add_subcommand(subparsers: argparse._SubParsersAction) -> None:
     """Register ``contractile-gym train``."""
-    p = subparsers.add_parser("train", help=HELP, description=DESCRIPTION,
-                              formatter_class=HelpFormatter)
-    build_parser(p)
-    p.set_defaults(func=run)
+    add_parser(subparsers, "train", HELP, DESCRIPTION, build_parser, run)
 
 
 def main(argv: list[str] | None = None) -> int:

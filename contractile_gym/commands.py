@@ -15,7 +15,7 @@ import warnings
 from collections.abc import Callable, Sequence
 from importlib import metadata
 
-from contractile_gym.cli_args import PROG, UsageError
+from contractile_gym.cli_args import PROG, HelpFormatter, UsageError
 
 ENTRY_POINT_GROUP = "contractile_gym.commands"
 
@@ -26,6 +26,17 @@ EXIT_USAGE = 2  # a bad config or bad arguments (argparse uses 2 too)
 EXIT_INTERRUPTED = 130  # Ctrl-C, as a shell reports it
 
 AddSubcommand = Callable[[argparse._SubParsersAction], None]
+
+
+def add_parser(subparsers: argparse._SubParsersAction, name: str, help: str,
+               description: str, build_parser: Callable[[argparse.ArgumentParser], object],
+               run: Callable[[argparse.Namespace], int]) -> argparse.ArgumentParser:
+    """Add the subcommand ``name``: its arguments from ``build_parser``, run by ``run``."""
+    p = subparsers.add_parser(name, help=help, description=description,
+                              formatter_class=HelpFormatter)
+    build_parser(p)
+    p.set_defaults(func=run)
+    return p
 
 
 def installed_subcommands() -> list[AddSubcommand]:
