@@ -48,7 +48,7 @@ def one_step(t, h, y0, body, tol, first_h, max_steps):
     jac = np.zeros((layout.NQ, 2 * layout.NQ))
     age = np.array([SMOOTH_FORCE])
     _, _, status = advance_body(t, t + h, y, prm, iprm, verts, drv, tol, first_h, max_steps,
-                                counters, jac, age, *scratch())
+                                counters, jac, age, scratch())
     return y, status, counters[0]
 
 

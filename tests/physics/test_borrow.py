@@ -83,21 +83,19 @@ def test_the_stepper_refuses_scratch_too_short_for_it():
 
     model, y0 = paper.fig9_crawler()
     prm, iprm, verts, drv = model.pack()
-    work, piv = integrator.scratch()
-    for bad in ({"work": work[:-1]}, {"piv": piv[:2]},
-                {"counters": np.zeros(integrator.N_COUNTERS - 1, np.int64)}):
-        args = {"work": work, "piv": piv,
-                "counters": np.zeros(integrator.N_COUNTERS, np.int64)} | bad
+    work = integrator.scratch()
+    for bad in ({"work": work[:-1]}, {"counters": np.zeros(integrator.N_COUNTERS - 1, np.int64)}):
+        args = {"work": work, "counters": np.zeros(integrator.N_COUNTERS, np.int64)} | bad
         y = y0.copy()
         t, _, status = integrator.advance_body(
             0.0, 0.01, y, prm, iprm, verts, drv, 1e-3, 1e-4, 10**5, args["counters"],
             np.zeros((layout.NQ, 2 * layout.NQ)), np.full(1, integrator.SMOOTH_FORCE),
-            args["work"], args["piv"])
+            args["work"])
         assert status == layout.STATUS_BAD_INPUT and t == 0.0
         np.testing.assert_array_equal(y, y0)  # untouched
     y = y0.copy()
     t, _, status = integrator.advance_body(
         0.0, 0.01, y, prm, iprm, verts, drv, 1e-3, 1e-4, 10**5,
         np.zeros(integrator.N_COUNTERS, np.int64), np.zeros((layout.NQ, 2 * layout.NQ)),
-        np.full(1, integrator.SMOOTH_FORCE), work, piv)
+        np.full(1, integrator.SMOOTH_FORCE), work)
     assert status == layout.STATUS_OK and t == 0.01

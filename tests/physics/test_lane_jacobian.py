@@ -11,9 +11,9 @@ from contractile_gym.physics.model import layout
 from contractile_gym.physics.model.contact import contact_moments
 from contractile_gym.physics.model.dynamics import body_matrices
 from contractile_gym.physics.model.kinematics import matrix_of
+from contractile_gym.physics.solver.block import NM, R_P, S_JAC, S_Y0
 from contractile_gym.physics.solver.integrator import sum_of_parts, zero_jacobian
 from contractile_gym.physics.solver.jacobian import contact_jacobian
-from contractile_gym.physics.speed.lane_algebra import S_JAC, S_Y0
 from contractile_gym.physics.speed.lane_jacobian import (
     J_MOM0,
     J_NEAR,
@@ -26,7 +26,7 @@ from contractile_gym.physics.speed.lane_jacobian import (
     assemble_jacobian_lanes,
     contact_jacobian_lanes,
 )
-from contractile_gym.physics.speed.lanes import LANES, NM, R_P
+from contractile_gym.physics.speed.lanes import LANES
 from tests.physics.test_lanes import DRIVES, _bodies, moments_of, store_moments
 
 NDOF = 5

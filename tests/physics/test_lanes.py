@@ -20,18 +20,12 @@ from contractile_gym.physics.model.observation import stored_energy
 from contractile_gym.physics.model.params import BodyModel, Contact, Drive, Material
 from contractile_gym.physics.model.shapes import disk
 from contractile_gym.physics.model.state import initial_state
+from contractile_gym.physics.solver.block import NM, R_D, R_MOM, R_P, R_T, R_Y, R_YDOT
 from contractile_gym.physics.speed import lanes
 from contractile_gym.physics.speed.lanes import (
     LANES,
     N_ROWS,
-    NM,
-    R_D,
     R_E,
-    R_MOM,
-    R_P,
-    R_T,
-    R_Y,
-    R_YDOT,
     evaluate_lanes,
     stored_energy_lanes,
 )

@@ -25,6 +25,8 @@ pytestmark = pytest.mark.skipif(platform.machine().lower() not in ("x86_64", "am
                                 reason="counts x86 vector instructions")
 
 F64 = "float64[::1]"
+W8 = "UniTuple(int64, 8)"  # the lanes' width token (solver/block.py)
+ND5 = "UniTuple(int64, 5)"  # a soft body's coordinates token
 # (module, kernel, signature) of every lane kernel
 KERNELS = [
     ("lanes", "_rhs_couple", f"({F64},)"),
@@ -33,20 +35,20 @@ KERNELS = [
     ("lanes", "_geometry", f"({F64},)"),
     ("lanes", "_energy_prescribed", f"({F64},)"),
     ("lanes", "_energy_shape", f"({F64},)"),
-    ("lane_algebra", "factor_step_matrix_lanes", f"({F64},)"),
-    ("lane_algebra", "admissible_lanes", f"({F64},)"),
-    ("lane_algebra", "stage_increment_lanes", f"({F64}, int64)"),
-    ("lane_algebra", "stage_value_lanes", f"({F64}, int64)"),
-    ("lane_algebra", "error_estimate_lanes", f"({F64}, float64, boolean)"),
+    ("step_phases", "factor_step_matrix", f"({W8}, {ND5}, {F64})"),
+    ("step_phases", "admissible", f"({W8}, {F64})"),
+    ("step_phases", "stage_increment", f"({W8}, {ND5}, {F64}, int64)"),
+    ("step_phases", "stage_value", f"({W8}, {F64}, int64)"),
+    ("step_phases", "error_estimate", f"({W8}, {F64}, float64, boolean)"),
     ("lane_jacobian", "_frame", f"({F64},)"),
     ("lane_jacobian", "_circle3", f"({F64}, int64)"),
     ("lane_jacobian", "_columns", f"({F64}, int64, int64, int64, int64)"),
     ("lane_jacobian", "assemble_jacobian_lanes", f"({F64},)"),
 ]
-# (target, kernel) that LLVM's cost model leaves scalar: stage_value_lanes for haswell (0
+# (target, kernel) that LLVM's cost model leaves scalar: stage_value for haswell (0
 # packed against 186 scalar instructions) is packed for skylake-avx512, where masked
 # stores are cheap; its lanes then run scalar on such a CPU, with the same results
-SCALAR_ON = {("haswell", "stage_value_lanes")}
+SCALAR_ON = {("haswell", "stage_value")}
 
 _COUNT = """
 import importlib, json, sys
@@ -55,7 +57,8 @@ packed_ops = ("vmul", "vadd", "vsub", "vdiv", "vblendv", "vmax", "vand", "vcmp")
 scalar_ops = ("vmul", "vadd", "vsub", "vdiv", "vmax")
 out = {}
 for module, name, signature in json.loads(sys.argv[1]):
-    kernel = getattr(importlib.import_module("contractile_gym.physics.speed." + module), name)
+    layer = "solver" if module == "step_phases" else "speed"
+    kernel = getattr(importlib.import_module(f"contractile_gym.physics.{layer}.{module}"), name)
     fresh = njit(error_model="numpy")(kernel.py_func)
     fresh.compile(signature)
     asm = "".join(fresh.inspect_asm().values())

@@ -8,7 +8,7 @@ treated implicitly; the relaxed shape and the energy integrals ride along explic
 (a W-method keeps its order with such a partial Jacobian, and with any matrix).  The
 matrix (:mod:`jacobian`) is the contact part, exact and fresh every step, plus the
 smooth contact-free part by finite differences, refreshed every SMOOTH_REFRESH steps.
-Since qdot = v exactly, the linear systems reduce to ndof x ndof (see advance_body).
+Since qdot = v exactly, the linear systems reduce to ndof x ndof (:mod:`step_phases`).
 
 A step is rejected and retried smaller when the error estimate exceeds the tolerance,
 when its energy balance does not close (below), when any stage would put a boundary
@@ -38,32 +38,44 @@ from contractile_gym.physics.model import layout
 from contractile_gym.physics.model.drives import MODE_COUPLE, drive_mode
 from contractile_gym.physics.model.dynamics import INADMISSIBLE, evaluate
 from contractile_gym.physics.model.observation import stored_energy
+from contractile_gym.physics.solver.block import (
+    N_STEP_ROWS,
+    ONE_LANE,
+    R_MOM,
+    R_T,
+    R_Y,
+    R_YDOT,
+    S_ADM,
+    S_ATOL,
+    S_ERR,
+    S_F0,
+    S_FOK,
+    S_HG,
+    S_HH,
+    S_JAC,
+    S_OK,
+    S_TL,
+    S_Y0,
+    S_YNEW,
+    to_rows,
+)
 from contractile_gym.physics.solver.borrow import borrowed
 from contractile_gym.physics.solver.jacobian import contact_free, contact_jacobian, smooth_jacobian
-
-GAMMA = 0.435866521508459
-ALPHA = np.array((
-    (0.0, 0.0, 0.0),
-    (0.87173304301691801, 0.0, 0.0),
-    (0.84457060015369423, -0.11299064236484185, 0.0),
-    (0.0, 0.0, 1.0),
-))
-GAMMAS = np.array((
-    (0.0, 0.0, 0.0),
-    (-0.87173304301691801, 0.0, 0.0),
-    (-0.90338057013044082, 0.054180672388095326, 0.0),
-    (0.24212380706095346, -1.2232505839045147, 0.54526025533510214),
-))
-B = np.array((0.24212380706095346, -1.2232505839045147, 1.5452602553351020, 0.435866521508459))
-B_HAT = np.array((0.37810903145819369, -0.096042292212423178, 0.5, 0.2179332607542295))
-C = np.array((0.0, 0.87173304301691801, 0.73157995778885238, 1.0))
+from contractile_gym.physics.solver.step_phases import (
+    GAMMA,
+    admissible,
+    error_estimate,
+    factor_step_matrix,
+    stage_increment,
+    stage_value,
+)
 
 SAFETY = 0.9
 GROW_MAX = 5.0
 SHRINK_MIN = 0.2
 INADMISSIBLE_SHRINK = 0.25
 H_MIN = 1e-14
-# The step matrix S = I - hg Jv - hg^2 Jq (see advance_body) needs a Jacobian part only where
+# The step matrix S = I - hg Jv - hg^2 Jq (step_phases.py) needs a Jacobian part only where
 # it is not negligible there: a part whose entries add at most MATRIX_NEGLIGIBLE to any row
 # of S changes the step by about that much, and a W-method keeps its order with any matrix.
 # At the envs' short steps the contact part is negligible in flight, and the smooth part in
@@ -91,50 +103,6 @@ COUNT_REJECTED = 1
 COUNT_ENERGY_LIMITED = 2  # accepted steps whose next size the energy test set
 COUNT_ENERGY_REJECTED = 3  # rejections by the energy test alone (the error test passed)
 N_COUNTERS = 4
-
-
-@njit(cache=True, error_model="numpy")
-def _lu_factor(a, piv, n):
-    """In-place LU with partial pivoting of the leading n x n block; False if singular."""
-    for k in range(n):
-        p = k
-        big = abs(a[k, k])
-        for i in range(k + 1, n):
-            if abs(a[i, k]) > big:
-                big = abs(a[i, k])
-                p = i
-        if not big > 0.0:
-            return False
-        piv[k] = p
-        if p != k:
-            for j in range(n):
-                a[k, j], a[p, j] = a[p, j], a[k, j]
-        for i in range(k + 1, n):
-            a[i, k] /= a[k, k]
-            for j in range(k + 1, n):
-                a[i, j] -= a[i, k] * a[k, j]
-    return True
-
-
-@njit(cache=True, error_model="numpy")
-def _lu_solve(a, piv, n, b):
-    """Solve with :func:`_lu_factor`'s result in place of b."""
-    for k in range(n):
-        p = piv[k]
-        if p != k:
-            b[k], b[p] = b[p], b[k]
-    # each sum in a local: a and b may share memory as far as the compiler knows, so
-    # b[i] -= ... would store and reload b[i] every term (same operations, same order)
-    for i in range(n):
-        acc = b[i]
-        for j in range(i):
-            acc -= a[i, j] * b[j]
-        b[i] = acc
-    for i in range(n - 1, -1, -1):
-        acc = b[i]
-        for j in range(i + 1, n):
-            acc -= a[i, j] * b[j]
-        b[i] = acc / a[i, i]
 
 
 @njit(cache=True, error_model="numpy")
@@ -244,16 +212,16 @@ def contact_weight(y, prm, iprm, moments, hg):
         prm[layout.P_MASS])
 
 
-# advance_body's scratch for the largest body (ndof = NQ): 11 state rows, two Jacobians,
-# the Schur complement, 4 vectors and a parameter row
-WORK_SIZE = (11 * layout.NY + 2 * layout.NQ * 2 * layout.NQ + layout.NQ * layout.NQ
-             + 4 * layout.NQ + layout.NP)
+# advance_body's scratch: a block of width 1 (step_phases' rows), then for the Jacobian's
+# refresh two state rows, the contact part (for the largest body, ndof = NQ) and a
+# parameter row
+WORK_SIZE = N_STEP_ROWS + 2 * layout.NY + 2 * layout.NQ * layout.NQ + layout.NP
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def scratch():
-    """Zeroed scratch arrays ``(work, piv)`` for one call of :func:`advance_body`."""
-    return np.zeros(WORK_SIZE), np.zeros(layout.NQ, np.int64)
+    """Zeroed scratch for one call of :func:`advance_body`."""
+    return np.zeros(WORK_SIZE)
 
 
 @njit(cache=True, error_model="numpy")
@@ -265,27 +233,25 @@ def zero_jacobian(jac, ndof):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def scratch_views(buf, ndof):
-    """advance_body's scratch arrays, as views of one buffer (:func:`scratch`)."""
+    """advance_body's views of its scratch (:func:`scratch`): the block, and the arrays
+    the scalar functions it calls take (rows of the block where they are step data)."""
     ny = layout.NY
     nj = ndof * 2 * ndof
-    k = buf[:4 * ny].reshape((4, ny))  # stage increments
-    yst = buf[4 * ny:5 * ny]  # stage value
-    f = buf[5 * ny:6 * ny]
-    f0 = buf[6 * ny:7 * ny]  # dy/dt at y
-    ynew = buf[7 * ny:8 * ny]
-    fs0 = buf[8 * ny:9 * ny]  # scratch of the smooth Jacobian
-    fs = buf[9 * ny:10 * ny]
-    atol = buf[10 * ny:11 * ny]
-    o = 11 * ny
-    jac = buf[o:o + nj].reshape((ndof, 2 * ndof))  # d(accelerations)/d(q, qdot)
-    jac_contact = buf[o + nj:o + 2 * nj].reshape((ndof, 2 * ndof))
-    o += 2 * nj
-    smat = buf[o:o + ndof * ndof].reshape((ndof, ndof))  # Schur complement, LU-factored
-    o += ndof * ndof
-    lin = buf[o:o + 4 * ndof].reshape((4, ndof))  # uq, uv, rq, rv of a stage's solve
-    o += 4 * ndof
+    block = buf[:N_STEP_ROWS]
+    yst = block[R_Y:R_Y + ny]  # a stage value (or scratch of the smooth Jacobian)
+    f = block[R_YDOT:R_YDOT + ny]  # dy/dt at yst or at the new state
+    f0 = block[S_F0:S_F0 + ny]  # dy/dt at y
+    ynew = block[S_YNEW:S_YNEW + ny]
+    atol = block[S_ATOL:S_ATOL + ny]
+    jac = block[S_JAC:S_JAC + nj].reshape((ndof, 2 * ndof))  # d(accelerations)/d(q, qdot)
+    o = N_STEP_ROWS
+    fs0 = buf[o:o + ny]  # scratch of the smooth Jacobian
+    fs = buf[o + ny:o + 2 * ny]
+    o += 2 * ny
+    jac_contact = buf[o:o + nj].reshape((ndof, 2 * ndof))
+    o += 2 * layout.NQ * layout.NQ
     prm_free = buf[o:o + layout.NP]  # for the smooth Jacobian (filled when it is refreshed)
-    return k, yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, smat, lin, prm_free
+    return block, yst, f, f0, ynew, atol, jac, jac_contact, fs0, fs, prm_free
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -364,89 +330,6 @@ def refresh_jacobian(t, y, prm, iprm, verts, drv, moments, hg, ndof, jac_smooth,
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def factor_step_matrix(jac, smat, piv, hg, ndof):
-    """S = I - hg Jv - hg^2 Jq, LU-factored in place; False if singular."""
-    for i in range(ndof):
-        for j in range(ndof):
-            smat[i, j] = ((1.0 if i == j else 0.0) - hg * jac[i, ndof + j]
-                          - hg * hg * jac[i, j])
-    return _lu_factor(smat, piv, ndof)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def stage_value(s, y, k, yst):
-    """Y_s = y + sum_j alpha_sj k_j."""
-    for i in range(layout.NY):
-        acc = y[i]
-        for j in range(s):
-            acc += ALPHA[s, j] * k[j, i]
-        yst[i] = acc
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def stage_increment(s, hh, hg, f, k, jac, smat, piv, ndof, lin):
-    """k_s from f = f(Y_s): (I - h gamma J) k_s = h f + h J sum_j gamma_sj k_j on (q, qdot);
-    the other components (G, energy integrals) are explicit: k_s = h f."""
-    uq = lin[0]
-    uv = lin[1]
-    rq = lin[2]
-    rv = lin[3]
-    for i in range(ndof):
-        aq = 0.0
-        av = 0.0
-        for j in range(s):
-            aq += GAMMAS[s, j] * k[j, layout.Q_X + i]
-            av += GAMMAS[s, j] * k[j, layout.V_X + i]
-        uq[i] = aq
-        uv[i] = av
-    for i in range(ndof):
-        acc = f[layout.V_X + i]
-        for j in range(ndof):
-            acc += jac[i, j] * uq[j] + jac[i, ndof + j] * uv[j]
-        rq[i] = hh * (f[layout.Q_X + i] + uv[i])
-        rv[i] = hh * acc
-    for i in range(ndof):
-        acc = rv[i]
-        for j in range(ndof):
-            acc += hg * jac[i, j] * rq[j]
-        uv[i] = acc
-    _lu_solve(smat, piv, ndof, uv)
-    for i in range(layout.NY):
-        k[s, i] = hh * f[i]
-    for i in range(ndof):
-        k[s, layout.V_X + i] = uv[i]
-        k[s, layout.Q_X + i] = rq[i] + hg * uv[i]
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def error_estimate(y, k, ynew, atol, tol, couple):
-    """ynew = the order-3 solution; returns the weighted norm of its error estimate."""
-    err = 0.0
-    e_net = 0.0
-    for i in range(layout.NY):
-        acc = y[i]
-        e = 0.0
-        for s in range(4):
-            acc += B[s] * k[s, i]
-            e += (B[s] - B_HAT[s]) * k[s, i]
-        ynew[i] = acc
-        if i >= layout.G_TH and i <= layout.G_CH and not couple:
-            continue
-        if i == layout.Z_DISSIPATED or i == layout.Z_WORK:
-            # the energy integrals: relative to this step's increment, never to
-            # the running total (which would let their error grow with it)
-            err = max(err, abs(e) / (atol[i] + tol * abs(acc - y[i])))
-            e_net += e if i == layout.Z_WORK else -e
-            continue
-        err = max(err, abs(e) / (atol[i] + tol * max(abs(y[i]), abs(acc))))
-    # work - dissipation, what the balance sees: mu_v |X|^2 is in both and
-    # cancels there, so it must not loosen this test
-    d_net = (ynew[layout.Z_WORK] - y[layout.Z_WORK]) - (
-        ynew[layout.Z_DISSIPATED] - y[layout.Z_DISSIPATED])
-    return max(err, abs(e_net) / (atol[layout.Z_WORK] + tol * abs(d_net)))
-
-
-@njit(cache=True, error_model="numpy", inline="always")
 def energy_error(err, e_new, e_cur, y, ynew, hh, ecap, e_mag):
     """err raised to the step's energy test where that is stricter (see the module doc)."""
     d_w = ynew[layout.Z_WORK] - y[layout.Z_WORK]
@@ -486,9 +369,18 @@ def rejected_step(ok, err, hh):
     return hh * INADMISSIBLE_SHRINK
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _admissible(block, moments):
+    """Whether the right-hand side just evaluated into the block (R_YDOT, with ``moments``)
+    is admissible: step_phases.admissible at width 1."""
+    block[R_MOM] = moments[0]
+    admissible(ONE_LANE, block)
+    return block[S_ADM] != 0.0
+
+
 @njit(cache=True, error_model="numpy")
 def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters,
-                 jac_smooth, smooth_age, work, piv):
+                 jac_smooth, smooth_age, work):
     """Advance one body's state row ``y`` in place from t to t_end.
 
     ``h`` is the first trial step (the last accepted step of a previous call).
@@ -496,17 +388,16 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
     and rejected steps, and of them those the energy test decided (COUNT_*).
     ``jac_smooth`` (NQ, 2 NQ) carries the smooth part of the Jacobian from call to call;
     ``smooth_age[0]`` counts the accepted steps since it was computed (set it to
-    SMOOTH_FORCE to force a refresh).  ``work`` (WORK_SIZE, zeros) and ``piv`` (NQ,
-    int64) are scratch (:func:`scratch`), held by the caller for the call.
+    SMOOTH_FORCE to force a refresh).  ``work`` (WORK_SIZE, zeros) is scratch
+    (:func:`scratch`), held by the caller for the call.
 
-    With J = [[0, I], [Jq, Jv]] (qdot = v exactly), each stage's linear system
-    (I - h gamma J) k = r reduces to the ndof x ndof Schur complement
-    S = I - h gamma Jv - (h gamma)^2 Jq:  S k_v = r_v + h gamma Jq r_q,  k_q = r_q + h gamma k_v.
-    The lane stepper (lane_stepper.py) takes the same steps with the same functions.
+    The step's phases are those of :mod:`step_phases` on a block of width 1; the lane
+    stepper (speed/lane_stepper.py) runs the same phases on blocks of LANES bodies, with
+    this control lane by lane.
     """
     # the scratch and counters are written without bounds checks: too short is bad input
-    if (work.shape[0] < WORK_SIZE or piv.shape[0] < layout.NQ
-            or counters.shape[0] < N_COUNTERS or smooth_age.shape[0] < 1):
+    if (work.shape[0] < WORK_SIZE or counters.shape[0] < N_COUNTERS
+            or smooth_age.shape[0] < 1):
         return t, h, layout.STATUS_BAD_INPUT
     # every array below is borrowed (no reference counting in the calls; see borrow.py):
     # the caller holds the arguments for the whole call
@@ -519,16 +410,17 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
     jac_smooth = borrowed(jac_smooth)
     smooth_age = borrowed(smooth_age)
     buf = borrowed(work)
-    piv = borrowed(piv)
     ny = layout.NY
     ndof = 3 if iprm[layout.I_RIGID] == 1 else 5
-    k, yst, f, f0, ynew, fs0, fs, atol, jac, jac_contact, smat, lin, prm_free = scratch_views(
+    block, yst, f, f0, ynew, atol, jac, jac_contact, fs0, fs, prm_free = scratch_views(
         buf, ndof)
     ok, moments, e_cur, ecap, e_mag = begin_call(t, t_end, h, y, prm, iprm, verts, drv, tol,
                                                  atol, f0)
     if not ok:
         return t, h, layout.STATUS_BAD_INPUT
     couple = drive_mode(iprm[layout.I_DRIVE]) == MODE_COUPLE
+    to_rows(ONE_LANE, block, S_Y0, 0, y, ny)
+    block[S_OK] = 1.0  # the phases' lane goes on (a failed step stops here)
 
     steps = 0
     just_rejected = False  # no growth right after a rejection (avoids accept/reject cycles)
@@ -539,37 +431,36 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
         if h < H_MIN * max(1.0, abs(t)):
             return t, h, layout.STATUS_STEP_TOO_SMALL
         hh, last, hg = trial_step(t, t_end, h)
+        block[S_TL] = t
+        block[S_HH] = hh
+        block[S_HG] = hg
         ok = True
         if not fresh:
             ok = refresh_jacobian(t, y, prm, iprm, verts, drv, moments, hg, ndof, jac_smooth,
                                   smooth_age, jac, jac_contact, prm_free, fs0, yst, fs)
             fresh = ok
         if ok:
-            ok = factor_step_matrix(jac, smat, piv, hg, ndof)
+            factor_step_matrix(ONE_LANE, ndof, block)
+            ok = block[S_FOK] != 0.0
         if ok:
-            for s in range(4):
-                # stage value and its derivative (stage 0 reuses f(y))
-                if s == 0:
-                    for i in range(ny):
-                        f[i] = f0[i]
-                else:
-                    stage_value(s, y, k, yst)
-                    if not evaluate(t + C[s] * hh, yst, prm, iprm, verts, drv, f)[0] > 0.0:
-                        ok = False
-                        break
-                    if not _finite(f, ny):
-                        ok = False
-                        break
-                stage_increment(s, hh, hg, f, k, jac, smat, piv, ndof, lin)
+            # stage 0 from f(y); then each stage value and its derivative
+            stage_increment(ONE_LANE, ndof, block, 0)
+            for s in range(1, 4):
+                stage_value(ONE_LANE, block, s)
+                if not _admissible(block, evaluate(block[R_T], yst, prm, iprm, verts, drv, f)):
+                    ok = False
+                    break
+                stage_increment(ONE_LANE, ndof, block, s)
         err = math.inf
         err_error_test = math.inf  # err before the energy test (for the counters)
         if ok:
-            err = error_estimate(y, k, ynew, atol, tol, couple)
+            error_estimate(ONE_LANE, block, tol, couple)
+            err = block[S_ERR]
             ok = math.isfinite(err)
         if ok and err <= 1.0:
             # the accepted state must be admissible too; its derivative starts the next step
             new_moments = evaluate(t + hh, ynew, prm, iprm, verts, drv, f)
-            ok = new_moments[0] > 0.0 and _finite(f, ny)
+            ok = _admissible(block, new_moments)
             e_new = e_cur
             err_error_test = err
             if ok:
@@ -586,6 +477,7 @@ def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters
                 for i in range(ny):
                     y[i] = ynew[i]
                     f0[i] = f[i]
+                to_rows(ONE_LANE, block, S_Y0, 0, y, ny)
                 steps += 1
                 counters[COUNT_ACCEPTED] += 1
                 if err > err_error_test:

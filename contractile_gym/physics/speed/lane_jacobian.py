@@ -1,6 +1,6 @@
 """The contact part of the step matrix's Jacobian for LANES soft disks at once, in lanes.
 
-:func:`jacobian.contact_jacobian` of every lane of a block (lanes.py, lane_algebra.py),
+:func:`jacobian.contact_jacobian` of every lane of a block (lanes.py, solver/block.py),
 where the disk is near the support (dmin <= rho: the analytic slopes of the moments).
 Each lane gets the scalar function's bits (``tests/physics/test_lane_jacobian.py``):
 
@@ -33,6 +33,7 @@ from contractile_gym.physics.model.boundary_integrals import (
 )
 from contractile_gym.physics.model.contact import support_frame
 from contractile_gym.physics.model.dynamics import body_matrices
+from contractile_gym.physics.solver.block import NM, R_P, S_JAC, S_Y0
 from contractile_gym.physics.solver.jacobian import (
     NO_SLOPES,
     field_slopes_from,
@@ -40,11 +41,9 @@ from contractile_gym.physics.solver.jacobian import (
     nearest_direction,
     slopes_of_fields,
 )
-from contractile_gym.physics.speed.lane_algebra import N_STEP_ROWS, NDOF, S_JAC, S_Y0
 from contractile_gym.physics.speed.lanes import (
     LANES,
-    NM,
-    R_P,
+    N_ROWS,
     load_four,
     load_params,
     load_six,
@@ -52,8 +51,10 @@ from contractile_gym.physics.speed.lanes import (
     store_four,
 )
 
-# --- rows after the stepper's (lane_algebra.py) -----------------------------------------
-J_MOM0 = N_STEP_ROWS  # the moments of y (NM rows: dmin, then the fields')
+NDOF = layout.NQ  # a soft body's generalized coordinates
+
+# --- rows after the right-hand side's scratch (lanes.py) ---------------------------------
+J_MOM0 = N_ROWS  # the moments of y (NM rows: dmin, then the fields')
 J_MATS = J_MOM0 + NM  # R, U, P, dP/dt of y (16 rows)
 J_GEO = J_MATS + 16  # rho and the nearest direction e (3 rows)
 J_LEG = J_GEO + 3  # the recurrence: s, x, 1/s, P_{m-2}, P_{m-1}, s^-m, J_m .. J_{m-3}
@@ -70,7 +71,7 @@ N_BLOCK_ROWS = J_NO_CONTACT + 1
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _at(row, lane):
-    return np.uint64(row * LANES + lane)  # unsigned: no wraparound select (lane_algebra)
+    return np.uint64(row * LANES + lane)  # unsigned: no wraparound select (block.at)
 
 
 @njit(cache=True, error_model="numpy", inline="always")

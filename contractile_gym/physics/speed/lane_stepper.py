@@ -7,7 +7,8 @@ the one advance_body gives (``tests/physics/test_lane_stepper.py``).  The lanes 
 lockstep through a step, each phase one vectorized call for all of them: the contact
 part of the Jacobian and its sum with the smooth part, which each lane keeps in the block
 (lane_jacobian.py), the step matrix and its LU factors, the stage increments and values
-and the error estimate (lane_algebra.py), the right-hand sides at the three stage values
+and the error estimate (solver/step_phases.py at the lanes' width: the very code the
+scalar stepper runs at width 1), the right-hand sides at the three stage values
 and at the new state and the new state's energy (lanes.py).  The rows of the block hold
 each lane's step data between the phases.  What is control (refills, the trial step, the
 smooth Jacobian every few steps, accept or reject) runs lane by lane in between.
@@ -33,6 +34,32 @@ from contractile_gym.physics.model import layout
 from contractile_gym.physics.model.drives import MODE_COUPLE, drive_mode
 from contractile_gym.physics.model.dynamics import evaluate
 from contractile_gym.physics.model.observation import stored_energy
+from contractile_gym.physics.solver.block import (
+    NM,
+    R_D,
+    R_MOM,
+    R_P,
+    R_T,
+    R_Y,
+    R_YDOT,
+    S_ADM,
+    S_ATOL,
+    S_ERR,
+    S_F0,
+    S_FOK,
+    S_HG,
+    S_HH,
+    S_OK,
+    S_TL,
+    S_Y0,
+    S_YNEW,
+    copy_rows,
+    from_rows,
+    jacobian_to_rows,
+    moments_to_rows,
+    to_rows,
+    token,
+)
 from contractile_gym.physics.solver.borrow import borrowed
 from contractile_gym.physics.solver.integrator import (
     COUNT_ACCEPTED,
@@ -50,24 +77,12 @@ from contractile_gym.physics.solver.integrator import (
     trial_step,
 )
 from contractile_gym.physics.solver.jacobian import contact_jacobian
-from contractile_gym.physics.speed.lane_algebra import (
-    NDOF,
-    S_ADM,
-    S_ATOL,
-    S_ERR,
-    S_F0,
-    S_FOK,
-    S_HG,
-    S_HH,
-    S_OK,
-    S_TL,
-    S_Y0,
-    S_YNEW,
-    admissible_lanes,
-    error_estimate_lanes,
-    factor_step_matrix_lanes,
-    stage_increment_lanes,
-    stage_value_lanes,
+from contractile_gym.physics.solver.step_phases import (
+    admissible,
+    error_estimate,
+    factor_step_matrix,
+    stage_increment,
+    stage_value,
 )
 from contractile_gym.physics.speed.lane_jacobian import (
     J_MOM0,
@@ -78,21 +93,16 @@ from contractile_gym.physics.speed.lane_jacobian import (
     J_SMOOTH,
     J_SUM,
     N_BLOCK_ROWS,
+    NDOF,
     assemble_jacobian_lanes,
     contact_jacobian_lanes,
     y_moments,
 )
 from contractile_gym.physics.speed.lanes import (
     LANES,
-    NM,
-    R_D,
     R_DRIVE_KEY,
     R_E,
-    R_MOM,
-    R_P,
-    R_T,
-    R_Y,
-    R_YDOT,
+    WIDTH,
     evaluate_lanes,
     stored_energy_lanes,
 )
@@ -105,6 +115,7 @@ NF = 10
 I_BODY, I_STEPS, I_JUST_REJECTED, I_FRESH, I_LAST, I_OK, I_STATUS, I_CONTACT = range(8)
 NIL = 8
 NO_BODY = -1
+SOFT = token(NDOF)  # a soft body's generalized coordinates, as a type (solver/block.py)
 
 
 def lanes_fit(iprm: np.ndarray) -> bool:
@@ -152,44 +163,6 @@ def _zero_lane(sc, lane):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _moments_to_block(block, row, lane, moments):
-    """A moments tuple into the block's NM rows from ``row``."""
-    dmin, m_rep, m_adh, m_damp, m_fric = moments
-    block[row * LANES + lane] = dmin
-    for i in range(6):
-        block[(row + 1 + i) * LANES + lane] = m_rep[i]
-        block[(row + 7 + i) * LANES + lane] = m_adh[i]
-        block[(row + 13 + i) * LANES + lane] = m_damp[i]
-        block[(row + 19 + i) * LANES + lane] = m_fric[i]
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _to_block(block, row, lane, v, n):
-    for i in range(n):
-        block[(row + i) * LANES + lane] = v[i]
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _from_block(block, row, lane, v, n):
-    for i in range(n):
-        v[i] = block[(row + i) * LANES + lane]
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _copy_rows(block, src, dst, lane, n):
-    for i in range(n):
-        block[(dst + i) * LANES + lane] = block[(src + i) * LANES + lane]
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _jacobian_to_block(block, row, lane, part):
-    """A part of the Jacobian (NDOF, 2 NDOF) into the lane's rows from ``row``, row-major:
-    a body's smooth part into J_SMOOTH, a contact part computed lane by lane into J_OUT."""
-    for i in range(NDOF):
-        _to_block(block, row + i * 2 * NDOF, lane, part[i], 2 * NDOF)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
 def _mark_open(block, li):
     """S_OK: 1.0 for the lanes whose step goes on (I_OK), for the vector phases' selects."""
     for lane in range(LANES):
@@ -218,7 +191,7 @@ def _start(lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h, counters, 
     if not ok:
         li[lane, I_STATUS] = layout.STATUS_BAD_INPUT
         return False
-    _moments_to_block(block, J_MOM0, lane, moments)
+    moments_to_rows(WIDTH, block, J_MOM0, lane, moments)
     lf[lane, F_E_CUR] = e_cur
     lf[lane, F_ECAP] = ecap
     lf[lane, F_EMAG] = e_mag
@@ -227,14 +200,14 @@ def _start(lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h, counters, 
     li[lane, I_FRESH] = 0
     li[lane, I_STATUS] = layout.STATUS_OK
     # the block's per-body rows, and an admissible state for the rounds it sits out
-    _to_block(block, R_Y, lane, y, layout.NY)
+    to_rows(WIDTH, block, R_Y, lane, y, layout.NY)
     block[R_T * LANES + lane] = t[b]
-    _to_block(block, S_Y0, lane, y, layout.NY)
-    _to_block(block, S_F0, lane, f0, layout.NY)
-    _to_block(block, S_ATOL, lane, atol, layout.NY)
-    _to_block(block, R_P, lane, prm[b], layout.NP)
-    _to_block(block, R_D, lane, drive[b], layout.ND)
-    _jacobian_to_block(block, J_SMOOTH, lane, jac_smooth[b])
+    to_rows(WIDTH, block, S_Y0, lane, y, layout.NY)
+    to_rows(WIDTH, block, S_F0, lane, f0, layout.NY)
+    to_rows(WIDTH, block, S_ATOL, lane, atol, layout.NY)
+    to_rows(WIDTH, block, R_P, lane, prm[b], layout.NP)
+    to_rows(WIDTH, block, R_D, lane, drive[b], layout.ND)
+    jacobian_to_rows(WIDTH, block, J_SMOOTH, lane, jac_smooth[b], NDOF)
     return True
 
 
@@ -291,7 +264,7 @@ def _evaluate_one(block, lane, y, iprm, verts, f):
     for i in range(layout.ND):
         drv[i] = block[(R_D + i) * LANES + lane]
     moments = evaluate(block[R_T * LANES + lane], y, prm, iprm, verts, drv, f)
-    _moments_to_block(block, R_MOM, lane, moments)
+    moments_to_rows(WIDTH, block, R_MOM, lane, moments)
     for i in range(layout.NY):
         block[(R_YDOT + i) * LANES + lane] = f[i]
 
@@ -381,7 +354,7 @@ def _run(next_body, order, fill, t, t_end, state, prm, iprm, verts, drive, tol, 
                                     NDOF, jac_smooth[b], ages[lane:lane + 1], prm_free, fs0,
                                     yst, fs)
                 if ages[lane] == 0 and age != 0:  # refreshed
-                    _jacobian_to_block(block, J_SMOOTH, lane, jac_smooth[b])
+                    jacobian_to_rows(WIDTH, block, J_SMOOTH, lane, jac_smooth[b], NDOF)
                 block[J_SUM * LANES + lane] = 1.0
                 assemble += 1
                 if contact_negligible(ys[lane], prm[b], iprm[b], y_moments(block, lane), hg):
@@ -409,32 +382,32 @@ def _run(next_body, order, fill, t, t_end, state, prm, iprm, verts, drive, tol, 
                     jac_contact = _views(sc, lane)[7]
                     ok = contact_jacobian(ys[lane], prm[b], iprm[b], verts[b],
                                           y_moments(block, lane), NDOF, jac_contact)
-                    _jacobian_to_block(block, J_OUT, lane, jac_contact)
+                    jacobian_to_rows(WIDTH, block, J_OUT, lane, jac_contact, NDOF)
                 li[lane, I_FRESH] = ok
                 li[lane, I_OK] = ok
         if assemble > 0:
             assemble_jacobian_lanes(block)
         # the step matrices, and stage 0 (from f(y)): in lanes
-        factor_step_matrix_lanes(block)
+        factor_step_matrix(WIDTH, SOFT, block)
         for lane in range(LANES):
             if block[S_FOK * LANES + lane] == 0.0:
                 li[lane, I_OK] = 0
         _mark_open(block, li)
-        stage_increment_lanes(block, 0)
-        stage_value_lanes(block, 1)
+        stage_increment(WIDTH, SOFT, block, 0)
+        stage_value(WIDTH, block, 1)
         # 2. stages 1-3: the right-hand sides, then the increments, in lanes
         for s in range(1, 4):
             _evaluate(block, li, open_lanes, iprm, verts, sc)
-            admissible_lanes(block)
+            admissible(WIDTH, block)
             for lane in range(open_lanes):
                 if li[lane, I_OK] != 0:
                     li[lane, I_OK] = block[S_ADM * LANES + lane] != 0.0
             _mark_open(block, li)
-            stage_increment_lanes(block, s)
+            stage_increment(WIDTH, SOFT, block, s)
             if s < 3:
-                stage_value_lanes(block, s + 1)
+                stage_value(WIDTH, block, s + 1)
         # 3. the error test; where it passes, the new state goes into the block
-        error_estimate_lanes(block, tol, couple)
+        error_estimate(WIDTH, block, tol, couple)
         passed = 0
         for lane in range(open_lanes):
             if li[lane, I_BODY] == NO_BODY:
@@ -448,14 +421,14 @@ def _run(next_body, order, fill, t, t_end, state, prm, iprm, verts, drive, tol, 
             ok = math.isfinite(err)
             li[lane, I_OK] = ok
             if ok and err <= 1.0:
-                _copy_rows(block, S_YNEW, R_Y, lane, ny)
+                copy_rows(WIDTH, block, S_YNEW, R_Y, lane, ny)
                 block[R_T * LANES + lane] = lf[lane, F_T] + lf[lane, F_HH]
                 passed += 1
         # the new states' right-hand sides and, in vectors, their energies
         in_lanes = False
         if passed > 0:
             in_lanes = _evaluate(block, li, open_lanes, iprm, verts, sc)
-            admissible_lanes(block)
+            admissible(WIDTH, block)
             if in_lanes:
                 stored_energy_lanes(block, iprm[0])
         # 4. each lane: the new state's energy test, then accept or reject
@@ -476,7 +449,7 @@ def _run(next_body, order, fill, t, t_end, state, prm, iprm, verts, drive, tol, 
                 e_new = e_cur
                 err_error_test = err
                 if ok:
-                    _from_block(block, S_YNEW, lane, ynew, ny)
+                    from_rows(WIDTH, block, S_YNEW, lane, ynew, ny)
                     if in_lanes:
                         e_new = block[R_E * LANES + lane]
                     else:
@@ -487,7 +460,7 @@ def _run(next_body, order, fill, t, t_end, state, prm, iprm, verts, drive, tol, 
                     err = energy_error(err, e_new, e_cur, y, ynew, hh, lf[lane, F_ECAP],
                                        lf[lane, F_EMAG])
                 if ok and err <= 1.0:
-                    _copy_rows(block, R_MOM, J_MOM0, lane, NM)
+                    copy_rows(WIDTH, block, R_MOM, J_MOM0, lane, NM)
                     lf[lane, F_E_CUR] = e_new
                     li[lane, I_FRESH] = 0
                     ages[lane] += 1
@@ -495,8 +468,8 @@ def _run(next_body, order, fill, t, t_end, state, prm, iprm, verts, drive, tol, 
                     lf[lane, F_T] = lf[lane, F_T_END] if last else tl + hh
                     for i in range(ny):
                         y[i] = ynew[i]
-                    _to_block(block, S_Y0, lane, ynew, ny)
-                    _copy_rows(block, R_YDOT, S_F0, lane, ny)
+                    to_rows(WIDTH, block, S_Y0, lane, ynew, ny)
+                    copy_rows(WIDTH, block, R_YDOT, S_F0, lane, ny)
                     li[lane, I_STEPS] += 1
                     counts[lane, COUNT_ACCEPTED] += 1
                     if err > err_error_test:

@@ -56,18 +56,22 @@ from contractile_gym.physics.model.drives import (
 from contractile_gym.physics.model.dynamics import body_matrices, rhs_terms
 from contractile_gym.physics.model.kinematics import matrix_of
 from contractile_gym.physics.model.observation import energy_from
+from contractile_gym.physics.solver.block import (
+    N_STEP_ROWS,
+    R_D,
+    R_MOM,
+    R_P,
+    R_T,
+    R_Y,
+    R_YDOT,
+    token,
+)
 
 LANES = 8  # 2 vectors of 4 a loop: about as fast as 4 or 16 lanes (docs/speed_history.md)
-NM = 25  # a moments tuple flattened: dmin, then 6 each of repulsion, adhesion, damping, friction
+WIDTH = token(LANES)  # the lanes' width as a type, for solver/step_phases.py
 
-# --- rows of a block -------------------------------------------------------------------
-R_Y = 0  # the state the right-hand side is evaluated at (NY rows)
-R_T = R_Y + layout.NY  # its time
-R_P = R_T + 1  # float parameters (NP rows)
-R_D = R_P + layout.NP  # drive parameters (ND rows)
-R_YDOT = R_D + layout.ND  # out: dy/dt (NY rows)
-R_MOM = R_YDOT + layout.NY  # out: the moments (NM rows: dmin, m_rep, m_adh, m_damp, m_fric)
-R_GEO = R_MOM + NM  # scratch: the disk's rho, ex, ey
+# --- rows of a block: the right-hand side's and the step's (solver/block.py), then these
+R_GEO = N_STEP_ROWS  # scratch: the disk's rho, ex, ey
 R_LEG = R_GEO + 3  # scratch: the Legendre recurrence (s, x, 1/s, P_{n}, P_{n-1}, P_{n-2}, s^-n)
 R_FIELD = R_LEG + 7  # scratch: the moments of one exponent (6 rows)
 R_DRIVE = R_FIELD + 6  # a prescribed G and X (8 rows), kept for their R_DRIVE_KEY

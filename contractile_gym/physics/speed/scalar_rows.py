@@ -16,7 +16,7 @@ from contractile_gym.physics.speed.work_queue import claim_body
 @njit(cache=True, error_model="numpy", inline="always")
 def _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, counters, max_steps,
                  jac_smooth, smooth_age, own_copies):
-    work, piv = scratch()  # allocated here, so that the call's borrowed views stay valid
+    work = scratch()  # allocated here, so that the call's borrowed views stay valid
     y = state[b]
     count = counters[b]
     age = smooth_age[b:b + 1]
@@ -35,7 +35,7 @@ def _advance_row(b, t, t_end, state, prm, iprm, verts, drive, tol, h, status, co
         age[0] = smooth_age[b]
     tb, hb, sb = advance_body(
         t[b], t_end[b], y, prm[b], iprm[b], verts[b], drive[b], tol, h[b], max_steps,
-        count, jac_smooth[b], age, work, piv,
+        count, jac_smooth[b], age, work,
     )
     if own_copies:
         for i in range(layout.NY):
