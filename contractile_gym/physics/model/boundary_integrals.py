@@ -236,18 +236,10 @@ def circle_moments(dmin, rho, k):
         raise ValueError("circle_moments: dmin and rho must be positive")
     if k < 1:
         raise ValueError("circle_moments: k must be >= 1")
-    s, x, inv_s = legendre_start(dmin, rho)
-    # Legendre recurrence up to P_{k-1}; keep P_{k-1}, P_{k-2}, P_{k-3}.
-    p_km1 = 1.0  # P_0
-    p_km2 = 0.0
-    p_km3 = 0.0
-    pow_k = inv_s  # s^-k, by products (cheaper than pow for these small k)
-    for n in range(k - 1):  # P_{n+1} from P_n, P_{n-1}
-        p_next = legendre_step(n, x, p_km1, p_km2)
-        p_km3 = p_km2
-        p_km2 = p_km1
-        p_km1 = p_next
-        pow_k *= inv_s
+    # the recurrence up to P_{k-1}: P_{k-1}, P_{k-2}, P_{k-3} and s^-(k-1), then s^-k
+    s, inv_s, rec = legendre_run(dmin, rho, k - 1)
+    s_pow, p_km1, p_km2, p_km3 = rec[0], rec[1], rec[2], rec[3]
+    pow_k = s_pow * inv_s
     if dmin > CIRCLE_TRAP_RATIO * rho:
         u1, u2 = circle_u_trap(dmin, rho, k)
         return TWO_PI * p_km1 * pow_k, u1, u2
@@ -265,6 +257,33 @@ def legendre_start(dmin, rho):
 def legendre_step(n, x, p_n, p_nm1):
     """P_{n+1}(x) from P_n and P_{n-1} (the three-term recurrence)."""
     return ((2 * n + 1) * x * p_n - n * p_nm1) * _reciprocal(n + 1)
+
+
+# the recurrence's state at m = 0: (s^-m, P_m, P_{m-1}, P_{m-2}, J_m, J_{m-1}, J_{m-2}, J_{m-3})
+LEGENDRE_START = (1.0, 1.0, 0.0, 0.0, TWO_PI, 0.0, 0.0, 0.0)
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def legendre_advance(m, x, inv_s, rec):
+    """The recurrence's state at m from that at m - 1 (:data:`LEGENDRE_START` at m = 0):
+    s^-m by products (cheaper than pow for these small m), J_m = 2 pi P_{m-1} s^-m and
+    P_m.  The one recurrence of the circle's moments (:func:`circle_moments`) and slopes
+    (:func:`circle_moments3`), the lanes' included (speed/lanes.py); what a caller does
+    not use of the state the compiler drops."""
+    s_pow, p0, p1, p2, j0, j1, j2, j3 = rec
+    s_pow = s_pow * inv_s
+    j_m = TWO_PI * p0 * s_pow
+    return s_pow, legendre_step(m - 1, x, p0, p1), p0, p1, j_m, j0, j1, j2
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def legendre_run(dmin, rho, steps):
+    """(s, 1/s, the recurrence's state at m = steps) on the circle (dmin, rho)."""
+    s, x, inv_s = legendre_start(dmin, rho)
+    rec = LEGENDRE_START
+    for m in range(1, steps + 1):
+        rec = legendre_advance(m, x, inv_s, rec)
+    return s, inv_s, rec
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
@@ -298,20 +317,9 @@ def circle_moments3(dmin, rho, k):
         raise ValueError("circle_moments3: needs 0 < dmin <= rho")
     if k < 1:
         raise ValueError("circle_moments3: k must be >= 1")
-    s, x, inv_s = legendre_start(dmin, rho)
-    # J_m = 2 pi s^-m P_{m-1}(x), J_0 = 2 pi; keep J_{k-3}, ..., J_k (unused below J_0)
-    j3 = j2 = j1 = 0.0
-    j0 = TWO_PI  # J_0
-    p_prev = 0.0
-    p_cur = 1.0  # P_0
-    s_pow = 1.0  # s^-m
-    for m in range(1, k + 1):
-        j3, j2, j1 = j2, j1, j0
-        s_pow *= inv_s
-        j0 = TWO_PI * p_cur * s_pow
-        p_next = legendre_step(m - 1, x, p_cur, p_prev)
-        p_prev = p_cur
-        p_cur = p_next
+    # J_m = 2 pi s^-m P_{m-1}(x), J_0 = 2 pi: J_k, ..., J_{k-3} (unused below J_0)
+    rec = legendre_run(dmin, rho, k)[2]
+    j0, j1, j2, j3 = rec[4], rec[5], rec[6], rec[7]
     return circle3_from(dmin, rho, k, j0, j1, j2, j3)
 
 

@@ -21,19 +21,13 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 from contractile_gym.physics.model import layout
-from contractile_gym.physics.model.boundary_integrals import (
-    TWO_PI,
-    circle3_from,
-    legendre_start,
-    legendre_step,
-)
+from contractile_gym.physics.model.boundary_integrals import circle3_from
 from contractile_gym.physics.model.contact import support_frame
 from contractile_gym.physics.model.dynamics import body_matrices
-from contractile_gym.physics.solver.block import NM, R_P, S_JAC, S_Y0
+from contractile_gym.physics.solver.block import NM, R_P, S_JAC, S_Y0, at
 from contractile_gym.physics.solver.jacobian import (
     NO_SLOPES,
     field_slopes_from,
@@ -44,6 +38,8 @@ from contractile_gym.physics.solver.jacobian import (
 from contractile_gym.physics.speed.lanes import (
     LANES,
     N_ROWS,
+    WIDTH,
+    legendre_rows,
     load_four,
     load_params,
     load_six,
@@ -57,8 +53,8 @@ NDOF = layout.NQ  # a soft body's generalized coordinates
 J_MOM0 = N_ROWS  # the moments of y (NM rows: dmin, then the fields')
 J_MATS = J_MOM0 + NM  # R, U, P, dP/dt of y (16 rows)
 J_GEO = J_MATS + 16  # rho and the nearest direction e (3 rows)
-J_LEG = J_GEO + 3  # the recurrence: s, x, 1/s, P_{m-2}, P_{m-1}, s^-m, J_m .. J_{m-3}
-J_C3 = J_LEG + 10  # (J, U1, U2, U3) of the slopes of repulsion, adhesion, damping, friction
+J_LEG = J_GEO + 3  # the Legendre recurrence (lanes.legendre_rows: 11 rows)
+J_C3 = J_LEG + 11  # (J, U1, U2, U3) of the slopes of repulsion, adhesion, damping, friction
 J_C3_NEW = J_C3 + 16  # circle_moments3 as _circle3 computes it (4 rows)
 J_OUT = J_C3_NEW + 4  # out: the contact Jacobian, row-major (NDOF x 2 NDOF rows)
 J_OK = J_OUT + 2 * NDOF * NDOF  # out: 1.0 where its wrenches are finite
@@ -70,14 +66,9 @@ N_BLOCK_ROWS = J_NO_CONTACT + 1
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _at(row, lane):
-    return np.uint64(row * LANES + lane)  # unsigned: no wraparound select (block.at)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
 def y_moments(block, lane):
     """The moments tuple of the lane's y (the J_MOM0 rows)."""
-    return (block[_at(J_MOM0, lane)], load_six(block, J_MOM0 + 1, lane),
+    return (block[at(WIDTH, J_MOM0, lane)], load_six(block, J_MOM0 + 1, lane),
             load_six(block, J_MOM0 + 7, lane), load_six(block, J_MOM0 + 13, lane),
             load_six(block, J_MOM0 + 19, lane))
 
@@ -96,48 +87,22 @@ def _frame(block):
         n, tau, dc, a = support_frame(prm, (y[layout.Q_X], y[layout.Q_Y]), pm)
         rho = prm[layout.P_RADIUS] * math.sqrt(a[0] * a[0] + a[1] * a[1])
         e = nearest_direction(a)
-        block[_at(J_GEO, lane)] = rho
-        block[_at(J_GEO + 1, lane)] = e[0]
-        block[_at(J_GEO + 2, lane)] = e[1]
-        block[_at(J_NEAR, lane)] = 1.0 if block[_at(J_MOM0, lane)] <= rho else 0.0
+        block[at(WIDTH, J_GEO, lane)] = rho
+        block[at(WIDTH, J_GEO + 1, lane)] = e[0]
+        block[at(WIDTH, J_GEO + 2, lane)] = e[1]
+        block[at(WIDTH, J_NEAR, lane)] = 1.0 if block[at(WIDTH, J_MOM0, lane)] <= rho else 0.0
 
 
 @njit(cache=True, error_model="numpy")
 def _circle3(block, k):
     """circle_moments3(dmin, rho, k) of every lane into the J_C3_NEW rows."""
-    # a lane count the compiler does not know: it then vectorizes the short lane loops
-    # instead of unrolling them (which leaves them scalar)
-    lanes = min(LANES, block.shape[0])
-    for lane in range(lanes):
-        s, x, inv_s = legendre_start(block[_at(J_MOM0, lane)], block[_at(J_GEO, lane)])
-        block[_at(J_LEG, lane)] = s
-        block[_at(J_LEG + 1, lane)] = x
-        block[_at(J_LEG + 2, lane)] = inv_s
-        block[_at(J_LEG + 3, lane)] = 0.0  # P_{m-2}
-        block[_at(J_LEG + 4, lane)] = 1.0  # P_{m-1}
-        block[_at(J_LEG + 5, lane)] = 1.0  # s^-m
-        block[_at(J_LEG + 6, lane)] = TWO_PI  # J_0
-        block[_at(J_LEG + 7, lane)] = 0.0
-        block[_at(J_LEG + 8, lane)] = 0.0
-        block[_at(J_LEG + 9, lane)] = 0.0
-    for m in range(1, k + 1):
-        for lane in range(lanes):
-            block[_at(J_LEG + 9, lane)] = block[_at(J_LEG + 8, lane)]
-            block[_at(J_LEG + 8, lane)] = block[_at(J_LEG + 7, lane)]
-            block[_at(J_LEG + 7, lane)] = block[_at(J_LEG + 6, lane)]
-            s_pow = block[_at(J_LEG + 5, lane)] * block[_at(J_LEG + 2, lane)]
-            block[_at(J_LEG + 5, lane)] = s_pow
-            p_cur = block[_at(J_LEG + 4, lane)]
-            block[_at(J_LEG + 6, lane)] = TWO_PI * p_cur * s_pow
-            p_next = legendre_step(m - 1, block[_at(J_LEG + 1, lane)], p_cur,
-                                   block[_at(J_LEG + 3, lane)])
-            block[_at(J_LEG + 3, lane)] = p_cur
-            block[_at(J_LEG + 4, lane)] = p_next
+    legendre_rows(block, J_LEG, J_MOM0, J_GEO, k, True)
+    lanes = min(LANES, block.shape[0])  # (see lanes.legendre_rows)
     for lane in range(lanes):
         store_four(block, J_C3_NEW, lane, circle3_from(
-            block[_at(J_MOM0, lane)], block[_at(J_GEO, lane)], k, block[_at(J_LEG + 6, lane)],
-            block[_at(J_LEG + 7, lane)], block[_at(J_LEG + 8, lane)],
-            block[_at(J_LEG + 9, lane)]))
+            block[at(WIDTH, J_MOM0, lane)], block[at(WIDTH, J_GEO, lane)], k,
+            block[at(WIDTH, J_LEG + 7, lane)], block[at(WIDTH, J_LEG + 8, lane)],
+            block[at(WIDTH, J_LEG + 9, lane)], block[at(WIDTH, J_LEG + 10, lane)]))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -149,11 +114,11 @@ def _field_slopes(block, lane, on, k, row, rad, e):
 @njit(cache=True, error_model="numpy", inline="always")
 def _put_column(block, lane, col, c):
     o = J_OUT + col
-    block[_at(o, lane)] = c[0]
-    block[_at(o + 2 * NDOF, lane)] = c[1]
-    block[_at(o + 4 * NDOF, lane)] = c[2]
-    block[_at(o + 6 * NDOF, lane)] = c[3]
-    block[_at(o + 8 * NDOF, lane)] = c[4]
+    block[at(WIDTH, o, lane)] = c[0]
+    block[at(WIDTH, o + 2 * NDOF, lane)] = c[1]
+    block[at(WIDTH, o + 4 * NDOF, lane)] = c[2]
+    block[at(WIDTH, o + 6 * NDOF, lane)] = c[3]
+    block[at(WIDTH, o + 8 * NDOF, lane)] = c[4]
 
 
 @njit(cache=True, error_model="numpy")
@@ -163,7 +128,7 @@ def _columns(block, k_rep, k_adh, k_damp, k_fric):
         y = state_at(block, S_Y0, lane)
         prm = load_params(block, lane)
         rad = prm[layout.P_RADIUS]
-        e = (block[_at(J_GEO + 1, lane)], block[_at(J_GEO + 2, lane)])
+        e = (block[at(WIDTH, J_GEO + 1, lane)], block[at(WIDTH, J_GEO + 2, lane)])
         rep = _field_slopes(block, lane, True, k_rep, J_C3, rad, e)
         adh = _field_slopes(block, lane, prm[layout.P_BETA_A] != 0.0, k_adh, J_C3 + 4, rad, e)
         damp = _field_slopes(block, lane, prm[layout.P_BETA_D] != 0.0, k_damp, J_C3 + 8, rad,
@@ -186,7 +151,7 @@ def _columns(block, k_rep, k_adh, k_damp, k_fric):
         _put_column(block, lane, 7, cols[7])
         _put_column(block, lane, 8, cols[8])
         _put_column(block, lane, 9, cols[9])
-        block[_at(J_OK, lane)] = 1.0 if ok else 0.0
+        block[at(WIDTH, J_OK, lane)] = 1.0 if ok else 0.0
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -194,13 +159,13 @@ def _circle3_into(block, k, out):
     _circle3(block, k)
     for i in range(4):
         for lane in range(LANES):
-            block[_at(out + i, lane)] = block[_at(J_C3_NEW + i, lane)]
+            block[at(WIDTH, out + i, lane)] = block[at(WIDTH, J_C3_NEW + i, lane)]
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _any_on(block, coefficient):
     for lane in range(LANES):
-        if block[_at(R_P + coefficient, lane)] != 0.0:
+        if block[at(WIDTH, R_P + coefficient, lane)] != 0.0:
             return True
     return False
 
@@ -228,7 +193,7 @@ def contact_jacobian_lanes(block, iprm):
     elif fric_on:
         for i in range(4):
             for lane in range(LANES):
-                block[_at(J_C3 + 12 + i, lane)] = block[_at(J_C3 + 8 + i, lane)]
+                block[at(WIDTH, J_C3 + 12 + i, lane)] = block[at(WIDTH, J_C3 + 8 + i, lane)]
     _columns(block, k_rep, k_adh, k_damp, k_fric)
 
 
@@ -239,7 +204,9 @@ def assemble_jacobian_lanes(block):
     lanes = min(LANES, block.shape[0])  # opaque to the compiler: vector code, not unrolled
     for c in range(2 * NDOF * NDOF):
         for lane in range(lanes):
-            contact = 0.0 if block[_at(J_NO_CONTACT, lane)] != 0.0 else block[_at(J_OUT + c, lane)]
-            total = contact + block[_at(J_SMOOTH + c, lane)]
-            keep = block[_at(S_JAC + c, lane)]
-            block[_at(S_JAC + c, lane)] = total if block[_at(J_SUM, lane)] != 0.0 else keep
+            in_flight = block[at(WIDTH, J_NO_CONTACT, lane)] != 0.0
+            contact = 0.0 if in_flight else block[at(WIDTH, J_OUT + c, lane)]
+            total = contact + block[at(WIDTH, J_SMOOTH + c, lane)]
+            keep = block[at(WIDTH, S_JAC + c, lane)]
+            summed = block[at(WIDTH, J_SUM, lane)] != 0.0
+            block[at(WIDTH, S_JAC + c, lane)] = total if summed else keep

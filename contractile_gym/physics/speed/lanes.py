@@ -33,11 +33,12 @@ from numba import njit
 from contractile_gym.physics.model import layout
 from contractile_gym.physics.model.boundary_integrals import (
     CIRCLE_TRAP_RATIO,
+    LEGENDRE_START,
     TWO_PI,
     circle_from_legendre,
     circle_u_trap,
+    legendre_advance,
     legendre_start,
-    legendre_step,
 )
 from contractile_gym.physics.model.contact import (
     adhesion_potential,
@@ -64,6 +65,7 @@ from contractile_gym.physics.solver.block import (
     R_T,
     R_Y,
     R_YDOT,
+    at,
     token,
 )
 
@@ -72,8 +74,8 @@ WIDTH = token(LANES)  # the lanes' width as a type, for solver/step_phases.py
 
 # --- rows of a block: the right-hand side's and the step's (solver/block.py), then these
 R_GEO = N_STEP_ROWS  # scratch: the disk's rho, ex, ey
-R_LEG = R_GEO + 3  # scratch: the Legendre recurrence (s, x, 1/s, P_{n}, P_{n-1}, P_{n-2}, s^-n)
-R_FIELD = R_LEG + 7  # scratch: the moments of one exponent (6 rows)
+R_LEG = R_GEO + 3  # scratch: the Legendre recurrence (legendre_rows: 11 rows), then s^-k
+R_FIELD = R_LEG + 12  # scratch: the moments of one exponent (6 rows)
 R_DRIVE = R_FIELD + 6  # a prescribed G and X (8 rows), kept for their R_DRIVE_KEY
 R_MATS = R_DRIVE + 8  # scratch: R, U, P, dP/dt of the state (16 rows; sin and cos once)
 R_E = R_MATS + 16  # out (stored_energy_lanes): K + U + Phi + W of the state
@@ -176,37 +178,70 @@ def _geometry(block):
         block[(R_GEO + 2) * LANES + lane] = ey
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def legendre_rows(block, row, dmin_row, rho_row, steps, with_j):
+    """boundary_integrals.legendre_run of every lane, the lanes innermost, into the 11 rows
+    from ``row``: s, x, 1/s, then the recurrence's state: s^-m, P_m, P_{m-1}, and, as each
+    caller needs (``with_j`` a constant of it), P_{m-2} (the moments) or J_m .. J_{m-3}
+    (the slopes)."""
+    # a lane count the compiler does not know: it then vectorizes these short loops
+    # instead of unrolling them into scalar code
+    lanes = min(LANES, block.shape[0])
+    for lane in range(lanes):
+        s, x, inv_s = legendre_start(block[at(WIDTH, dmin_row, lane)],
+                                     block[at(WIDTH, rho_row, lane)])
+        block[at(WIDTH, row, lane)] = s
+        block[at(WIDTH, row + 1, lane)] = x
+        block[at(WIDTH, row + 2, lane)] = inv_s
+        start = LEGENDRE_START
+        block[at(WIDTH, row + 3, lane)] = start[0]
+        block[at(WIDTH, row + 4, lane)] = start[1]
+        block[at(WIDTH, row + 5, lane)] = start[2]
+        block[at(WIDTH, row + 6, lane)] = start[3]
+        block[at(WIDTH, row + 7, lane)] = start[4]
+        block[at(WIDTH, row + 8, lane)] = start[5]
+        block[at(WIDTH, row + 9, lane)] = start[6]
+        block[at(WIDTH, row + 10, lane)] = start[7]
+    o = row + 3
+    for m in range(1, steps + 1):
+        for lane in range(lanes):
+            rec = (block[at(WIDTH, o, lane)], block[at(WIDTH, o + 1, lane)],
+                   block[at(WIDTH, o + 2, lane)],
+                   0.0 if with_j else block[at(WIDTH, o + 3, lane)],
+                   block[at(WIDTH, o + 4, lane)] if with_j else 0.0,
+                   block[at(WIDTH, o + 5, lane)] if with_j else 0.0,
+                   block[at(WIDTH, o + 6, lane)] if with_j else 0.0,
+                   block[at(WIDTH, o + 7, lane)] if with_j else 0.0)
+            rec = legendre_advance(m, block[at(WIDTH, row + 1, lane)],
+                                   block[at(WIDTH, row + 2, lane)], rec)
+            block[at(WIDTH, o, lane)] = rec[0]
+            block[at(WIDTH, o + 1, lane)] = rec[1]
+            block[at(WIDTH, o + 2, lane)] = rec[2]
+            if not with_j:
+                block[at(WIDTH, o + 3, lane)] = rec[3]
+            else:
+                block[at(WIDTH, o + 4, lane)] = rec[4]
+                block[at(WIDTH, o + 5, lane)] = rec[5]
+                block[at(WIDTH, o + 6, lane)] = rec[6]
+                block[at(WIDTH, o + 7, lane)] = rec[7]
+
+
 @njit(cache=True, error_model="numpy")
 def _field(block, k):
     """Disk moments of d^-k of every lane into the R_FIELD rows: circle_moments and
     contact._disk_moments with the lanes innermost (the same functions, in order)."""
     leg = R_LEG * LANES
-    # a lane count the compiler does not know: it then vectorizes these short loops
-    # instead of unrolling them into scalar code
-    lanes = min(LANES, block.shape[0])
+    legendre_rows(block, R_LEG, R_MOM, R_GEO, k - 1, False)
+    lanes = min(LANES, block.shape[0])  # (see legendre_rows)
     for lane in range(lanes):
-        s, x, inv_s = legendre_start(block[R_MOM * LANES + lane], block[R_GEO * LANES + lane])
-        block[leg + lane] = s
-        block[leg + LANES + lane] = x
-        block[leg + 2 * LANES + lane] = inv_s
-        block[leg + 3 * LANES + lane] = 1.0  # P_0
-        block[leg + 4 * LANES + lane] = 0.0
-        block[leg + 5 * LANES + lane] = 0.0
-        block[leg + 6 * LANES + lane] = inv_s
-    for n in range(k - 1):  # P_{n+1} from P_n, P_{n-1}
-        for lane in range(lanes):
-            p_km1 = block[leg + 3 * LANES + lane]
-            p_km2 = block[leg + 4 * LANES + lane]
-            block[leg + 5 * LANES + lane] = p_km2
-            block[leg + 4 * LANES + lane] = p_km1
-            block[leg + 3 * LANES + lane] = legendre_step(n, block[leg + LANES + lane], p_km1,
-                                                          p_km2)
-            block[leg + 6 * LANES + lane] *= block[leg + 2 * LANES + lane]
+        # s^-k, as circle_moments takes it
+        block[leg + 11 * LANES + lane] = block[leg + 3 * LANES + lane] * block[
+            leg + 2 * LANES + lane]
     for lane in range(lanes):
         j_k, u1, u2 = circle_from_legendre(
             block[R_MOM * LANES + lane], block[R_GEO * LANES + lane], block[leg + lane], k,
-            block[leg + 3 * LANES + lane], block[leg + 4 * LANES + lane],
-            block[leg + 5 * LANES + lane], block[leg + 6 * LANES + lane])
+            block[leg + 4 * LANES + lane], block[leg + 5 * LANES + lane],
+            block[leg + 6 * LANES + lane], block[leg + 11 * LANES + lane])
         _put_six(block, R_FIELD, lane, disk_moments_from(
             block[(R_P + layout.P_RADIUS) * LANES + lane], j_k, u1, u2,
             block[(R_GEO + 1) * LANES + lane], block[(R_GEO + 2) * LANES + lane]))
@@ -215,7 +250,7 @@ def _field(block, k):
         dmin = block[R_MOM * LANES + lane]
         rho = block[R_GEO * LANES + lane]
         if dmin > CIRCLE_TRAP_RATIO * rho:
-            j_k = TWO_PI * block[leg + 3 * LANES + lane] * block[leg + 6 * LANES + lane]
+            j_k = TWO_PI * block[leg + 4 * LANES + lane] * block[leg + 11 * LANES + lane]
             u1, u2 = circle_u_trap(dmin, rho, k)
             _put_six(block, R_FIELD, lane, disk_moments_from(
                 block[(R_P + layout.P_RADIUS) * LANES + lane], j_k, u1, u2,
