@@ -86,12 +86,20 @@ def _eliminate(w, block, lane, k, n):
         p = float(i) if a > big else p
         big = a if a > big else big
     block[at(w, S_PIV + k, lane)] = p
-    for i in range(k + 1, n):  # the swap, by selects
-        for j in range(n):
-            akj = block[at(w, S_SMAT + k * n + j, lane)]
-            aij = block[at(w, S_SMAT + i * n + j, lane)]
-            block[at(w, S_SMAT + k * n + j, lane)] = aij if p == float(i) else akj
-            block[at(w, S_SMAT + i * n + j, lane)] = akj if p == float(i) else aij
+    if len(w) == 1:  # one lane: no lanes to keep in step, so only a row that moves is swapped
+        if p != float(k):
+            pi = int(p)
+            for j in range(n):
+                akj = block[at(w, S_SMAT + k * n + j, lane)]
+                block[at(w, S_SMAT + k * n + j, lane)] = block[at(w, S_SMAT + pi * n + j, lane)]
+                block[at(w, S_SMAT + pi * n + j, lane)] = akj
+    else:
+        for i in range(k + 1, n):  # the swap, by selects
+            for j in range(n):
+                akj = block[at(w, S_SMAT + k * n + j, lane)]
+                aij = block[at(w, S_SMAT + i * n + j, lane)]
+                block[at(w, S_SMAT + k * n + j, lane)] = aij if p == float(i) else akj
+                block[at(w, S_SMAT + i * n + j, lane)] = akj if p == float(i) else aij
     for i in range(k + 1, n):
         block[at(w, S_SMAT + i * n + k, lane)] /= block[at(w, S_SMAT + k * n + k, lane)]
         for j in range(k + 1, n):
@@ -127,6 +135,13 @@ def _solve(w, block, lane, rhs, n):
     n rows from ``rhs``."""
     for k in range(n):
         p = block[at(w, S_PIV + k, lane)]
+        if len(w) == 1:  # (see _eliminate)
+            if p != float(k):
+                pi = int(p)
+                bk = block[at(w, rhs + k, lane)]
+                block[at(w, rhs + k, lane)] = block[at(w, rhs + pi, lane)]
+                block[at(w, rhs + pi, lane)] = bk
+            continue
         for i in range(k + 1, n):
             bk = block[at(w, rhs + k, lane)]
             bi = block[at(w, rhs + i, lane)]
