@@ -52,14 +52,17 @@ def test_two_threads_are_taken_after_two_winning_probes():
     assert after[:window] == [2] * window and after.count(1) < 0.05 * len(after)
 
 
-def test_a_losing_probe_comes_back_half_as_often():
+def test_a_losing_probe_comes_back_less_often():
     g = ThreadGovernor(2)
-    used = _drive(g, {2: 1.2, 1: 1.0}, 8000)
+    used = _drive(g, {2: 1.2, 1: 1.0}, 20000)
     assert g.current == 1 and g.switches == 0
     starts = [i for i in range(1, len(used)) if used[i] == 2 and used[i - 1] == 1]
     gaps = np.diff(starts)
-    assert len(starts) >= 4 and np.all(gaps[1:] > gaps[:-1])
-    assert used.count(2) < 0.05 * len(used)
+    assert len(starts) >= 4 and np.all(gaps[1:] >= gaps[:-1])
+    # each losing probe multiplies the gap (up to MAX_GAP), the probe's own calls aside
+    grown = gaps[1:] / gaps[:-1]
+    assert grown[0] > 0.8 * thread_governor.BACKOFF and gaps[-1] >= thread_governor.MAX_GAP
+    assert used.count(2) < 0.02 * len(used)
 
 
 def test_a_clearly_losing_probe_ends_after_a_few_calls():

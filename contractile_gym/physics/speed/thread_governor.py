@@ -12,9 +12,9 @@ caller does in between, which threads that spin after a call slow too).
 
 It starts with one thread, the count that cannot collapse, and takes the other only after
 it has won two probes in a row (one lucky window must not cost a whole gap of collapsed
-calls).  A probe that loses waits twice as long before the next one, and one that loses
+calls).  A probe that loses makes the next one wait four times as long, and one that loses
 clearly after a few calls (a collapse costs several times) ends there, so that probing
-costs a short run little.
+costs a short run on a shared machine little (two probes in its first 600 calls).
 
 The results do not depend on the choice: every body is stepped by the same code whatever
 thread takes it (the stepper's bit-for-bit tests), so only the speed does.
@@ -28,6 +28,7 @@ WARMUP_CALLS = 3  # not measured: the first calls compile and fill caches
 WINDOW = 32  # calls measured per count before a comparison
 FIRST_GAP = WINDOW  # calls before the first probe of the other count
 MAX_GAP = 4096  # a probe that keeps losing comes back at least this often
+BACKOFF = 4  # a losing probe multiplies the gap before the next one by this
 MARGIN = 0.1  # the other count must be this much faster per step to be taken
 EARLY_CALLS = 4  # a probe this long that is already CLEAR_LOSS slower ends at once
 CLEAR_LOSS = 1.3  # slower per step than this many times the current count: a clear loss
@@ -99,7 +100,7 @@ class ThreadGovernor:
             self._wins = 0
             self.switches += 1  # the gap is kept: a lucky window must not start a flip-flop
         elif not won:
-            self.gap = min(2 * self.gap, MAX_GAP)
+            self.gap = min(BACKOFF * self.gap, MAX_GAP)
         self._probe = []
         self._probing = False
         # after a first win the confirming probe comes as soon as the own count has a
