@@ -31,10 +31,9 @@ from contractile_gym.physics.model.observation import stored_energy
 from contractile_gym.physics.solver.integrator import (
     N_COUNTERS,
     SMOOTH_FORCE,
-    advance_body,
     energy_step_tolerance,
-    scratch,
 )
+from contractile_gym.physics.speed.lane_stepper import advance_serial
 
 STATE_NAMES = {getattr(layout, k): k for k in dir(layout) if k[:2] in ("Q_", "V_", "G_")}
 SIZE_BINS = ((0.0, 1e-5), (1e-5, 1e-4), (1e-4, 1.0))  # step sizes (s)
@@ -43,13 +42,14 @@ SIZE_BINS = ((0.0, 1e-5), (1e-5, 1e-4), (1e-4, 1.0))  # step sizes (s)
 def one_step(t, h, y0, body, tol, first_h, max_steps):
     """Advance a copy of y0 by h; (state, status, accepted steps)."""
     prm, iprm, verts, drv = body
-    y = y0.copy()
-    counters = np.zeros(N_COUNTERS, np.int64)
-    jac = np.zeros((layout.NQ, 2 * layout.NQ))
+    y = y0.copy()[None]
+    counters = np.zeros((1, N_COUNTERS), np.int64)
+    jac = np.zeros((1, layout.NQ, 2 * layout.NQ))
     age = np.array([SMOOTH_FORCE])
-    _, _, status = advance_body(t, t + h, y, prm, iprm, verts, drv, tol, first_h, max_steps,
-                                counters, jac, age, scratch())
-    return y, status, counters[0]
+    status = np.zeros(1, np.int64)
+    advance_serial(np.array([t]), np.array([t + h]), y, prm[None], iprm[None], verts[None],
+                   drv[None], tol, 0, np.array([first_h]), status, counters, max_steps, jac, age)
+    return y[0], status[0], counters[0, 0]
 
 
 def energy_gradient(t, y, body):

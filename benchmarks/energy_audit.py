@@ -43,8 +43,10 @@ import gymnasium as gym
 import numpy as np
 
 import contractile_gym  # noqa: F401  (registers the envs)
+from contractile_gym.physics.batch import DEFAULT_ENERGY_CONTROL
 from contractile_gym.physics.model import layout
 from contractile_gym.physics.model.energy_balance import balance, muv_dissipation
+from contractile_gym.physics.solver.integrator import CONTROLS
 
 TASKS = {"crawl": "ContractileCrawl-v0", "jump": "ContractileJump-v0",
          "climb": "ContractileClimb-v0", "reach": "ContractileReach-v0"}
@@ -100,7 +102,8 @@ def actions_of(name: str, step: int, n: int, dim: int, rng: np.random.Generator)
 
 
 def run_pattern(task: str, mode: str, name: str, episodes: int, steps: int | None,
-                tol: float | None, seed: int) -> dict:
+                tol: float | None, seed: int,
+                energy_control: str = DEFAULT_ENERGY_CONTROL) -> dict:
     """One batch of ``episodes`` episodes of a pattern; the row of the table (a dict)."""
     steps = steps or EPISODE_STEPS[task]
     kwargs = {"action_mode": mode}
@@ -109,6 +112,7 @@ def run_pattern(task: str, mode: str, name: str, episodes: int, steps: int | Non
     venv = gym.make_vec(TASKS[task], num_envs=episodes, vectorization_mode="vector_entry_point",
                         autoreset_mode=gym.vector.AutoresetMode.DISABLED, **kwargs)
     env = venv.unwrapped
+    env.batch.energy_control = energy_control
     dim = env.single_action_space.shape[0]
     rng = np.random.default_rng(seed)
     venv.reset(seed=seed)
@@ -131,7 +135,7 @@ def run_pattern(task: str, mode: str, name: str, episodes: int, steps: int | Non
     venv.close()
     return {
         "task": task, "mode": mode, "pattern": name, "episodes": episodes, "steps": steps,
-        "tol": env.config.tol, "failed": int(failed.sum()),
+        "tol": env.config.tol, "energy_control": energy_control, "failed": int(failed.sum()),
         "max_rel": float(rel.max()), "min_rel": float(rel.min()),
         "frac_created": float(np.mean(rel > CREATED)),
         "mean_scale": float(bal.scale.mean()),
@@ -173,6 +177,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--modes", nargs="+", default=list(MODES), choices=list(MODES))
     ap.add_argument("--patterns", nargs="+", default=None, help="subset of the patterns")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--energy-control", default=DEFAULT_ENERGY_CONTROL, choices=list(CONTROLS),
+                    help="how a step's energy balance is held")
     ap.add_argument("--json", metavar="FILE", help="write the results as JSON to FILE")
     args = ap.parse_args(argv)
     results = []
@@ -183,7 +189,8 @@ def main(argv: list[str] | None = None) -> int:
             names = known if args.patterns is None else \
                 [p for p in args.patterns if p in known]
             for name in names:
-                r = run_pattern(task, mode, name, args.episodes, args.steps, args.tol, args.seed)
+                r = run_pattern(task, mode, name, args.episodes, args.steps, args.tol, args.seed,
+                                args.energy_control)
                 results.append(r)
                 print(f"  {task} {mode} {name}: max {r['max_rel']:+.2e} min "
                       f"{r['min_rel']:+.2e} ({r['wall_s']:.1f} s)", file=sys.stderr, flush=True)

@@ -18,9 +18,10 @@ import gymnasium as gym
 import numpy as np
 
 import contractile_gym  # noqa: F401  (registers the envs)
-from contractile_gym.physics.batch import BodyBatch
+from contractile_gym.physics.batch import DEFAULT_ENERGY_CONTROL, BodyBatch
 from contractile_gym.physics.model import layout
 from contractile_gym.physics.model.observation import stored_energy
+from contractile_gym.physics.solver.integrator import CONTROLS
 
 REFERENCE_TOL = 1e-9
 
@@ -42,10 +43,11 @@ def starts_from_env(env_id: str, count: int, every: int, seed: int) -> tuple[lis
     return starts, model
 
 
-def advance_from(start, model, tol: float, duration: float):
+def advance_from(start, model, tol: float, duration: float,
+                 control: str = DEFAULT_ENERGY_CONTROL):
     """(state, stored energy, integrator steps) after ``duration`` s from a start row."""
     t, y, prm, iprm, verts, drive = start
-    batch = BodyBatch([model], y[None], t0=t, tol=tol)
+    batch = BodyBatch([model], y[None], t0=t, tol=tol, energy_control=control)
     batch.prm[0], batch.iprm[0], batch.verts[0], batch.drive[0] = prm, iprm, verts, drive
     batch.advance(duration)
     y1 = batch.state[0].copy()
@@ -61,6 +63,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--every", type=int, default=20, help="env steps between starts")
     ap.add_argument("--duration", type=float, default=0.2, help="simulated s from each start")
     ap.add_argument("--seed", type=int, default=5)
+    ap.add_argument("--controls", nargs="+", default=[DEFAULT_ENERGY_CONTROL],
+                    choices=list(CONTROLS), help="how a step's energy balance is held")
     ap.add_argument("--json", metavar="FILE")
     args = ap.parse_args(argv)
     if not (1 <= args.starts <= 1000 and 1 <= args.every <= 1000
@@ -71,20 +75,20 @@ def main(argv: list[str] | None = None) -> int:
     d0 = starts[0][2][layout.P_D0]
     refs = [advance_from(s, model, REFERENCE_TOL, args.duration) for s in starts]
     rows = []
-    for tol in args.tols:
+    for control, tol in ((c, t) for c in args.controls for t in args.tols):
         pos, energy, steps = [], [], []
         for s, (y_ref, e_ref, _) in zip(starts, refs, strict=True):
-            y, e, n = advance_from(s, model, tol, args.duration)
+            y, e, n = advance_from(s, model, tol, args.duration, control)
             pos.append(float(np.hypot(*(y[:2] - y_ref[:2]))) / d0)
             energy.append(abs(e - e_ref))
             steps.append(n)
-        row = {"tol": tol, "centroid_error_d0_median": float(np.median(pos)),
+        row = {"control": control, "tol": tol, "centroid_error_d0_median": float(np.median(pos)),
                "centroid_error_d0_max": float(np.max(pos)),
                "energy_error_J_median": float(np.median(energy)),
                "energy_error_J_max": float(np.max(energy)),
                "steps_per_start": float(np.mean(steps))}
         rows.append(row)
-        print(f"{args.env} tol {tol:g}: centroid error / d0 median "
+        print(f"{args.env} {control} tol {tol:g}: centroid error / d0 median "
               f"{row['centroid_error_d0_median']:.2e} max {row['centroid_error_d0_max']:.2e}; "
               f"|E - E_ref| median "
               f"{row['energy_error_J_median']:.3g} J max {row['energy_error_J_max']:.3g} J; "

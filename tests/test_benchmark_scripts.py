@@ -12,6 +12,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 import defect_split  # noqa: E402
 import env_overhead  # noqa: E402
+import integrator_frontier  # noqa: E402
 import jit_profile  # noqa: E402
 import lane_divergence  # noqa: E402
 import quickstart_seeds  # noqa: E402
@@ -140,3 +141,20 @@ def test_threads_table_has_a_row_per_run_and_a_column_per_setup():
     assert lines[0] == "| run | omp 1T | omp 2T | workqueue 1T | workqueue 2T |"
     assert len(lines) == 2 + 4
     assert lines[2] == "| env N=8 alone | 8,000 | 16,000 | 8,000 | 16,000 |"
+
+
+def test_integrator_frontier_writes_points_and_resumes(tmp_path):
+    out, png = tmp_path / "frontier.jsonl", tmp_path / "frontier.png"
+    args = ["--controls", "relaxation", "--tols", "1e-2", "--starts", "2", "--duration", "0.02",
+            "--speed-steps", "10", "--num-envs", "2", "--audit-episodes", "1",
+            "--audit-steps", "10", "--out", str(out), "--plot", str(png)]
+    assert integrator_frontier.main(args) == 0
+    rows = integrator_frontier.load(out)
+    assert [(r["control"], r["tol"]) for r in rows] == [("relaxation", 1e-2)]
+    row = rows[0]
+    assert row["centroid_error_d0_median"] <= row["centroid_error_d0_max"]
+    assert row["env_steps_per_s"] > 0 and row["accepted_per_env_step"] > 0
+    assert abs(row["audit_max_rel"]) < 1e-6  # relaxation closes every step's balance
+    assert png.stat().st_size > 0
+    assert integrator_frontier.main(args) == 0  # resumed: nothing left to do
+    assert len(integrator_frontier.load(out)) == 1

@@ -19,20 +19,27 @@ from contractile_gym.physics.model import layout, limits
 from contractile_gym.physics.model.observation import observe_parallel, observe_serial
 from contractile_gym.physics.model.params import BodyModel
 from contractile_gym.physics.solver.integrator import (
+    CONTROLS,
     COUNT_ACCEPTED,
     COUNT_REJECTED,
     N_COUNTERS,
     SMOOTH_FORCE,
 )
 from contractile_gym.physics.speed import compile_ahead
-from contractile_gym.physics.speed.lane_stepper import LANES, advance_lanes, lanes_fit
-from contractile_gym.physics.speed.scalar_rows import advance_parallel, advance_serial
+from contractile_gym.physics.speed.lane_stepper import (
+    LANES,
+    advance_lanes,
+    advance_parallel,
+    advance_serial,
+    lanes_fit,
+)
 from contractile_gym.physics.speed.thread_governor import ThreadGovernor
 from contractile_gym.physics.speed.work_queue import claim_order
 
 # env episodes at 1e-3: energy residual within ~1e-3 of the mechanical energy for any action
 # pattern (benchmarks/energy_audit.py); use 1e-4..1e-6 for physics
 DEFAULT_TOL = 1e-3
+DEFAULT_ENERGY_CONTROL = "energy_test"
 DEFAULT_MAX_STEPS = 10_000_000
 FIRST_TRIAL_STEP = 1e-4  # s; the controller adapts it within a few steps
 ADHESION_RAMP_PIECES = 10  # steps in which ramp_adhesion spreads a change of beta_a
@@ -73,8 +80,12 @@ class BodyBatch:
         t0: float | np.ndarray = 0.0,
         tol: float = DEFAULT_TOL,
         max_steps: int = DEFAULT_MAX_STEPS,
+        energy_control: str = DEFAULT_ENERGY_CONTROL,
     ) -> None:
         tol = limits.check_tol(tol)
+        if energy_control not in CONTROLS:
+            raise ValueError(f"energy_control must be one of {sorted(CONTROLS)}, "
+                             f"got {energy_control!r}")
         n = len(models)
         states = np.array(states, dtype=float, ndmin=2)
         if states.shape != (n, layout.NY):
@@ -88,6 +99,9 @@ class BodyBatch:
         self.state = states
         self.t = np.broadcast_to(np.asarray(t0, dtype=float), (n,)).copy()
         self.tol = float(tol)
+        # how each step's energy balance is held: the energy test, or relaxation
+        # (integrator.py); read on every call
+        self.energy_control = energy_control
         self.max_steps = int(max_steps)
         self.h = np.full(n, FIRST_TRIAL_STEP)  # afterwards the last accepted step
         self.status = np.zeros(n, dtype=np.int64)
@@ -151,7 +165,8 @@ class BodyBatch:
             np.add(self.t, np.broadcast_to(np.asarray(duration, dtype=float), self.t.shape),
                    out=self._t_end)
         args = (self.t, self._t_end, self.state, self.prm, self.iprm, self.verts, self.drive,
-                self.tol, self.h, self.status, self.counters, self.max_steps, self.jac_smooth,
+                self.tol, CONTROLS[self.energy_control], self.h, self.status, self.counters,
+                self.max_steps, self.jac_smooth,
                 self.jac_age)
         steps = self._steps_so_far()
         if name == "advance_serial":

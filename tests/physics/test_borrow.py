@@ -76,26 +76,30 @@ def test_the_stepper_frees_what_it_allocates():
     assert np.isfinite(batch.state).all()
 
 
-def test_the_stepper_refuses_scratch_too_short_for_it():
-    """advance_body writes its scratch without bounds checks: a short one is bad input."""
-    from contractile_gym.physics.model import layout
-    from contractile_gym.physics.solver import integrator
+def test_the_stepping_kernels_refuse_arrays_that_do_not_fit():
+    """The kernels index a batch's arrays without bounds checks: arrays of the wrong
+    shape are refused (every body failed) and nothing is written."""
+    from contractile_gym.physics.batch import KERNELS
+    from contractile_gym.physics.speed.work_queue import claim_order
 
     model, y0 = paper.fig9_crawler()
-    prm, iprm, verts, drv = model.pack()
-    work = integrator.scratch()
-    for bad in ({"work": work[:-1]}, {"counters": np.zeros(integrator.N_COUNTERS - 1, np.int64)}):
-        args = {"work": work, "counters": np.zeros(integrator.N_COUNTERS, np.int64)} | bad
-        y = y0.copy()
-        t, _, status = integrator.advance_body(
-            0.0, 0.01, y, prm, iprm, verts, drv, 1e-3, 1e-4, 10**5, args["counters"],
-            np.zeros((layout.NQ, 2 * layout.NQ)), np.full(1, integrator.SMOOTH_FORCE),
-            args["work"])
-        assert status == layout.STATUS_BAD_INPUT and t == 0.0
-        np.testing.assert_array_equal(y, y0)  # untouched
-    y = y0.copy()
-    t, _, status = integrator.advance_body(
-        0.0, 0.01, y, prm, iprm, verts, drv, 1e-3, 1e-4, 10**5,
-        np.zeros(integrator.N_COUNTERS, np.int64), np.zeros((layout.NQ, 2 * layout.NQ)),
-        np.full(1, integrator.SMOOTH_FORCE), work)
-    assert status == layout.STATUS_OK and t == 0.01
+    batch = BodyBatch([model] * 2, np.stack([y0] * 2))
+    order = claim_order(batch.state, batch.prm)
+    extra = {"advance_serial": (), "advance_parallel": (order,),
+             "advance_lanes": (order, 2)}
+    for name, kernel in KERNELS.items():
+        for bad in ("counters", "jac_smooth", "h"):
+            arrays = {"counters": batch.counters, "jac_smooth": batch.jac_smooth,
+                      "h": batch.h}
+            arrays[bad] = arrays[bad][:1]
+            state = batch.state.copy()
+            failed = kernel(batch.t, batch.t + 0.01, state, batch.prm, batch.iprm,
+                            batch.verts, batch.drive, batch.tol, 0, arrays["h"], batch.status,
+                            arrays["counters"], batch.max_steps, arrays["jac_smooth"],
+                            batch.jac_age, *extra[name])
+            assert failed == 2, (name, bad)
+            np.testing.assert_array_equal(state, batch.state)  # untouched
+    assert KERNELS["advance_serial"](batch.t, batch.t + 0.01, batch.state, batch.prm,
+                                     batch.iprm, batch.verts, batch.drive, batch.tol, 0, batch.h,
+                                     batch.status, batch.counters, batch.max_steps,
+                                     batch.jac_smooth, batch.jac_age) == 0

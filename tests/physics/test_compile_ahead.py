@@ -82,7 +82,7 @@ from contractile_gym.envs.crawl import crawl_reward
 from contractile_gym.envs.features import features
 from contractile_gym.physics.speed import compile_ahead
 from contractile_gym.physics.model.actuation import apply_commands
-from contractile_gym.physics.speed.scalar_rows import advance_serial
+from contractile_gym.physics.speed.lane_stepper import advance_serial
 step_kernels = (apply_commands, features, crawl_reward)
 waits, real_wait = [], compile_ahead.wait
 def wait(name, warm=None):  # what the step's kernels are when each wait returns

@@ -11,19 +11,12 @@ from contractile_gym.physics.model import layout
 from contractile_gym.physics.model.contact import contact_moments
 from contractile_gym.physics.model.dynamics import body_matrices
 from contractile_gym.physics.model.kinematics import matrix_of
-from contractile_gym.physics.solver.block import NM, R_P, S_JAC, S_Y0
-from contractile_gym.physics.solver.integrator import sum_of_parts, zero_jacobian
+from contractile_gym.physics.solver.block import NM, R_P, S_JC, S_MOM, S_Y0
 from contractile_gym.physics.solver.jacobian import contact_jacobian
 from contractile_gym.physics.speed.lane_jacobian import (
-    J_MOM0,
     J_NEAR,
-    J_NO_CONTACT,
     J_OK,
-    J_OUT,
-    J_SMOOTH,
-    J_SUM,
     N_BLOCK_ROWS,
-    assemble_jacobian_lanes,
     contact_jacobian_lanes,
 )
 from contractile_gym.physics.speed.lanes import LANES
@@ -62,11 +55,11 @@ def _in_lanes(state, prm, iprm, moments):
             b = first + lane
             block[(S_Y0 + np.arange(layout.NY)) * LANES + lane] = state[b]
             block[(R_P + np.arange(layout.NP)) * LANES + lane] = prm[b]
-            block[(J_MOM0 + np.arange(NM)) * LANES + lane] = moments[b]
+            block[(S_MOM + np.arange(NM)) * LANES + lane] = moments[b]
         contact_jacobian_lanes(block, iprm[first])
         for lane in lanes:
             b = first + lane
-            jac[b] = block[(J_OUT + np.arange(2 * NDOF * NDOF)) * LANES + lane].reshape(
+            jac[b] = block[(S_JC + np.arange(2 * NDOF * NDOF)) * LANES + lane].reshape(
                 NDOF, 2 * NDOF)
             ok[b] = block[J_OK * LANES + lane] == 1.0
             near[b] = block[J_NEAR * LANES + lane] == 1.0
@@ -101,40 +94,6 @@ def _support_a(state, prm):
         pm = np.array(matrix_of(y[layout.Q_TH], y[layout.Q_KA], y[layout.Q_CH])).reshape(2, 2)
         out.append(pm.T @ p[[layout.P_NX, layout.P_NY]])
     return np.array(out)
-
-
-def _rows(block, row, lane):
-    """A lane's (NDOF, 2 NDOF) matrix from the block's rows from ``row``."""
-    return np.array([block[(row + c) * LANES + lane] for c in range(2 * NDOF * NDOF)]
-                    ).reshape(NDOF, 2 * NDOF)
-
-
-def test_the_jacobian_is_assembled_as_sum_of_parts_in_the_marked_lanes():
-    rng = np.random.default_rng(4)
-    block = rng.normal(size=N_BLOCK_ROWS * LANES)
-    kept = block.copy()
-    sum_lane = np.arange(LANES) % 3 != 0  # lanes 0, 3, 6 keep their Jacobian
-    no_contact = np.arange(LANES) % 2 == 1
-    block[J_SUM * LANES:(J_SUM + 1) * LANES] = sum_lane
-    block[J_NO_CONTACT * LANES:(J_NO_CONTACT + 1) * LANES] = no_contact
-    block[J_SMOOTH * LANES + 1] = -0.0  # 0.0 + -0.0 is 0.0, as sum_of_parts gives it
-    before = block.copy()
-    assemble_jacobian_lanes(block)
-    for lane in range(LANES):
-        got = _rows(block, S_JAC, lane)
-        if not sum_lane[lane]:
-            np.testing.assert_array_equal(got, _rows(kept, S_JAC, lane))
-            continue
-        contact = _rows(before, J_OUT, lane)
-        if no_contact[lane]:
-            zero_jacobian(contact, NDOF)
-        want = np.empty_like(contact)
-        sum_of_parts(contact, _rows(before, J_SMOOTH, lane), NDOF, want)
-        assert got.tobytes() == want.tobytes(), lane
-    assert np.signbit(_rows(block, S_JAC, 1)[0, 0]) == np.signbit(0.0 + -0.0)
-    rest = np.ones(N_BLOCK_ROWS * LANES, bool)
-    rest[S_JAC * LANES:(S_JAC + 2 * NDOF * NDOF) * LANES] = False
-    np.testing.assert_array_equal(block[rest], before[rest])  # only S_JAC is written
 
 
 def test_the_block_stays_small():

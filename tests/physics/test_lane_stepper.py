@@ -73,7 +73,7 @@ def test_any_lane_count_and_claim_order_give_the_same_bits(fill, reverse):
     order = np.arange(11, dtype=np.int64)[::-1 if reverse else 1].copy()
     for _ in range(2):
         b._t_end[:] = b.t + 0.02
-        assert advance_lanes(b.t, b._t_end, b.state, b.prm, b.iprm, b.verts, b.drive, b.tol,
+        assert advance_lanes(b.t, b._t_end, b.state, b.prm, b.iprm, b.verts, b.drive, b.tol, 0,
                              b.h, b.status, b.counters, b.max_steps, b.jac_smooth, b.jac_age,
                              order, fill) == 0
     np.testing.assert_array_equal(batch.state, reference.state)

@@ -28,10 +28,14 @@ from contractile_gym.physics.solver.block import (
     S_HG,
     S_HH,
     S_JAC,
+    S_JC,
+    S_JS,
     S_K,
+    S_NO_CONTACT,
     S_OK,
     S_PIV,
     S_SMAT,
+    S_SUM,
     S_TL,
     S_Y0,
     S_YNEW,
@@ -43,6 +47,7 @@ from contractile_gym.physics.solver.step_phases import (
     B,
     C,
     admissible,
+    assemble_jacobian,
     error_estimate,
     factor_step_matrix,
     stage_increment,
@@ -267,3 +272,31 @@ def test_the_rows_fit_in_the_block():
     assert S_Y0 >= R_YDOT + NY
     assert N_STEP_ROWS * LANES * 8 < 32 * 1024  # a worker's block stays in the L1 cache
     assert step_phases.NYS == NY
+
+
+@pytest.mark.parametrize("width, ndof", [(LANES, NDOF), (1, 3), (1, 5)])
+def test_the_jacobian_is_the_sum_of_its_parts_in_the_marked_lanes(width, ndof):
+    """S_JAC = (0 in flight, else the contact part) + the smooth part where S_SUM is set;
+    elsewhere S_JAC is kept, and nothing else is written."""
+    rng = np.random.default_rng(4)
+    block = rng.normal(size=N_STEP_ROWS * width)
+    lanes = np.arange(width)
+    summed = lanes % 3 != 0 if width > 1 else np.ones(1, bool)  # lanes 0, 3, 6 keep theirs
+    no_contact = lanes % 2 == 1
+    block[S_SUM * width:(S_SUM + 1) * width] = summed
+    block[S_NO_CONTACT * width:(S_NO_CONTACT + 1) * width] = no_contact
+    block[S_JS * width + lanes[-1]] = -0.0  # 0.0 + -0.0 is 0.0
+    before = block.copy()
+    n = 2 * ndof * ndof
+    assemble_jacobian(token(width), token(ndof) if width > 1 else ndof, block)
+
+    def rows(b, row, lane):
+        return b[(row + np.arange(n)) * width + lane]
+    for lane in lanes:
+        got = rows(block, S_JAC, lane)
+        contact = np.zeros(n) if no_contact[lane] else rows(before, S_JC, lane)
+        want = contact + rows(before, S_JS, lane) if summed[lane] else rows(before, S_JAC, lane)
+        assert got.tobytes() == want.tobytes(), lane
+    rest = np.ones(N_STEP_ROWS * width, bool)
+    rest[S_JAC * width:(S_JAC + n) * width] = False
+    np.testing.assert_array_equal(block[rest], before[rest])  # only S_JAC is written

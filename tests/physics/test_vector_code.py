@@ -43,7 +43,7 @@ KERNELS = [
     ("lane_jacobian", "_frame", f"({F64},)"),
     ("lane_jacobian", "_circle3", f"({F64}, int64)"),
     ("lane_jacobian", "_columns", f"({F64}, int64, int64, int64, int64)"),
-    ("lane_jacobian", "assemble_jacobian_lanes", f"({F64},)"),
+    ("step_phases", "assemble_jacobian", f"({W8}, {ND5}, {F64})"),
 ]
 # (target, kernel) that LLVM's cost model leaves scalar: stage_value for haswell (0
 # packed against 186 scalar instructions) is packed for skylake-avx512, where masked

@@ -62,7 +62,13 @@ S_OK = S_HG + 1  # 1.0 where the lane's step goes on, else 0.0
 S_FOK = S_OK + 1  # out: 1.0 where the step matrix is regular
 S_ERR = S_FOK + 1  # out: the error estimate's norm
 S_ADM = S_ERR + 1  # out (step_phases.admissible): 1.0 where the right-hand side is admissible
-N_STEP_ROWS = S_ADM + 1
+# the step's Jacobian from its parts (step_phases.assemble_jacobian), row-major like S_JAC
+S_MOM = S_ADM + 1  # the moments of y (NM rows), which tell whether the contact part matters
+S_JC = S_MOM + NM  # the contact part (ndof x 2 ndof rows)
+S_JS = S_JC + 2 * NQ * NQ  # the smooth part, the body's jac_smooth
+S_SUM = S_JS + 2 * NQ * NQ  # 1.0: the step's Jacobian is assembled from its parts
+S_NO_CONTACT = S_SUM + 1  # 1.0: its contact part is zero (in flight), else in S_JC
+N_STEP_ROWS = S_NO_CONTACT + 1
 
 
 def count(n):  # pragma: no cover - replaced in compiled code by the overload below
@@ -117,6 +123,20 @@ def moments_to_rows(w, block, row, lane, moments):
         block[at(w, row + 7 + i, lane)] = m_adh[i]
         block[at(w, row + 13 + i, lane)] = m_damp[i]
         block[at(w, row + 19 + i, lane)] = m_fric[i]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def moments_from_rows(w, block, row, lane):
+    """The moments tuple held in the lane's NM rows from ``row``."""
+    return (block[at(w, row, lane)], _six_from_rows(w, block, row + 1, lane),
+            _six_from_rows(w, block, row + 7, lane), _six_from_rows(w, block, row + 13, lane),
+            _six_from_rows(w, block, row + 19, lane))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _six_from_rows(w, block, row, lane):
+    return (block[at(w, row, lane)], block[at(w, row + 1, lane)], block[at(w, row + 2, lane)],
+            block[at(w, row + 3, lane)], block[at(w, row + 4, lane)], block[at(w, row + 5, lane)])
 
 
 @njit(cache=True, error_model="numpy", inline="always")

@@ -1,4 +1,4 @@
-"""Adaptive linearly implicit time stepping: the Rosenbrock-W method ROS34PW2.
+"""Adaptive linearly implicit time stepping, the method: ROS34PW2 and its step control.
 
 ROS34PW2 (Rang & Angermann 2005) has 4 stages, order 3 with an embedded order-2
 solution for step control, and is L-stable and stiffly accurate, so the stiff contact
@@ -24,7 +24,9 @@ if negative.  Without it the local errors, each within the tolerance, add up ove
 envs' many short steps to a systematic gain or loss of several per cent of the mechanical
 energy per episode (benchmarks/energy_audit.py).
 
-A body that cannot go on gets a status code; it never returns garbage.
+The step's phases are :mod:`step_phases`; this module holds the rules of the control
+(tolerances, the trial step, the Jacobian's refresh, the energy test, the next step size),
+which the stepper (speed/lane_stepper.py) applies to each body, lane by lane.
 """
 
 from __future__ import annotations
@@ -35,40 +37,10 @@ import numpy as np
 from numba import njit
 
 from contractile_gym.physics.model import layout
-from contractile_gym.physics.model.drives import MODE_COUPLE, drive_mode
 from contractile_gym.physics.model.dynamics import INADMISSIBLE, evaluate
 from contractile_gym.physics.model.observation import stored_energy
-from contractile_gym.physics.solver.block import (
-    N_STEP_ROWS,
-    ONE_LANE,
-    R_MOM,
-    R_T,
-    R_Y,
-    R_YDOT,
-    S_ADM,
-    S_ATOL,
-    S_ERR,
-    S_F0,
-    S_FOK,
-    S_HG,
-    S_HH,
-    S_JAC,
-    S_OK,
-    S_TL,
-    S_Y0,
-    S_YNEW,
-    to_rows,
-)
-from contractile_gym.physics.solver.borrow import borrowed
-from contractile_gym.physics.solver.jacobian import contact_free, contact_jacobian, smooth_jacobian
-from contractile_gym.physics.solver.step_phases import (
-    GAMMA,
-    admissible,
-    error_estimate,
-    factor_step_matrix,
-    stage_increment,
-    stage_value,
-)
+from contractile_gym.physics.solver.jacobian import contact_free, smooth_jacobian
+from contractile_gym.physics.solver.step_phases import GAMMA
 
 SAFETY = 0.9
 GROW_MAX = 5.0
@@ -96,6 +68,15 @@ ENERGY_STEP = 0.1
 LOSS_FACTOR = 2.0  # energy a step may lose, in units of what it may create
 ENERGY_MIN_STEP = 1e-6  # s; shorter steps are not refused by the energy test
 ROUNDOFF = 1e-14  # relative round-off allowed in a step's energy balance (~50 ulp)
+
+# how a step's energy balance is held (the kernels' ``control`` argument): by the energy
+# test above, or closed by relaxation (:func:`relaxation`)
+CONTROL_ENERGY_TEST = 0
+CONTROL_RELAXATION = 1
+CONTROLS = {"energy_test": CONTROL_ENERGY_TEST, "relaxation": CONTROL_RELAXATION}
+RELAX_SPAN = 0.2  # |gamma - 1| beyond which the step is rejected instead (no root near 1)
+RELAX_PROBE = 1e-3  # the secant's second point, gamma = 1 - RELAX_PROBE
+RELAX_ITERATIONS = 6
 
 # columns of a body's step counters (BodyBatch.counters): what the step control did
 COUNT_ACCEPTED = 0
@@ -212,48 +193,6 @@ def contact_weight(y, prm, iprm, moments, hg):
         prm[layout.P_MASS])
 
 
-# advance_body's scratch: a block of width 1 (step_phases' rows), then for the Jacobian's
-# refresh two state rows, the contact part (for the largest body, ndof = NQ) and a
-# parameter row
-WORK_SIZE = N_STEP_ROWS + 2 * layout.NY + 2 * layout.NQ * layout.NQ + layout.NP
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def scratch():
-    """Zeroed scratch for one call of :func:`advance_body`."""
-    return np.zeros(WORK_SIZE)
-
-
-@njit(cache=True, error_model="numpy")
-def zero_jacobian(jac, ndof):
-    for i in range(ndof):
-        for j in range(2 * ndof):
-            jac[i, j] = 0.0
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def scratch_views(buf, ndof):
-    """advance_body's views of its scratch (:func:`scratch`): the block, and the arrays
-    the scalar functions it calls take (rows of the block where they are step data)."""
-    ny = layout.NY
-    nj = ndof * 2 * ndof
-    block = buf[:N_STEP_ROWS]
-    yst = block[R_Y:R_Y + ny]  # a stage value (or scratch of the smooth Jacobian)
-    f = block[R_YDOT:R_YDOT + ny]  # dy/dt at yst or at the new state
-    f0 = block[S_F0:S_F0 + ny]  # dy/dt at y
-    ynew = block[S_YNEW:S_YNEW + ny]
-    atol = block[S_ATOL:S_ATOL + ny]
-    jac = block[S_JAC:S_JAC + nj].reshape((ndof, 2 * ndof))  # d(accelerations)/d(q, qdot)
-    o = N_STEP_ROWS
-    fs0 = buf[o:o + ny]  # scratch of the smooth Jacobian
-    fs = buf[o + ny:o + 2 * ny]
-    o += 2 * ny
-    jac_contact = buf[o:o + nj].reshape((ndof, 2 * ndof))
-    o += 2 * layout.NQ * layout.NQ
-    prm_free = buf[o:o + layout.NP]  # for the smooth Jacobian (filled when it is refreshed)
-    return block, yst, f, f0, ynew, atol, jac, jac_contact, fs0, fs, prm_free
-
-
 @njit(cache=True, error_model="numpy", inline="always")
 def energy_magnitude(prm, iprm):
     """Magnitude of the terms summed in the energy (2 c1 vol |F|^2 ~ 4 c1 vol): round-off."""
@@ -307,29 +246,6 @@ def contact_negligible(y, prm, iprm, moments, hg):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def sum_of_parts(jac_contact, jac_smooth, ndof, jac):
-    for i in range(ndof):
-        for j in range(2 * ndof):
-            jac[i, j] = jac_contact[i, j] + jac_smooth[i, j]
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def refresh_jacobian(t, y, prm, iprm, verts, drv, moments, hg, ndof, jac_smooth, smooth_age,
-                     jac, jac_contact, prm_free, fs0, yst, fs):
-    """The step matrix's Jacobian at y (its smooth part refreshed where due); False if the
-    contact part is not finite."""
-    ok = True
-    refresh_smooth_part(t, y, prm, iprm, verts, drv, hg, ndof, jac_smooth, smooth_age,
-                        prm_free, fs0, yst, fs)
-    if contact_negligible(y, prm, iprm, moments, hg):
-        zero_jacobian(jac_contact, ndof)  # in flight: the fields are too weak to matter
-    else:
-        ok = contact_jacobian(y, prm, iprm, verts, moments, ndof, jac_contact)
-    sum_of_parts(jac_contact, jac_smooth, ndof, jac)
-    return ok
-
-
-@njit(cache=True, error_model="numpy", inline="always")
 def energy_error(err, e_new, e_cur, y, ynew, hh, ecap, e_mag):
     """err raised to the step's energy test where that is stricter (see the module doc)."""
     d_w = ynew[layout.Z_WORK] - y[layout.Z_WORK]
@@ -370,124 +286,71 @@ def rejected_step(ok, err, hh):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _admissible(block, moments):
-    """Whether the right-hand side just evaluated into the block (R_YDOT, with ``moments``)
-    is admissible: step_phases.admissible at width 1."""
-    block[R_MOM] = moments[0]
-    admissible(ONE_LANE, block)
-    return block[S_ADM] != 0.0
+def relaxed_state(y, ynew, gamma, out):
+    """y + gamma (ynew - y) into ``out`` (which may be ynew)."""
+    for i in range(layout.NY):
+        out[i] = y[i] + gamma * (ynew[i] - y[i])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def relaxed_time(t, hh, gamma, t_end, last):
+    """Where a relaxed step ends: t + gamma hh; the call's end for its last step (there the
+    state is y + gamma D at t + hh: the 'fixed time' variant, one order lower for that one
+    step).  NaN where a step that was not the last would reach the end (the caller rejects
+    it: rare, gamma > 1 within RELAX_SPAN of a step just short of the end)."""
+    if last:
+        return t_end
+    t_new = t + gamma * hh
+    return t_new if t_new < t_end else math.nan
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def admissible_rhs(moments, f):
+    """Whether a right-hand side evaluated alone is admissible (step_phases.admissible)."""
+    return moments[0] > 0.0 and _finite(f, layout.NY)
 
 
 @njit(cache=True, error_model="numpy")
-def advance_body(t, t_end, y, prm, iprm, verts, drv, tol, h, max_steps, counters,
-                 jac_smooth, smooth_age, work):
-    """Advance one body's state row ``y`` in place from t to t_end.
+def relaxation(t, hh, y, ynew, e_cur, e_new, prm, iprm, verts, drv, e_mag, fixed_time,
+               ytrial):
+    """(ok, gamma, E(y + gamma D)): the relaxation of the step D = ynew - y (Ketcheson 2019;
+    Ranocha, Loczi & Ketcheson 2020 for dissipative balances), the gamma near 1 with
 
-    ``h`` is the first trial step (the last accepted step of a previous call).
-    Returns ``(t_reached, h_next, status)``; ``counters`` (N_COUNTERS) adds the accepted
-    and rejected steps, and of them those the energy test decided (COUNT_*).
-    ``jac_smooth`` (NQ, 2 NQ) carries the smooth part of the Jacobian from call to call;
-    ``smooth_age[0]`` counts the accepted steps since it was computed (set it to
-    SMOOTH_FORCE to force a refresh).  ``work`` (WORK_SIZE, zeros) is scratch
-    (:func:`scratch`), held by the caller for the call.
+        E(y + gamma D) - E(y) = gamma (dW - dD),
 
-    The step's phases are those of :mod:`step_phases` on a block of width 1; the lane
-    stepper (speed/lane_stepper.py) runs the same phases on blocks of LANES bodies, with
-    this control lane by lane.
-    """
-    # the scratch and counters are written without bounds checks: too short is bad input
-    if (work.shape[0] < WORK_SIZE or counters.shape[0] < N_COUNTERS
-            or smooth_age.shape[0] < 1):
-        return t, h, layout.STATUS_BAD_INPUT
-    # every array below is borrowed (no reference counting in the calls; see borrow.py):
-    # the caller holds the arguments for the whole call
-    y = borrowed(y)
-    prm = borrowed(prm)
-    iprm = borrowed(iprm)
-    verts = borrowed(verts)
-    drv = borrowed(drv)
-    counters = borrowed(counters)
-    jac_smooth = borrowed(jac_smooth)
-    smooth_age = borrowed(smooth_age)
-    buf = borrowed(work)
-    ny = layout.NY
-    ndof = 3 if iprm[layout.I_RIGID] == 1 else 5
-    block, yst, f, f0, ynew, atol, jac, jac_contact, fs0, fs, prm_free = scratch_views(
-        buf, ndof)
-    ok, moments, e_cur, ecap, e_mag = begin_call(t, t_end, h, y, prm, iprm, verts, drv, tol,
-                                                 atol, f0)
-    if not ok:
-        return t, h, layout.STATUS_BAD_INPUT
-    couple = drive_mode(iprm[layout.I_DRIVE]) == MODE_COUPLE
-    to_rows(ONE_LANE, block, S_Y0, 0, y, ny)
-    block[S_OK] = 1.0  # the phases' lane goes on (a failed step stops here)
-
-    steps = 0
-    just_rejected = False  # no growth right after a rejection (avoids accept/reject cycles)
-    fresh = False  # jac is up to date for y
-    while t < t_end:
-        if steps >= max_steps:
-            return t, h, layout.STATUS_TOO_MANY_STEPS
-        if h < H_MIN * max(1.0, abs(t)):
-            return t, h, layout.STATUS_STEP_TOO_SMALL
-        hh, last, hg = trial_step(t, t_end, h)
-        block[S_TL] = t
-        block[S_HH] = hh
-        block[S_HG] = hg
-        ok = True
-        if not fresh:
-            ok = refresh_jacobian(t, y, prm, iprm, verts, drv, moments, hg, ndof, jac_smooth,
-                                  smooth_age, jac, jac_contact, prm_free, fs0, yst, fs)
-            fresh = ok
-        if ok:
-            factor_step_matrix(ONE_LANE, ndof, block)
-            ok = block[S_FOK] != 0.0
-        if ok:
-            # stage 0 from f(y); then each stage value and its derivative
-            stage_increment(ONE_LANE, ndof, block, 0)
-            for s in range(1, 4):
-                stage_value(ONE_LANE, block, s)
-                if not _admissible(block, evaluate(block[R_T], yst, prm, iprm, verts, drv, f)):
-                    ok = False
-                    break
-                stage_increment(ONE_LANE, ndof, block, s)
-        err = math.inf
-        err_error_test = math.inf  # err before the energy test (for the counters)
-        if ok:
-            error_estimate(ONE_LANE, block, tol, couple)
-            err = block[S_ERR]
-            ok = math.isfinite(err)
-        if ok and err <= 1.0:
-            # the accepted state must be admissible too; its derivative starts the next step
-            new_moments = evaluate(t + hh, ynew, prm, iprm, verts, drv, f)
-            ok = _admissible(block, new_moments)
-            e_new = e_cur
-            err_error_test = err
-            if ok:
-                e_new = stored_energy(t + hh, ynew, prm, iprm, verts, drv)
-                ok = math.isfinite(e_new)
-            if ok:
-                err = energy_error(err, e_new, e_cur, y, ynew, hh, ecap, e_mag)
-            if ok and err <= 1.0:
-                moments = new_moments
-                e_cur = e_new
-                fresh = False
-                smooth_age[0] += 1
-                t = t_end if last else t + hh
-                for i in range(ny):
-                    y[i] = ynew[i]
-                    f0[i] = f[i]
-                to_rows(ONE_LANE, block, S_Y0, 0, y, ny)
-                steps += 1
-                counters[COUNT_ACCEPTED] += 1
-                if err > err_error_test:
-                    counters[COUNT_ENERGY_LIMITED] += 1
-                h = accepted_step(err, hh, h, last, just_rejected)
-                just_rejected = False
-                continue
-        counters[COUNT_REJECTED] += 1
-        if ok and err_error_test <= 1.0:
-            counters[COUNT_ENERGY_REJECTED] += 1
-        just_rejected = True
-        h = rejected_step(ok, err, hh)
-    return t, h, layout.STATUS_OK
+    the step's energy balance closed exactly (dW, dD: the increments of the work and
+    dissipation integrals, which scale with gamma too).  Found by the secant method on
+    g(gamma) = (E(y + gamma D) - E(y)) / gamma - (dW - dD) from gamma = 1 (where g is the
+    step's defect) and 1 - RELAX_PROBE, to the round-off of the energy.  Not ok: the step
+    books negative dissipation, or no root within RELAX_SPAN of 1 (the caller rejects the
+    step).  The state at gamma is evaluated at time t + gamma hh, or with ``fixed_time``
+    (the call's last step, which must end on its end) at t + hh; ``ytrial`` is scratch."""
+    d_w = ynew[layout.Z_WORK] - y[layout.Z_WORK]
+    d_d = ynew[layout.Z_DISSIPATED] - y[layout.Z_DISSIPATED]
+    floor = ROUNDOFF * (abs(e_new) + abs(e_cur) + e_mag + abs(ynew[layout.Z_WORK])
+                        + abs(ynew[layout.Z_DISSIPATED]))
+    if d_d < -floor:
+        return False, 1.0, e_new  # dissipation cannot be negative: no creation, strictly
+    g1 = e_new - e_cur - (d_w - d_d)
+    if abs(g1) <= floor:
+        return True, 1.0, e_new
+    gamma1 = 1.0
+    gamma0 = 1.0 - RELAX_PROBE
+    relaxed_state(y, ynew, gamma0, ytrial)
+    e0 = stored_energy(t + (1.0 if fixed_time else gamma0) * hh, ytrial, prm, iprm, verts, drv)
+    g0 = (e0 - e_cur) / gamma0 - (d_w - d_d)
+    for _ in range(RELAX_ITERATIONS):
+        if not (math.isfinite(g0) and g0 != g1):
+            return False, 1.0, e_new
+        gamma = gamma1 - g1 * (gamma1 - gamma0) / (g1 - g0)
+        if not abs(gamma - 1.0) <= RELAX_SPAN:
+            return False, 1.0, e_new
+        relaxed_state(y, ynew, gamma, ytrial)
+        e = stored_energy(t + (1.0 if fixed_time else gamma) * hh, ytrial, prm, iprm, verts,
+                          drv)
+        g = (e - e_cur) / gamma - (d_w - d_d)
+        if abs(g) * gamma <= floor:
+            return True, gamma, e
+        gamma0, g0 = gamma1, g1
+        gamma1, g1 = gamma, g
+    return False, 1.0, e_new

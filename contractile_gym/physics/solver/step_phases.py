@@ -1,9 +1,9 @@
 """The phases of a ROS34PW2 step over a block of bodies: one source for every width.
 
-The step matrix and its LU factors, the stage values and increments, the error estimate
-and the admissibility test of a right-hand side, for every lane of a block
-(:mod:`block`).  The scalar stepper (:func:`integrator.advance_body`) runs them on a block
-of width 1, the lane stepper (speed/lane_stepper.py) on LANES soft disks at once; each
+The step's Jacobian from its parts, the step matrix and its LU factors, the stage values
+and increments, the error estimate and the admissibility test of a right-hand side, for
+every lane of a block (:mod:`block`).  The stepper (speed/lane_stepper.py) runs them on a
+block of width 1 for one body at a time and on blocks of LANES soft disks at once; each
 lane's numbers are the same either way (``tests/physics/test_step_phases.py``).
 
 Every function takes the block's width ``w`` and the bodies' number of generalized
@@ -42,11 +42,15 @@ from contractile_gym.physics.solver.block import (
     S_HG,
     S_HH,
     S_JAC,
+    S_JC,
+    S_JS,
     S_K,
     S_LIN,
+    S_NO_CONTACT,
     S_OK,
     S_PIV,
     S_SMAT,
+    S_SUM,
     S_TL,
     S_Y0,
     S_YNEW,
@@ -72,6 +76,22 @@ B = np.array((0.24212380706095346, -1.2232505839045147, 1.5452602553351020, 0.43
 B_HAT = np.array((0.37810903145819369, -0.096042292212423178, 0.5, 0.2179332607542295))
 C = np.array((0.0, 0.87173304301691801, 0.73157995778885238, 1.0))
 NYS = layout.NY
+
+
+@njit(cache=True, error_model="numpy")
+def assemble_jacobian(w, nd, block):
+    """The step's Jacobian S_JAC = its contact part (S_JC, or zeros where S_NO_CONTACT: in
+    flight) + its smooth part (S_JS), in the lanes marked S_SUM; the others keep theirs."""
+    n = count(nd)
+    lanes = min(len(w), block.shape[0])  # opaque to the compiler: vector code, not unrolled
+    for c in range(2 * n * n):
+        for lane in range(lanes):
+            in_flight = block[at(w, S_NO_CONTACT, lane)] != 0.0
+            contact = 0.0 if in_flight else block[at(w, S_JC + c, lane)]
+            total = contact + block[at(w, S_JS + c, lane)]
+            keep = block[at(w, S_JAC + c, lane)]
+            summed = block[at(w, S_SUM, lane)] != 0.0
+            block[at(w, S_JAC + c, lane)] = total if summed else keep
 
 
 @njit(cache=True, error_model="numpy", inline="always")

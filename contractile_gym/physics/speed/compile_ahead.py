@@ -1,7 +1,7 @@
 """Compile the stepper in a helper process while this process compiles the rest.
 
 With an empty numba cache, the first environment spends about three quarters of its
-compile time on one call tree, the stepper (``scalar_rows.advance_serial``: ~16 s of ~22 s
+compile time on one call tree, the stepper (``lane_stepper.advance_serial``: ~16 s of ~22 s
 on a 2-core machine), and numba compiles one function at a time under a process-wide
 lock.  So on a machine with a second core, :func:`start` has a helper process compile the
 stepping kernels into numba's on-disk cache, while this process goes on with the

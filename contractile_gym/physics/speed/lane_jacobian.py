@@ -11,10 +11,8 @@ Each lane gets the scalar function's bits (``tests/physics/test_lane_jacobian.py
   inlined; a field that is off in a lane gets zero slopes by a select.
 
 A lane far from the support (its slopes by forward differences) is left to the scalar
-function: J_NEAR says which lanes the results here are for.
-
-:func:`assemble_jacobian_lanes` then sums the contact part and the smooth one into the
-step's Jacobian (integrator.sum_of_parts) in the lanes marked J_SUM.
+function: J_NEAR says which lanes the results here are for.  The contact part goes into
+the step rows S_JC, from which step_phases.assemble_jacobian sums the step's Jacobian.
 """
 
 from __future__ import annotations
@@ -27,7 +25,7 @@ from contractile_gym.physics.model import layout
 from contractile_gym.physics.model.boundary_integrals import circle3_from
 from contractile_gym.physics.model.contact import support_frame
 from contractile_gym.physics.model.dynamics import body_matrices
-from contractile_gym.physics.solver.block import NM, R_P, S_JAC, S_Y0, at
+from contractile_gym.physics.solver.block import R_P, S_JC, S_MOM, S_Y0, at, moments_from_rows
 from contractile_gym.physics.solver.jacobian import (
     NO_SLOPES,
     field_slopes_from,
@@ -42,7 +40,6 @@ from contractile_gym.physics.speed.lanes import (
     legendre_rows,
     load_four,
     load_params,
-    load_six,
     state_at,
     store_four,
 )
@@ -50,27 +47,14 @@ from contractile_gym.physics.speed.lanes import (
 NDOF = layout.NQ  # a soft body's generalized coordinates
 
 # --- rows after the right-hand side's scratch (lanes.py) ---------------------------------
-J_MOM0 = N_ROWS  # the moments of y (NM rows: dmin, then the fields')
-J_MATS = J_MOM0 + NM  # R, U, P, dP/dt of y (16 rows)
+J_MATS = N_ROWS  # R, U, P, dP/dt of y (16 rows)
 J_GEO = J_MATS + 16  # rho and the nearest direction e (3 rows)
 J_LEG = J_GEO + 3  # the Legendre recurrence (lanes.legendre_rows: 11 rows)
 J_C3 = J_LEG + 11  # (J, U1, U2, U3) of the slopes of repulsion, adhesion, damping, friction
 J_C3_NEW = J_C3 + 16  # circle_moments3 as _circle3 computes it (4 rows)
-J_OUT = J_C3_NEW + 4  # out: the contact Jacobian, row-major (NDOF x 2 NDOF rows)
-J_OK = J_OUT + 2 * NDOF * NDOF  # out: 1.0 where its wrenches are finite
+J_OK = J_C3_NEW + 4  # out: 1.0 where the contact part's wrenches are finite
 J_NEAR = J_OK + 1  # out: 1.0 where the disk is near the support (the results hold there)
-J_SMOOTH = J_NEAR + 1  # the lane's smooth part of the Jacobian, its body's jac_smooth
-J_SUM = J_SMOOTH + 2 * NDOF * NDOF  # 1.0: the step's Jacobian is assembled from its parts
-J_NO_CONTACT = J_SUM + 1  # 1.0: its contact part is zero (in flight), else in J_OUT
-N_BLOCK_ROWS = J_NO_CONTACT + 1
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def y_moments(block, lane):
-    """The moments tuple of the lane's y (the J_MOM0 rows)."""
-    return (block[at(WIDTH, J_MOM0, lane)], load_six(block, J_MOM0 + 1, lane),
-            load_six(block, J_MOM0 + 7, lane), load_six(block, J_MOM0 + 13, lane),
-            load_six(block, J_MOM0 + 19, lane))
+N_BLOCK_ROWS = J_NEAR + 1
 
 
 @njit(cache=True, error_model="numpy")
@@ -90,17 +74,17 @@ def _frame(block):
         block[at(WIDTH, J_GEO, lane)] = rho
         block[at(WIDTH, J_GEO + 1, lane)] = e[0]
         block[at(WIDTH, J_GEO + 2, lane)] = e[1]
-        block[at(WIDTH, J_NEAR, lane)] = 1.0 if block[at(WIDTH, J_MOM0, lane)] <= rho else 0.0
+        block[at(WIDTH, J_NEAR, lane)] = 1.0 if block[at(WIDTH, S_MOM, lane)] <= rho else 0.0
 
 
 @njit(cache=True, error_model="numpy")
 def _circle3(block, k):
     """circle_moments3(dmin, rho, k) of every lane into the J_C3_NEW rows."""
-    legendre_rows(block, J_LEG, J_MOM0, J_GEO, k, True)
+    legendre_rows(block, J_LEG, S_MOM, J_GEO, k, True)
     lanes = min(LANES, block.shape[0])  # (see lanes.legendre_rows)
     for lane in range(lanes):
         store_four(block, J_C3_NEW, lane, circle3_from(
-            block[at(WIDTH, J_MOM0, lane)], block[at(WIDTH, J_GEO, lane)], k,
+            block[at(WIDTH, S_MOM, lane)], block[at(WIDTH, J_GEO, lane)], k,
             block[at(WIDTH, J_LEG + 7, lane)], block[at(WIDTH, J_LEG + 8, lane)],
             block[at(WIDTH, J_LEG + 9, lane)], block[at(WIDTH, J_LEG + 10, lane)]))
 
@@ -113,7 +97,7 @@ def _field_slopes(block, lane, on, k, row, rad, e):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _put_column(block, lane, col, c):
-    o = J_OUT + col
+    o = S_JC + col
     block[at(WIDTH, o, lane)] = c[0]
     block[at(WIDTH, o + 2 * NDOF, lane)] = c[1]
     block[at(WIDTH, o + 4 * NDOF, lane)] = c[2]
@@ -123,7 +107,7 @@ def _put_column(block, lane, col, c):
 
 @njit(cache=True, error_model="numpy")
 def _columns(block, k_rep, k_adh, k_damp, k_fric):
-    """jacobian_columns of every lane from the slopes' circle integrals into J_OUT."""
+    """jacobian_columns of every lane from the slopes' circle integrals into S_JC."""
     for lane in range(LANES):
         y = state_at(block, S_Y0, lane)
         prm = load_params(block, lane)
@@ -136,7 +120,7 @@ def _columns(block, k_rep, k_adh, k_damp, k_fric):
         fric = _field_slopes(block, lane, prm[layout.P_BETA_F] != 0.0, k_fric, J_C3 + 12,
                              rad, e)
         n = (prm[layout.P_NX], prm[layout.P_NY])
-        ok, cols = jacobian_columns(y, prm, False, y_moments(block, lane),
+        ok, cols = jacobian_columns(y, prm, False, moments_from_rows(WIDTH, block, S_MOM, lane),
                                     slopes_of_fields(rep, adh, damp, fric),
                                     load_four(block, J_MATS, lane),
                                     load_four(block, J_MATS + 4, lane),
@@ -173,7 +157,7 @@ def _any_on(block, coefficient):
 @njit(cache=True, error_model="numpy")
 def contact_jacobian_lanes(block, iprm):
     """:func:`jacobian.contact_jacobian` (ndof 5) of every lane at its y (S_Y0, with its
-    moments in J_MOM0) into J_OUT; J_OK 1.0 where it is finite.  Holds where J_NEAR is
+    moments in S_MOM) into S_JC; J_OK 1.0 where it is finite.  Holds where J_NEAR is
     1.0: the lanes are soft disks sharing ``iprm``."""
     k_rep = iprm[layout.I_NU_R]
     k_adh = iprm[layout.I_NU_A]
@@ -195,18 +179,3 @@ def contact_jacobian_lanes(block, iprm):
             for lane in range(LANES):
                 block[at(WIDTH, J_C3 + 12 + i, lane)] = block[at(WIDTH, J_C3 + 8 + i, lane)]
     _columns(block, k_rep, k_adh, k_damp, k_fric)
-
-
-@njit(cache=True, error_model="numpy")
-def assemble_jacobian_lanes(block):
-    """:func:`integrator.sum_of_parts` in the lanes marked J_SUM: S_JAC = the contact part
-    (J_OUT, or zeros where J_NO_CONTACT) + J_SMOOTH; the other lanes keep theirs."""
-    lanes = min(LANES, block.shape[0])  # opaque to the compiler: vector code, not unrolled
-    for c in range(2 * NDOF * NDOF):
-        for lane in range(lanes):
-            in_flight = block[at(WIDTH, J_NO_CONTACT, lane)] != 0.0
-            contact = 0.0 if in_flight else block[at(WIDTH, J_OUT + c, lane)]
-            total = contact + block[at(WIDTH, J_SMOOTH + c, lane)]
-            keep = block[at(WIDTH, S_JAC + c, lane)]
-            summed = block[at(WIDTH, J_SUM, lane)] != 0.0
-            block[at(WIDTH, S_JAC + c, lane)] = total if summed else keep
