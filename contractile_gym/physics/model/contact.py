@@ -62,22 +62,9 @@ def disk_moments_from(rad, j0, u1, u2, ex, ey):
 @njit(cache=True, error_model="numpy")
 def boundary_moments(prm, iprm, verts, dc, ax, ay, k):
     """(I0, I1x, I1y, I2xx, I2xy, I2yy) of d^-k over the reference boundary."""
-    return _exponent_moments(prm, iprm, verts, dc, ax, ay, disk_geometry(prm, dc, ax, ay), k)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _exponent_moments(prm, iprm, verts, dc, ax, ay, disk, k):
-    """:func:`boundary_moments`, given a disk's geometry ``disk`` (:func:`disk_geometry`;
-    a polygon's is not used), so that the fields of a disk compute it once."""
     if iprm[layout.I_SHAPE] == layout.SHAPE_DISK:
-        dmin, rho, ex, ey = disk
+        dmin, rho, ex, ey = disk_geometry(prm, dc, ax, ay)
         return _disk_moments(prm[layout.P_RADIUS], dmin, rho, ex, ey, k)
-    return _polygon_moments(iprm, verts, dc, ax, ay, k)
-
-
-@njit(cache=True, error_model="numpy")
-def _polygon_moments(iprm, verts, dc, ax, ay, k):
-    """boundary_moments of a polygon: edge by edge (:func:`edge_moments`)."""
     nv = iprm[layout.I_NVERT]
     i0 = i1x = i1y = i2xx = i2xy = i2yy = 0.0
     for i in range(nv):
@@ -153,20 +140,34 @@ def field_moments(prm, iprm, verts, dc, ax, ay):
 
     Zeros for absent fields; requires the body clear of the support (d > 0).
     """
-    disk = disk_geometry(prm, dc, ax, ay)
-    m_rep = _exponent_moments(prm, iprm, verts, dc, ax, ay, disk, iprm[layout.I_NU_R])
-    m_adh = m_damp = m_fric = ZERO_MOMENTS
+    if iprm[layout.I_SHAPE] == layout.SHAPE_DISK:  # the geometry once for all fields
+        rad = prm[layout.P_RADIUS]
+        dmin, rho, ex, ey = disk_geometry(prm, dc, ax, ay)
+        m_rep = _disk_moments(rad, dmin, rho, ex, ey, iprm[layout.I_NU_R])
+        m_adh = m_damp = m_fric = ZERO_MOMENTS
+        if prm[layout.P_BETA_A] != 0.0:
+            m_adh = _disk_moments(rad, dmin, rho, ex, ey, iprm[layout.I_NU_A])
+        if prm[layout.P_BETA_D] != 0.0:
+            m_damp = _disk_moments(rad, dmin, rho, ex, ey, iprm[layout.I_NU_D])
+        if prm[layout.P_BETA_F] != 0.0:
+            if prm[layout.P_BETA_D] != 0.0 and iprm[layout.I_NU_F] == iprm[layout.I_NU_D]:
+                m_fric = m_damp
+            else:
+                m_fric = _disk_moments(rad, dmin, rho, ex, ey, iprm[layout.I_NU_F])
+        return m_rep, m_adh, m_damp, m_fric
+    m_rep = boundary_moments(prm, iprm, verts, dc, ax, ay, iprm[layout.I_NU_R])
+    m_adh = ZERO_MOMENTS
     if prm[layout.P_BETA_A] != 0.0:
-        m_adh = _exponent_moments(prm, iprm, verts, dc, ax, ay, disk, iprm[layout.I_NU_A])
+        m_adh = boundary_moments(prm, iprm, verts, dc, ax, ay, iprm[layout.I_NU_A])
+    m_damp = ZERO_MOMENTS
     if prm[layout.P_BETA_D] != 0.0:
-        m_damp = _exponent_moments(prm, iprm, verts, dc, ax, ay, disk, iprm[layout.I_NU_D])
+        m_damp = boundary_moments(prm, iprm, verts, dc, ax, ay, iprm[layout.I_NU_D])
+    m_fric = ZERO_MOMENTS
     if prm[layout.P_BETA_F] != 0.0:
-        # friction with damping's exponent shares its moments (lanes.py does the same)
         if prm[layout.P_BETA_D] != 0.0 and iprm[layout.I_NU_F] == iprm[layout.I_NU_D]:
             m_fric = m_damp
         else:
-            m_fric = _exponent_moments(prm, iprm, verts, dc, ax, ay, disk,
-                                       iprm[layout.I_NU_F])
+            m_fric = boundary_moments(prm, iprm, verts, dc, ax, ay, iprm[layout.I_NU_F])
     return m_rep, m_adh, m_damp, m_fric
 
 

@@ -323,8 +323,20 @@ def relaxation(t, hh, y, ynew, e_cur, e_new, prm, iprm, verts, drv, e_mag, fixed
     g(gamma) = (E(y + gamma D) - E(y)) / gamma - (dW - dD) from gamma = 1 (where g is the
     step's defect) and 1 - RELAX_PROBE, to the round-off of the energy.  Not ok: the step
     books negative dissipation, or no root within RELAX_SPAN of 1 (the caller rejects the
-    step).  The state at gamma is evaluated at time t + gamma hh, or with ``fixed_time``
+    step; one shorter than ENERGY_MIN_STEP is taken as it is).  The state at gamma is evaluated at time t + gamma hh, or with ``fixed_time``
     (the call's last step, which must end on its end) at t + hh; ``ytrial`` is scratch."""
+    ok, gamma, e = _relaxation(t, hh, y, ynew, e_cur, e_new, prm, iprm, verts, drv, e_mag,
+                               fixed_time, ytrial)
+    # below ENERGY_MIN_STEP the step resolves the contact's own relaxation: as the energy
+    # test does there, the step is taken as it is (no underflow spiral)
+    if not ok and hh <= ENERGY_MIN_STEP:
+        return True, 1.0, e_new
+    return ok, gamma, e
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _relaxation(t, hh, y, ynew, e_cur, e_new, prm, iprm, verts, drv, e_mag, fixed_time,
+                ytrial):
     d_w = ynew[layout.Z_WORK] - y[layout.Z_WORK]
     d_d = ynew[layout.Z_DISSIPATED] - y[layout.Z_DISSIPATED]
     floor = ROUNDOFF * (abs(e_new) + abs(e_cur) + e_mag + abs(ynew[layout.Z_WORK])

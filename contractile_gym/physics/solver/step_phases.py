@@ -83,6 +83,13 @@ def assemble_jacobian(w, nd, block):
     """The step's Jacobian S_JAC = its contact part (S_JC, or zeros where S_NO_CONTACT: in
     flight) + its smooth part (S_JS), in the lanes marked S_SUM; the others keep theirs."""
     n = count(nd)
+    if len(w) == 1:  # one lane: its flags read once (the same sums)
+        if block[S_SUM] != 0.0:
+            in_flight = block[S_NO_CONTACT] != 0.0
+            for c in range(2 * n * n):
+                contact = 0.0 if in_flight else block[S_JC + c]
+                block[S_JAC + c] = contact + block[S_JS + c]
+        return
     lanes = min(len(w), block.shape[0])  # opaque to the compiler: vector code, not unrolled
     for c in range(2 * n * n):
         for lane in range(lanes):

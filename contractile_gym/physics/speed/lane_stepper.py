@@ -216,11 +216,10 @@ def _step_ndof_for(nd, li):
 @njit(cache=True, error_model="numpy", inline="always")
 def _lane_scratch(w):
     n = count(w)
-    ny = layout.NY
     nq = layout.NQ
-    return (np.zeros((n, ny)), np.zeros((n, ny)), np.zeros((n, ny)), np.zeros((n, ny)),
-            np.zeros((n, ny)), np.zeros((n, ny)), np.zeros((n, ny)), np.zeros((n, nq, 2 * nq)),
-            np.zeros((n, layout.NP)))
+    rows = np.zeros((7, n, layout.NY))  # (one allocation: a call of a single body is short)
+    return (rows[0], rows[1], rows[2], rows[3], rows[4], rows[5], rows[6],
+            np.zeros((n, nq, 2 * nq)), np.zeros((n, layout.NP)))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -474,16 +473,11 @@ def _run(w, nd, next_body, order, fill, t, t_end, state, prm, iprm, verts, drive
                 else:
                     b = li[lane, I_BODY]
                     ndof = li[lane, I_NDOF]
-                    if count(w) == 1:  # the rows are the array
-                        jac_contact = block[S_JC:S_JC + 2 * ndof * ndof].reshape((ndof,
-                                                                                   2 * ndof))
-                    else:
-                        jac_contact = _views(sc, lane)[7]
+                    jac_contact = _views(sc, lane)[7]
                     ok = contact_jacobian(ys[lane], prm[b], iprm[b], verts[b],
                                           moments_from_rows(w, block, S_MOM, lane), ndof,
                                           jac_contact)
-                    if count(w) > 1:
-                        jacobian_to_rows(w, block, S_JC, lane, jac_contact, ndof)
+                    jacobian_to_rows(w, block, S_JC, lane, jac_contact, ndof)
                 li[lane, I_FRESH] = ok
                 li[lane, I_OK] = ok
         if assemble > 0:
