@@ -323,8 +323,9 @@ def relaxation(t, hh, y, ynew, e_cur, e_new, prm, iprm, verts, drv, e_mag, fixed
     g(gamma) = (E(y + gamma D) - E(y)) / gamma - (dW - dD) from gamma = 1 (where g is the
     step's defect) and 1 - RELAX_PROBE, to the round-off of the energy.  Not ok: the step
     books negative dissipation, or no root within RELAX_SPAN of 1 (the caller rejects the
-    step; one shorter than ENERGY_MIN_STEP is taken as it is).  The state at gamma is evaluated at time t + gamma hh, or with ``fixed_time``
-    (the call's last step, which must end on its end) at t + hh; ``ytrial`` is scratch."""
+    step; one shorter than ENERGY_MIN_STEP is taken as it is).  The state at gamma is
+    evaluated at time t + gamma hh, or with ``fixed_time`` (the call's last step, which
+    must end on its end) at t + hh; ``ytrial`` is scratch."""
     ok, gamma, e = _relaxation(t, hh, y, ynew, e_cur, e_new, prm, iprm, verts, drv, e_mag,
                                fixed_time, ytrial)
     # below ENERGY_MIN_STEP the step resolves the contact's own relaxation: as the energy
