@@ -28,11 +28,9 @@ import numpy as np
 import contractile_gym  # noqa: F401  (registers the envs)
 from contractile_gym.physics.model import layout
 from contractile_gym.physics.model.observation import stored_energy
-from contractile_gym.physics.solver.integrator import (
-    N_COUNTERS,
-    SMOOTH_FORCE,
-    energy_step_tolerance,
-)
+from contractile_gym.physics.solver.bodies import PLANE
+from contractile_gym.physics.solver.integrator import N_COUNTERS, SMOOTH_FORCE
+from contractile_gym.physics.solver.plane_scales import energy_step_tolerance
 from contractile_gym.physics.speed.lane_stepper import advance_serial
 
 STATE_NAMES = {getattr(layout, k): k for k in dir(layout) if k[:2] in ("Q_", "V_", "G_")}
@@ -47,8 +45,9 @@ def one_step(t, h, y0, body, tol, first_h, max_steps):
     jac = np.zeros((1, layout.NQ, 2 * layout.NQ))
     age = np.array([SMOOTH_FORCE])
     status = np.zeros(1, np.int64)
-    advance_serial(np.array([t]), np.array([t + h]), y, prm[None], iprm[None], verts[None],
-                   drv[None], tol, 0, np.array([first_h]), status, counters, max_steps, jac, age)
+    advance_serial(PLANE, np.array([t]), np.array([t + h]), y, prm[None], iprm[None],
+                   verts[None], drv[None], tol, 0, np.array([first_h]), status, counters,
+                   max_steps, jac, age)
     return y[0], status[0], counters[0, 0]
 
 

@@ -18,6 +18,7 @@ import numpy as np
 from contractile_gym.physics.model import layout, limits
 from contractile_gym.physics.model.observation import observe_parallel, observe_serial
 from contractile_gym.physics.model.params import BodyModel
+from contractile_gym.physics.solver.bodies import PLANE
 from contractile_gym.physics.solver.integrator import (
     CONTROLS,
     COUNT_ACCEPTED,
@@ -164,7 +165,7 @@ class BodyBatch:
         else:
             np.add(self.t, np.broadcast_to(np.asarray(duration, dtype=float), self.t.shape),
                    out=self._t_end)
-        args = (self.t, self._t_end, self.state, self.prm, self.iprm, self.verts, self.drive,
+        args = (PLANE, self.t, self._t_end, self.state, self.prm, self.iprm, self.verts, self.drive,
                 self.tol, CONTROLS[self.energy_control], self.h, self.status, self.counters,
                 self.max_steps, self.jac_smooth,
                 self.jac_age)

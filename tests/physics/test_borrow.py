@@ -8,6 +8,7 @@ from numba.core.runtime import _nrt_python, rtsys
 
 from contractile_gym import paper
 from contractile_gym.physics.batch import BodyBatch
+from contractile_gym.physics.solver.bodies import PLANE
 from contractile_gym.physics.solver.borrow import borrowed
 
 
@@ -93,13 +94,13 @@ def test_the_stepping_kernels_refuse_arrays_that_do_not_fit():
                       "h": batch.h}
             arrays[bad] = arrays[bad][:1]
             state = batch.state.copy()
-            failed = kernel(batch.t, batch.t + 0.01, state, batch.prm, batch.iprm,
+            failed = kernel(PLANE, batch.t, batch.t + 0.01, state, batch.prm, batch.iprm,
                             batch.verts, batch.drive, batch.tol, 0, arrays["h"], batch.status,
                             arrays["counters"], batch.max_steps, arrays["jac_smooth"],
                             batch.jac_age, *extra[name])
             assert failed == 2, (name, bad)
             np.testing.assert_array_equal(state, batch.state)  # untouched
-    assert KERNELS["advance_serial"](batch.t, batch.t + 0.01, batch.state, batch.prm,
+    assert KERNELS["advance_serial"](PLANE, batch.t, batch.t + 0.01, batch.state, batch.prm,
                                      batch.iprm, batch.verts, batch.drive, batch.tol, 0, batch.h,
                                      batch.status, batch.counters, batch.max_steps,
                                      batch.jac_smooth, batch.jac_age) == 0

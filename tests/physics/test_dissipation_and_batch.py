@@ -73,8 +73,8 @@ def _run(model, state, t_end, tol):
 
 @pytest.mark.parametrize("case", [fig4_friction_disk, soft_couple_disk])
 def test_halving_tolerance_changes_trajectory_less_than_error_estimate(case):
-    """The stated global error bound (integrator.global_error_estimate) holds."""
-    from contractile_gym.physics.solver.integrator import global_error_estimate
+    """The stated global error bound (plane_scales.global_error_estimate) holds."""
+    from contractile_gym.physics.solver.plane_scales import global_error_estimate
 
     model, state = case()
     tol = 1e-6

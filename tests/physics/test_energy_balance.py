@@ -49,13 +49,13 @@ def test_soft_contractile_run(case):
 
 
 def test_energy_bound_per_step_grows_as_sqrt_h_with_the_stated_values():
-    """integrator.energy_step_tolerance: for the envs' disk at tol 1e-3 a step may create
+    """plane_scales.energy_step_tolerance: for the envs' disk at tol 1e-3 a step may create
     0.33 W x h at h = 0.25 ms and 1.7 W x h at 10 us (its docstring, docs/speed_history.md)."""
     import math
 
     from contractile_gym.physics.model.params import BodyModel, Contact, Material
     from contractile_gym.physics.model.shapes import disk
-    from contractile_gym.physics.solver.integrator import energy_step_tolerance
+    from contractile_gym.physics.solver.plane_scales import energy_step_tolerance
 
     # the envs' disk: R = 0.5 m, 400 kg/m^3 (m = 314 kg/m), d0 = 2 mm, g = 9.81
     model = BodyModel(shape=disk(1.0), material=Material(density=400, c1=6e4, mu=100.0),

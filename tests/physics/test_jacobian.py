@@ -187,7 +187,8 @@ def test_smooth_jacobian_matches_finite_differences(name):
 def test_contact_weight_bounds_what_the_contact_part_adds_to_the_step_matrix(name, lift):
     """The stepper drops the contact part where contact_weight says it is negligible, so
     the estimate must not fall below the part's true row sums (from contact to flight)."""
-    from contractile_gym.physics.solver.integrator import contact_weight, matrix_weight
+    from contractile_gym.physics.solver.integrator import matrix_weight
+    from contractile_gym.physics.solver.plane_scales import contact_weight
 
     model, y = _case(name)
     y = y.copy()

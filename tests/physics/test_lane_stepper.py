@@ -18,6 +18,7 @@ from contractile_gym.physics.model import layout
 from contractile_gym.physics.model.params import BodyModel, Contact, Drive, Material
 from contractile_gym.physics.model.shapes import disk, square
 from contractile_gym.physics.model.state import initial_state
+from contractile_gym.physics.solver.bodies import PLANE
 from contractile_gym.physics.speed import compile_ahead
 from contractile_gym.physics.speed.lane_stepper import LANES, advance_lanes, lanes_fit
 
@@ -73,9 +74,9 @@ def test_any_lane_count_and_claim_order_give_the_same_bits(fill, reverse):
     order = np.arange(11, dtype=np.int64)[::-1 if reverse else 1].copy()
     for _ in range(2):
         b._t_end[:] = b.t + 0.02
-        assert advance_lanes(b.t, b._t_end, b.state, b.prm, b.iprm, b.verts, b.drive, b.tol, 0,
-                             b.h, b.status, b.counters, b.max_steps, b.jac_smooth, b.jac_age,
-                             order, fill) == 0
+        assert advance_lanes(PLANE, b.t, b._t_end, b.state, b.prm, b.iprm, b.verts, b.drive,
+                             b.tol, 0, b.h, b.status, b.counters, b.max_steps, b.jac_smooth,
+                             b.jac_age, order, fill) == 0
     np.testing.assert_array_equal(batch.state, reference.state)
     np.testing.assert_array_equal(batch.counters, reference.counters)
 

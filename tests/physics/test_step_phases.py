@@ -41,6 +41,7 @@ from contractile_gym.physics.solver.block import (
     S_YNEW,
     token,
 )
+from contractile_gym.physics.solver.bodies import PLANE, state_size_of
 from contractile_gym.physics.solver.step_phases import (
     B_HAT,
     GAMMA,
@@ -174,7 +175,7 @@ def test_a_stage_increment_solves_the_stage_system(ndof):
     f = rng.normal(size=NY)
     one[S_F0:S_F0 + NY] = f
     factor_step_matrix(ONE_LANE, ndof, one)
-    stage_increment(ONE_LANE, ndof, one, 0)
+    stage_increment(ONE_LANE, PLANE, ndof, one, 0)
     k = one[S_K:S_K + NY]
     full = np.zeros((2 * ndof, 2 * ndof))
     full[:ndof, ndof:] = np.eye(ndof)
@@ -203,13 +204,13 @@ def test_stage_increments_and_values_at_width_8_are_those_of_each_lane_alone(see
         for lane in range(LANES):
             _put(block, S_F0 if s == 0 else R_YDOT, lane, f_stage[lane])
             _put(alone[lane], S_F0 if s == 0 else R_YDOT, 0, f_stage[lane], width=1)
-        stage_increment(WIDE, SOFT, block, s)
+        stage_increment(WIDE, PLANE, SOFT, block, s)
         if s < 3:
-            stage_value(WIDE, block, s + 1)
+            stage_value(WIDE, PLANE, block, s + 1)
         for lane in range(LANES):
-            stage_increment(ONE_LANE, NDOF, alone[lane], s)
+            stage_increment(ONE_LANE, PLANE, NDOF, alone[lane], s)
             if s < 3:
-                stage_value(ONE_LANE, alone[lane], s + 1)
+                stage_value(ONE_LANE, PLANE, alone[lane], s + 1)
             _same_bits(_alone(block, lane), alone[lane])
     for lane in np.flatnonzero(on == 0.0):  # a lane that waits keeps its time
         assert block[R_T * LANES + lane] == -1.0
@@ -226,11 +227,11 @@ def test_the_error_estimate_is_the_weighted_embedded_difference(couple):
         _put(block, S_K, lane, rng.normal(size=4 * NY) * 10.0 ** rng.uniform(-8, -1))
     block[S_K * LANES + 5] = np.inf  # a lane with an infinite increment: NaN ratios
     tol = 1e-3
-    error_estimate(WIDE, block, tol, couple)
+    error_estimate(WIDE, PLANE, block, tol, couple)
     zw, zd = layout.Z_WORK, layout.Z_DISSIPATED
     for lane in range(LANES):
         one = _alone(block, lane)
-        error_estimate(ONE_LANE, one, tol, couple)
+        error_estimate(ONE_LANE, PLANE, one, tol, couple)
         _same_bits(_alone(block, lane), one)
         if lane == 5:
             assert not np.isfinite(one[S_YNEW])
@@ -260,18 +261,20 @@ def test_admissible_is_the_steppers_test():
     block[(R_YDOT + 14) * LANES + 5] = np.nan
     block[(R_YDOT + 0) * LANES + 6] = -np.inf
     block[(R_YDOT + 3) * LANES + 7] = 1e308  # large, finite
-    admissible(WIDE, block)
+    admissible(WIDE, PLANE, block)
     for lane in range(LANES):
         one = _alone(block, lane)
-        admissible(ONE_LANE, one)
+        admissible(ONE_LANE, PLANE, one)
         assert one[S_ADM] == block[S_ADM * LANES + lane]
     assert block[S_ADM * LANES:(S_ADM + 1) * LANES].tolist() == [1, 1, 0, 0, 0, 0, 0, 1]
 
 
 def test_the_rows_fit_in_the_block():
+    """The block's rows hold every kind's state (a plane body's here), and a worker's
+    block stays in the L1 cache."""
     assert S_Y0 >= R_YDOT + NY
-    assert N_STEP_ROWS * LANES * 8 < 32 * 1024  # a worker's block stays in the L1 cache
-    assert step_phases.NYS == NY
+    assert N_STEP_ROWS * LANES * 8 < 32 * 1024
+    assert step_phases.STAGE_STRIDE >= state_size_of(PLANE) == NY
 
 
 @pytest.mark.parametrize("width, ndof", [(LANES, NDOF), (1, 3), (1, 5)])

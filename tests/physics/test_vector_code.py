@@ -27,6 +27,7 @@ pytestmark = pytest.mark.skipif(platform.machine().lower() not in ("x86_64", "am
 F64 = "float64[::1]"
 W8 = "UniTuple(int64, 8)"  # the lanes' width token (solver/block.py)
 ND5 = "UniTuple(int64, 5)"  # a soft body's coordinates token
+PLANE = "UniTuple(int64, 2)"  # the plane body's kind token (solver/bodies.py)
 # (module, kernel, signature) of every lane kernel
 KERNELS = [
     ("lanes", "_rhs_couple", f"({F64},)"),
@@ -36,10 +37,10 @@ KERNELS = [
     ("lanes", "_energy_prescribed", f"({F64},)"),
     ("lanes", "_energy_shape", f"({F64},)"),
     ("step_phases", "factor_step_matrix", f"({W8}, {ND5}, {F64})"),
-    ("step_phases", "admissible", f"({W8}, {F64})"),
-    ("step_phases", "stage_increment", f"({W8}, {ND5}, {F64}, int64)"),
-    ("step_phases", "stage_value", f"({W8}, {F64}, int64)"),
-    ("step_phases", "error_estimate", f"({W8}, {F64}, float64, boolean)"),
+    ("step_phases", "admissible", f"({W8}, {PLANE}, {F64})"),
+    ("step_phases", "stage_increment", f"({W8}, {PLANE}, {ND5}, {F64}, int64)"),
+    ("step_phases", "stage_value", f"({W8}, {PLANE}, {F64}, int64)"),
+    ("step_phases", "error_estimate", f"({W8}, {PLANE}, {F64}, float64, boolean)"),
     ("lane_jacobian", "_frame", f"({F64},)"),
     ("lane_jacobian", "_circle3", f"({F64}, int64)"),
     ("lane_jacobian", "_columns", f"({F64}, int64, int64, int64, int64)"),

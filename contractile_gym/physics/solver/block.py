@@ -25,9 +25,12 @@ from numba.extending import overload
 
 from contractile_gym.physics.model import layout
 
-NM = 25  # a moments tuple flattened: dmin, then 6 each of repulsion, adhesion, damping, friction
-NQ = layout.NQ  # the largest ndof: the step rows are sized for it
-NYB = layout.NY
+# the rows are sized for the largest of the kinds of body (solver/bodies.py checks it)
+NM = 25  # a moments tuple flattened (the plane body's: dmin, then 6 of each field)
+NQ = layout.NQ  # generalized coordinates
+NYB = layout.NY  # a state row
+NPB = layout.NP  # float parameters
+NDB = layout.ND  # drive parameters
 
 
 def token(n: int) -> tuple[int, ...]:
@@ -41,8 +44,8 @@ ONE_LANE = token(1)  # the scalar stepper's width
 R_Y = 0  # the state the right-hand side is evaluated at (NY rows)
 R_T = R_Y + NYB  # its time
 R_P = R_T + 1  # float parameters (NP rows)
-R_D = R_P + layout.NP  # drive parameters (ND rows)
-R_YDOT = R_D + layout.ND  # out: dy/dt (NY rows)
+R_D = R_P + NPB  # drive parameters (ND rows)
+R_YDOT = R_D + NDB  # out: dy/dt (NY rows)
 R_MOM = R_YDOT + NYB  # out: the moments (NM rows: dmin, m_rep, m_adh, m_damp, m_fric)
 
 # --- the step's rows -----------------------------------------------------------------
@@ -115,7 +118,7 @@ def copy_rows(w, block, src, dst, lane, n):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def moments_to_rows(w, block, row, lane, moments):
-    """A moments tuple into the lane's NM rows from ``row``."""
+    """A plane body's moments tuple into the lane's NM rows from ``row``."""
     dmin, m_rep, m_adh, m_damp, m_fric = moments
     block[at(w, row, lane)] = dmin
     for i in range(6):
@@ -127,7 +130,7 @@ def moments_to_rows(w, block, row, lane, moments):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def moments_from_rows(w, block, row, lane):
-    """The moments tuple held in the lane's NM rows from ``row``."""
+    """The plane body's moments tuple held in the lane's NM rows from ``row``."""
     return (block[at(w, row, lane)], _six_from_rows(w, block, row + 1, lane),
             _six_from_rows(w, block, row + 7, lane), _six_from_rows(w, block, row + 13, lane),
             _six_from_rows(w, block, row + 19, lane))

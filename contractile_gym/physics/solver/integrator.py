@@ -14,32 +14,30 @@ A step is rejected and retried smaller when the error estimate exceeds the toler
 when its energy balance does not close (below), when any stage would put a boundary
 point at d <= 0 (or chi <= 0), or when anything becomes non-finite.
 
-Error weights: the mechanical state relative to its size and to absolute scales
-(:func:`absolute_tolerances`); the two energy integrals relative to the step's own
-increment (never their running total, which grows without bound), and their difference
-work - dissipation, in which mu_v |X|^2 cancels, likewise.  The energy test: the step's
-defect  E(y1) - E(y0) - dW + dD  (E = K + U + Phi + W_contact) may be at most
-:func:`energy_step_tolerance` x sqrt(h) if positive (energy created), LOSS_FACTOR x that
-if negative.  Without it the local errors, each within the tolerance, add up over the
-envs' many short steps to a systematic gain or loss of several per cent of the mechanical
-energy per episode (benchmarks/energy_audit.py).
+Error weights: the mechanical state relative to its size and to absolute scales (the
+body's tolerances: :mod:`plane_scales` for the plane body); the two energy integrals
+relative to the step's own increment (never their running total, which grows without
+bound), and their difference work - dissipation, in which mu_v |X|^2 cancels, likewise.
+The energy test: the step's defect  E(y1) - E(y0) - dW + dD  (E = K + U + Phi + W_contact)
+may be at most c sqrt(h) if positive (energy created), LOSS_FACTOR x that if negative
+(c: the body's energy step scale, ``plane_scales.energy_step_tolerance``).  Without it
+the local errors, each within the tolerance, add up over the envs' many short steps to a
+systematic gain or loss of several per cent of the mechanical energy per episode
+(benchmarks/energy_audit.py).
 
 The step's phases are :mod:`step_phases`; this module holds the rules of the control
-(tolerances, the trial step, the Jacobian's refresh, the energy test, the next step size),
-which the stepper (speed/lane_stepper.py) applies to each body, lane by lane.
+(the trial step, the Jacobian's refresh, the energy test, the next step size), which the
+stepper (speed/lane_stepper.py) applies to each body, lane by lane, for any kind of body
+(:mod:`bodies`: each function takes the kind first).
 """
 
 from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
-from contractile_gym.physics.model import layout
-from contractile_gym.physics.model.dynamics import INADMISSIBLE, evaluate
-from contractile_gym.physics.model.observation import stored_energy
-from contractile_gym.physics.solver.jacobian import contact_free, smooth_jacobian
+from contractile_gym.physics.solver import bodies
 from contractile_gym.physics.solver.step_phases import GAMMA
 
 SAFETY = 0.9
@@ -56,15 +54,6 @@ MATRIX_NEGLIGIBLE = 1e-3
 SMOOTH_REFRESH = 20  # accepted steps between refreshes of the smooth part of the Jacobian...
 SMOOTH_REFRESH_MAX = 400  # ... where it matters at the step size; and at the latest
 SMOOTH_FORCE = SMOOTH_REFRESH_MAX  # a jac_age that forces a refresh (new body, changed mass)
-# contact_weight's bound over-estimates the contact part's row sums (the inertia of the shape
-# coordinates, ~m R^2 / 4, enters it crudely); this factor brings it back near them
-CONTACT_WEIGHT_FACTOR = 16.0
-# step control by the energy balance (see energy_step_tolerance), set by the audit of the
-# envs' action patterns (benchmarks/energy_audit.py).  The bound grows like sqrt(h) rather
-# than h: impacts, whose defects are short and of either sign, then get less of the budget
-# and the smooth stretches more, which takes fewer steps for the same episode residuals
-# (docs/speed_history.md)
-ENERGY_STEP = 0.1
 LOSS_FACTOR = 2.0  # energy a step may lose, in units of what it may create
 ENERGY_MIN_STEP = 1e-6  # s; shorter steps are not refused by the energy test
 ROUNDOFF = 1e-14  # relative round-off allowed in a step's energy balance (~50 ulp)
@@ -87,71 +76,6 @@ N_COUNTERS = 4
 
 
 @njit(cache=True, error_model="numpy")
-def absolute_tolerances(prm, iprm, tol, atol):
-    """Per-component absolute tolerances, scaled by the contact length d0.
-
-    Positions are resolved relative to d0 (the contact scale), shape coordinates
-    relative to d0 / R (R = half the body size: a shape error e moves the boundary by
-    about R e, so both move it by about tol d0), velocities relative to sqrt(|g| d0),
-    energies to m |g| d0.
-    """
-    d0 = prm[layout.P_D0]
-    size = 0.5 * prm[layout.P_LENGTH]
-    g = math.sqrt(prm[layout.P_GX] ** 2 + prm[layout.P_GY] ** 2)
-    vs = math.sqrt(g * d0) if g > 0.0 else d0
-    es = prm[layout.P_MASS] * (g * d0 + vs * vs)
-    for i in range(2):
-        atol[layout.Q_X + i] = tol * d0
-        atol[layout.V_X + i] = tol * vs
-    for i in range(3):
-        atol[layout.Q_TH + i] = tol * d0 / size
-        atol[layout.V_TH + i] = tol * vs / size
-        atol[layout.G_TH + i] = tol * d0 / size
-    atol[layout.Z_DISSIPATED] = tol * es
-    atol[layout.Z_WORK] = tol * es
-
-
-@njit(cache=True, error_model="numpy")
-def energy_step_tolerance(prm, tol):
-    """c (J per m depth per sqrt(s)): a step of h may create at most c sqrt(h) of energy.
-
-    c sqrt(h) = ENERGY_STEP x sqrt(tol x 1e-3) x E_s x sqrt(h / t_s), with E_s = m |g| d0
-    (lifting the body through the contact layer) and t_s = sqrt(d0 / |g|) (falling
-    through it); a step may lose LOSS_FACTOR x as much.  For the envs' disk at tol 1e-3:
-    6.2e-4 J x sqrt(h / 14 ms), i.e. 0.33 W at h = 0.25 ms, 1.7 W at 10 us.
-    Why sqrt(h): a bound x h (a power) bounds a run's residual by its duration but makes
-    short steps pay most (the defect of an order-3 step ~ C h^4, so h ~ C^(-1/3)); a bound
-    per step would minimise the steps for a given total (h ~ C^(-1/4)) but lets a run of
-    tiny steps add up without bound.  x sqrt(h) is between: the allowed rate grows only as
-    h^(-1/2) in the short steps of an impact, whose defects are of either sign.
-    The sqrt(tol): at tight tolerances the ordinary error test already holds the
-    balance (~tol^0.75), a bound linear in tol would only add steps there.
-    """
-    tol_e = math.sqrt(tol * 1e-3)
-    g = math.sqrt(prm[layout.P_GX] ** 2 + prm[layout.P_GY] ** 2)
-    d0 = prm[layout.P_D0]
-    if g > 0.0:  # E_s / sqrt(t_s) = m |g| d0 (|g| / d0)^(1/4)
-        return ENERGY_STEP * tol_e * prm[layout.P_MASS] * g * d0 * math.sqrt(math.sqrt(g / d0))
-    # no gravity: the scales of absolute_tolerances (velocity d0 per second, t_s = 1 s)
-    return ENERGY_STEP * tol_e * prm[layout.P_MASS] * d0 * d0
-
-
-def global_error_estimate(prm, state, tol: float, duration: float) -> np.ndarray:
-    """Stated bound on the global error of each state component after ``duration`` s.
-
-    10 x (atol + tol |y|) per simulated second, measured on the paper's stiffest
-    well-conditioned runs (Fig. 4 with friction, a couple-driven soft body), where
-    tol vs tol/2 differ by at most 3 x (atol + tol |y|) after 1 s.  Runs with repeated
-    small hops (the Fig. 9 crawler) are sensitive to perturbations: there the
-    difference grows to ~1e3-1e4 x this scale within 1 s, from the physics, not the
-    stepper.
-    """
-    atol = np.empty(layout.NY)
-    absolute_tolerances(prm, np.zeros(layout.NI, np.int64), tol, atol)
-    return 10.0 * (atol + tol * np.abs(state)) * max(duration, 1.0)
-
-
-@njit(cache=True, error_model="numpy")
 def _finite(v, n):
     for i in range(n):
         if not math.isfinite(v[i]):
@@ -171,47 +95,20 @@ def matrix_weight(jac, hg, ndof):
     return big
 
 
-@njit(cache=True, error_model="numpy")
-def contact_weight(y, prm, iprm, moments, hg):
-    """Upper estimate of :func:`matrix_weight` of the contact part, from y's moments.
-
-    Every field is a power d^-nu of the distance, so its position derivative is at most
-    nu / dmin times the field (repulsion, adhesion; damping and friction times the boundary
-    velocity), and its velocity derivative is the damping and friction coefficient itself.
-    A few multiply-adds instead of the moment derivatives of :func:`contact_jacobian`.
-    """
-    dmin, m_rep, m_adh, m_damp, m_fric = moments
-    stiff = ((prm[layout.P_ALPHA_R] + prm[layout.P_BETA_R]) * iprm[layout.I_NU_R] * m_rep[0]
-             + prm[layout.P_BETA_A] * iprm[layout.I_NU_A] * m_adh[0]) / dmin
-    damp_d = prm[layout.P_BETA_D] * m_damp[0]
-    damp_f = prm[layout.P_BETA_F] * m_fric[0]
-    # boundary speed: translation plus the shape rates times the body size
-    speed = (abs(y[layout.V_X]) + abs(y[layout.V_Y]) + prm[layout.P_LENGTH] * (
-        abs(y[layout.V_TH]) + abs(y[layout.V_KA]) + abs(y[layout.V_CH])))
-    slope = (iprm[layout.I_NU_D] * damp_d + iprm[layout.I_NU_F] * damp_f) * speed / dmin
-    return CONTACT_WEIGHT_FACTOR * (hg * hg * (stiff + slope) + hg * (damp_d + damp_f)) / (
-        prm[layout.P_MASS])
-
-
 @njit(cache=True, error_model="numpy", inline="always")
-def energy_magnitude(prm, iprm):
-    """Magnitude of the terms summed in the energy (2 c1 vol |F|^2 ~ 4 c1 vol): round-off."""
-    return 4.0 * prm[layout.P_C1] * prm[layout.P_VOL] if iprm[layout.I_RIGID] == 0 else 0.0
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def begin_call(t, t_end, h, y, prm, iprm, verts, drv, tol, atol, f0):
+def begin_call(kind, t, t_end, h, y, prm, iprm, verts, drv, tol, atol, f0):
     """What a call of the stepper does first: the absolute tolerances into ``atol``, the
     input checks, f(y) into ``f0``.  Returns ``(ok, moments, e_cur, ecap, e_mag)``: y's
     contact moments and stored energy, the energy test's bound and round-off scale."""
-    absolute_tolerances(prm, iprm, tol, atol)
-    if not _finite(y, layout.NY) or not (h > 0.0) or not math.isfinite(t_end):
-        return False, INADMISSIBLE, 0.0, 0.0, 0.0
-    moments = evaluate(t, y, prm, iprm, verts, drv, f0)
-    if not moments[0] > 0.0 or not _finite(f0, layout.NY):
+    ny = bodies.state_size(kind)
+    bodies.tolerances(kind, prm, iprm, tol, atol)
+    if not _finite(y, ny) or not (h > 0.0) or not math.isfinite(t_end):
+        return False, bodies.inadmissible(kind), 0.0, 0.0, 0.0
+    moments = bodies.rhs(kind, t, y, prm, iprm, verts, drv, f0)
+    if not moments[0] > 0.0 or not _finite(f0, ny):
         return False, moments, 0.0, 0.0, 0.0
-    return (True, moments, stored_energy(t, y, prm, iprm, verts, drv),
-            energy_step_tolerance(prm, tol), energy_magnitude(prm, iprm))
+    return (True, moments, bodies.energy(kind, t, y, prm, iprm, verts, drv),
+            bodies.energy_step_scale(kind, prm, tol), bodies.energy_magnitude(kind, prm, iprm))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -225,36 +122,37 @@ def trial_step(t, t_end, h):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def refresh_smooth_part(t, y, prm, iprm, verts, drv, hg, ndof, jac_smooth, smooth_age,
+def refresh_smooth_part(kind, t, y, prm, iprm, verts, drv, hg, ndof, jac_smooth, smooth_age,
                         prm_free, fs0, yst, fs):
     """The smooth part of the Jacobian at y, recomputed where it is due."""
     age = smooth_age[0]
     if age >= SMOOTH_REFRESH_MAX or (
             age >= SMOOTH_REFRESH
             and matrix_weight(jac_smooth, hg, ndof) >= MATRIX_NEGLIGIBLE):
-        contact_free(prm, prm_free)
-        if evaluate(t, y, prm_free, iprm, verts, drv, fs0)[0] > 0.0:
-            smooth_jacobian(t, y, fs0, prm_free, iprm, verts, drv, ndof, yst, fs,
-                            jac_smooth)
+        bodies.contact_free(kind, prm, prm_free)
+        if bodies.rhs(kind, t, y, prm_free, iprm, verts, drv, fs0)[0] > 0.0:
+            bodies.smooth_jacobian(kind, t, y, fs0, prm_free, iprm, verts, drv, ndof, yst, fs,
+                                   jac_smooth)
         smooth_age[0] = 0
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def contact_negligible(y, prm, iprm, moments, hg):
+def contact_negligible(kind, y, prm, iprm, moments, hg):
     """Whether the contact part may be left out of the step matrix (in flight)."""
-    return contact_weight(y, prm, iprm, moments, hg) < MATRIX_NEGLIGIBLE
+    return bodies.contact_weight(kind, y, prm, iprm, moments, hg) < MATRIX_NEGLIGIBLE
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def energy_error(err, e_new, e_cur, y, ynew, hh, ecap, e_mag):
+def energy_error(kind, err, e_new, e_cur, y, ynew, hh, ecap, e_mag):
     """err raised to the step's energy test where that is stricter (see the module doc)."""
-    d_w = ynew[layout.Z_WORK] - y[layout.Z_WORK]
-    d_d = ynew[layout.Z_DISSIPATED] - y[layout.Z_DISSIPATED]
+    zw = bodies.work_row(kind)
+    zd = bodies.dissipated_row(kind)
+    d_w = ynew[zw] - y[zw]
+    d_d = ynew[zd] - y[zd]
     defect = e_new - e_cur - d_w + d_d
     # round-off of the energy and of the running integrals (large in couple
     # mode): without it a fast transient could drive h to underflow
-    floor = ROUNDOFF * (abs(e_new) + abs(e_cur) + e_mag + abs(ynew[layout.Z_WORK])
-                        + abs(ynew[layout.Z_DISSIPATED]))
+    floor = ROUNDOFF * (abs(e_new) + abs(e_cur) + e_mag + abs(ynew[zw]) + abs(ynew[zd]))
     # energy created is held to ecap sqrt(h); energy lost (the damping of stiff
     # contact modes a large L-stable step does not resolve) to LOSS_FACTOR x
     cap = ecap * math.sqrt(hh) + floor
@@ -286,9 +184,9 @@ def rejected_step(ok, err, hh):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def relaxed_state(y, ynew, gamma, out):
+def relaxed_state(kind, y, ynew, gamma, out):
     """y + gamma (ynew - y) into ``out`` (which may be ynew)."""
-    for i in range(layout.NY):
+    for i in range(bodies.state_size(kind)):
         out[i] = y[i] + gamma * (ynew[i] - y[i])
 
 
@@ -305,13 +203,13 @@ def relaxed_time(t, hh, gamma, t_end, last):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def admissible_rhs(moments, f):
+def admissible_rhs(kind, moments, f):
     """Whether a right-hand side evaluated alone is admissible (step_phases.admissible)."""
-    return moments[0] > 0.0 and _finite(f, layout.NY)
+    return moments[0] > 0.0 and _finite(f, bodies.state_size(kind))
 
 
 @njit(cache=True, error_model="numpy")
-def relaxation(t, hh, y, ynew, e_cur, e_new, prm, iprm, verts, drv, e_mag, fixed_time,
+def relaxation(kind, t, hh, y, ynew, e_cur, e_new, prm, iprm, verts, drv, e_mag, fixed_time,
                ytrial):
     """(ok, gamma, E(y + gamma D)): the relaxation of the step D = ynew - y (Ketcheson 2019;
     Ranocha, Loczi & Ketcheson 2020 for dissipative balances), the gamma near 1 with
@@ -326,8 +224,8 @@ def relaxation(t, hh, y, ynew, e_cur, e_new, prm, iprm, verts, drv, e_mag, fixed
     step; one shorter than ENERGY_MIN_STEP is taken as it is).  The state at gamma is
     evaluated at time t + gamma hh, or with ``fixed_time`` (the call's last step, which
     must end on its end) at t + hh; ``ytrial`` is scratch."""
-    ok, gamma, e = _relaxation(t, hh, y, ynew, e_cur, e_new, prm, iprm, verts, drv, e_mag,
-                               fixed_time, ytrial)
+    ok, gamma, e = _relaxation(kind, t, hh, y, ynew, e_cur, e_new, prm, iprm, verts, drv,
+                               e_mag, fixed_time, ytrial)
     # below ENERGY_MIN_STEP the step resolves the contact's own relaxation: as the energy
     # test does there, the step is taken as it is (no underflow spiral)
     if not ok and hh <= ENERGY_MIN_STEP:
@@ -336,12 +234,13 @@ def relaxation(t, hh, y, ynew, e_cur, e_new, prm, iprm, verts, drv, e_mag, fixed
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _relaxation(t, hh, y, ynew, e_cur, e_new, prm, iprm, verts, drv, e_mag, fixed_time,
+def _relaxation(kind, t, hh, y, ynew, e_cur, e_new, prm, iprm, verts, drv, e_mag, fixed_time,
                 ytrial):
-    d_w = ynew[layout.Z_WORK] - y[layout.Z_WORK]
-    d_d = ynew[layout.Z_DISSIPATED] - y[layout.Z_DISSIPATED]
-    floor = ROUNDOFF * (abs(e_new) + abs(e_cur) + e_mag + abs(ynew[layout.Z_WORK])
-                        + abs(ynew[layout.Z_DISSIPATED]))
+    zw = bodies.work_row(kind)
+    zd = bodies.dissipated_row(kind)
+    d_w = ynew[zw] - y[zw]
+    d_d = ynew[zd] - y[zd]
+    floor = ROUNDOFF * (abs(e_new) + abs(e_cur) + e_mag + abs(ynew[zw]) + abs(ynew[zd]))
     if d_d < -floor:
         return False, 1.0, e_new  # dissipation cannot be negative: no creation, strictly
     g1 = e_new - e_cur - (d_w - d_d)
@@ -349,8 +248,9 @@ def _relaxation(t, hh, y, ynew, e_cur, e_new, prm, iprm, verts, drv, e_mag, fixe
         return True, 1.0, e_new
     gamma1 = 1.0
     gamma0 = 1.0 - RELAX_PROBE
-    relaxed_state(y, ynew, gamma0, ytrial)
-    e0 = stored_energy(t + (1.0 if fixed_time else gamma0) * hh, ytrial, prm, iprm, verts, drv)
+    relaxed_state(kind, y, ynew, gamma0, ytrial)
+    e0 = bodies.energy(kind, t + (1.0 if fixed_time else gamma0) * hh, ytrial, prm, iprm, verts,
+                       drv)
     g0 = (e0 - e_cur) / gamma0 - (d_w - d_d)
     for _ in range(RELAX_ITERATIONS):
         if not (math.isfinite(g0) and g0 != g1):
@@ -358,9 +258,9 @@ def _relaxation(t, hh, y, ynew, e_cur, e_new, prm, iprm, verts, drv, e_mag, fixe
         gamma = gamma1 - g1 * (gamma1 - gamma0) / (g1 - g0)
         if not abs(gamma - 1.0) <= RELAX_SPAN:
             return False, 1.0, e_new
-        relaxed_state(y, ynew, gamma, ytrial)
-        e = stored_energy(t + (1.0 if fixed_time else gamma) * hh, ytrial, prm, iprm, verts,
-                          drv)
+        relaxed_state(kind, y, ynew, gamma, ytrial)
+        e = bodies.energy(kind, t + (1.0 if fixed_time else gamma) * hh, ytrial, prm, iprm,
+                          verts, drv)
         g = (e - e_cur) / gamma - (d_w - d_d)
         if abs(g) * gamma <= floor:
             return True, gamma, e

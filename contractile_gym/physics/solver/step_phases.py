@@ -6,9 +6,10 @@ every lane of a block (:mod:`block`).  The stepper (speed/lane_stepper.py) runs 
 block of width 1 for one body at a time and on blocks of LANES soft disks at once; each
 lane's numbers are the same either way (``tests/physics/test_step_phases.py``).
 
-Every function takes the block's width ``w`` and the bodies' number of generalized
-coordinates ``nd`` as tokens (:func:`block.token`; ``nd`` may also be a plain integer),
-so that each compiled kernel has them as constants: the loops over the coordinates then
+Every function takes the block's width ``w``, the kind of body (:mod:`bodies`: the
+layout of its state) and the bodies' number of generalized coordinates ``nd`` as tokens
+(:func:`block.token`; ``nd`` may also be a plain integer), so that each compiled kernel
+has them as constants: the loops over the coordinates then
 unroll and the loop over the lanes, innermost, vectorizes.  What makes that possible:
 
 * lanes differ only in their numbers, never in the path: a pivot row is chosen by
@@ -28,7 +29,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from contractile_gym.physics.model import layout
+from contractile_gym.physics.solver import bodies
+from contractile_gym.physics.solver.block import NQ as NQ_ROWS
+from contractile_gym.physics.solver.block import NYB as STAGE_STRIDE
 from contractile_gym.physics.solver.block import (
     R_MOM,
     R_T,
@@ -75,7 +78,6 @@ GAMMAS = np.array((
 B = np.array((0.24212380706095346, -1.2232505839045147, 1.5452602553351020, 0.435866521508459))
 B_HAT = np.array((0.37810903145819369, -0.096042292212423178, 0.5, 0.2179332607542295))
 C = np.array((0.0, 0.87173304301691801, 0.73157995778885238, 1.0))
-NYS = layout.NY
 
 
 @njit(cache=True, error_model="numpy")
@@ -150,7 +152,7 @@ def factor_step_matrix(w, nd, block):
         # the columns one by one, each with its k a constant where n is (no loop left in
         # the lane's)
         regular = _eliminate(w, block, lane, 0, n)
-        for k in range(1, layout.NQ):
+        for k in range(1, NQ_ROWS):
             if k < n:
                 regular &= _eliminate(w, block, lane, k, n)
         block[at(w, S_FOK, lane)] = 1.0 if regular else 0.0
@@ -187,8 +189,10 @@ def _solve(w, block, lane, rhs, n):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _stage_increment(w, nd, block, s, f_row):
+def _stage_increment(w, kind, nd, block, s, f_row):
     n = count(nd)
+    ny = bodies.state_size(kind)
+    v0 = bodies.velocity_row(kind)
     uq = S_LIN
     uv = S_LIN + n
     rq = S_LIN + 2 * n
@@ -200,17 +204,17 @@ def _stage_increment(w, nd, block, s, f_row):
             aq = 0.0
             av = 0.0
             for j in range(s):
-                aq += GAMMAS[s, j] * block[at(w, S_K + j * NYS + layout.Q_X + i, lane)]
-                av += GAMMAS[s, j] * block[at(w, S_K + j * NYS + layout.V_X + i, lane)]
+                aq += GAMMAS[s, j] * block[at(w, S_K + j * STAGE_STRIDE + i, lane)]
+                av += GAMMAS[s, j] * block[at(w, S_K + j * STAGE_STRIDE + v0 + i, lane)]
             block[at(w, uq + i, lane)] = aq
             block[at(w, uv + i, lane)] = av
         for i in range(n):
-            acc = block[at(w, f_row + layout.V_X + i, lane)]
+            acc = block[at(w, f_row + v0 + i, lane)]
             for j in range(n):
                 acc += (block[at(w, S_JAC + i * 2 * n + j, lane)] * block[at(w, uq + j, lane)]
                         + block[at(w, S_JAC + i * 2 * n + n + j, lane)]
                         * block[at(w, uv + j, lane)])
-            block[at(w, rq + i, lane)] = hh * (block[at(w, f_row + layout.Q_X + i, lane)]
+            block[at(w, rq + i, lane)] = hh * (block[at(w, f_row + i, lane)]
                                                + block[at(w, uv + i, lane)])
             block[at(w, rv + i, lane)] = hh * acc
         for i in range(n):
@@ -219,32 +223,32 @@ def _stage_increment(w, nd, block, s, f_row):
                 acc += hg * block[at(w, S_JAC + i * 2 * n + j, lane)] * block[at(w, rq + j, lane)]
             block[at(w, uv + i, lane)] = acc
         _solve(w, block, lane, uv, n)
-        for i in range(NYS):
-            block[at(w, S_K + s * NYS + i, lane)] = hh * block[at(w, f_row + i, lane)]
+        for i in range(ny):
+            block[at(w, S_K + s * STAGE_STRIDE + i, lane)] = hh * block[at(w, f_row + i, lane)]
         for i in range(n):
             v = block[at(w, uv + i, lane)]
-            block[at(w, S_K + s * NYS + layout.V_X + i, lane)] = v
-            block[at(w, S_K + s * NYS + layout.Q_X + i, lane)] = block[at(w, rq + i, lane)] + hg * v
+            block[at(w, S_K + s * STAGE_STRIDE + v0 + i, lane)] = v
+            block[at(w, S_K + s * STAGE_STRIDE + i, lane)] = block[at(w, rq + i, lane)] + hg * v
 
 
 @njit(cache=True, error_model="numpy")
-def stage_increment(w, nd, block, s):
+def stage_increment(w, kind, nd, block, s):
     """k_s into S_K from f = f(Y_s) (S_F0 at stage 0, where Y_0 = y; R_YDOT after), the
     Jacobian S_JAC and the factored step matrix:
     (I - h gamma J) k_s = h f + h J sum_j gamma_sj k_j on (q, qdot), k_s = h f elsewhere."""
     # s a constant in each copy: every row index of the lane loop is then a constant
     if s == 0:
-        _stage_increment(w, nd, block, 0, S_F0)
+        _stage_increment(w, kind, nd, block, 0, S_F0)
     elif s == 1:
-        _stage_increment(w, nd, block, 1, R_YDOT)
+        _stage_increment(w, kind, nd, block, 1, R_YDOT)
     elif s == 2:
-        _stage_increment(w, nd, block, 2, R_YDOT)
+        _stage_increment(w, kind, nd, block, 2, R_YDOT)
     else:
-        _stage_increment(w, nd, block, 3, R_YDOT)
+        _stage_increment(w, kind, nd, block, 3, R_YDOT)
 
 
 @njit(cache=True, error_model="numpy")
-def stage_value(w, block, s):
+def stage_value(w, kind, block, s):
     """Y_s = y + sum_j alpha_sj k_j into R_Y and its time t + c_s hh into R_T, for every
     lane whose step goes on (S_OK); the other lanes keep theirs (an admissible state to
     evaluate while they wait)."""
@@ -252,10 +256,10 @@ def stage_value(w, block, s):
     c = C[s]
     for lane in range(len(w)):
         on = block[at(w, S_OK, lane)] != 0.0
-        for i in range(NYS):
+        for i in range(bodies.state_size(kind)):
             acc = block[at(w, S_Y0 + i, lane)]
             for j in range(3):  # j < s: a select, so that the loop has one path
-                term = acc + ALPHA[s, j] * block[at(w, S_K + j * NYS + i, lane)]
+                term = acc + ALPHA[s, j] * block[at(w, S_K + j * STAGE_STRIDE + i, lane)]
                 acc = term if j < s else acc
             block[at(w, R_Y + i, lane)] = acc if on else block[at(w, R_Y + i, lane)]
         t_stage = block[at(w, S_TL, lane)] + c * block[at(w, S_HH, lane)]
@@ -269,7 +273,7 @@ def _solution_at(w, block, lane, i):
     acc = y
     e = 0.0
     for s in range(4):
-        ks = block[at(w, S_K + s * NYS + i, lane)]
+        ks = block[at(w, S_K + s * STAGE_STRIDE + i, lane)]
         acc += B[s] * ks
         e += (B[s] - B_HAT[s]) * ks
     block[at(w, S_YNEW + i, lane)] = acc
@@ -291,19 +295,21 @@ def _energy_ratio(w, block, lane, i, tol):
 
 
 @njit(cache=True, error_model="numpy")
-def error_estimate(w, block, tol, couple):
+def error_estimate(w, kind, block, tol, couple):
     """The order-3 solution into S_YNEW, the weighted norm of its error estimate into
     S_ERR.  (The components in index order, in short loops the compiler unrolls: a loop
     left in the lane loop stops vectorizing.)"""
-    zw = layout.Z_WORK
-    zd = layout.Z_DISSIPATED
+    zw = bodies.work_row(kind)
+    zd = bodies.dissipated_row(kind)
+    v0 = bodies.velocity_row(kind)
+    g0, g1 = bodies.shape_rows(kind)
     for lane in range(len(w)):
         err = 0.0
-        for i in range(layout.V_X):
+        for i in range(v0):
             err = max(err, _ratio(w, block, lane, i, tol))
-        for i in range(layout.V_X, layout.G_TH):
+        for i in range(v0, g0):
             err = max(err, _ratio(w, block, lane, i, tol))
-        for i in range(layout.G_TH, layout.G_CH + 1):
+        for i in range(g0, g1):
             # the relaxed shape counts in couple mode only (a select: one path)
             ratio = _ratio(w, block, lane, i, tol)
             err = max(err, ratio) if couple else err
@@ -323,13 +329,13 @@ def error_estimate(w, block, tol, couple):
 
 
 @njit(cache=True, error_model="numpy")
-def admissible(w, block):
+def admissible(w, kind, block):
     """S_ADM 1.0 where the right-hand side in the block is admissible: dmin (R_MOM) > 0
     and every component of dy/dt (R_YDOT) finite (f - f is 0 for a finite f and NaN
     otherwise, so the sum is 0 exactly if all are)."""
     for lane in range(len(w)):
         acc = 0.0
-        for i in range(NYS):
+        for i in range(bodies.state_size(kind)):
             f = block[at(w, R_YDOT + i, lane)]
             acc += f - f
         ok = acc == 0.0 and block[at(w, R_MOM, lane)] > 0.0

@@ -8,11 +8,13 @@ factors, the stage increments and values, the error estimate (solver/step_phases
 the right-hand sides at the three stage values and at the new state and the new state's
 energy.  What is control (refills, the trial step, the smooth Jacobian every few steps,
 the energy test, accept or reject: the rules of :mod:`integrator`) runs lane by lane in
-between.  This one code is compiled for two widths:
+between.  This one code is compiled for every kind of body (solver/bodies.py: the size
+of its state and its model's functions, a constant of each kernel) and for two widths:
 
-* **width 1** (:func:`advance_serial`, :func:`advance_parallel`): any body (a disk or a
-  polygon, soft or rigid), its right-hand side and contact Jacobian by the scalar
-  functions (:func:`dynamics.evaluate`, :func:`jacobian.contact_jacobian`);
+* **width 1** (:func:`advance_serial`, :func:`advance_parallel`): any body of any kind
+  (a plane disk or polygon, soft or rigid), its right-hand side and contact Jacobian by
+  the kind's scalar functions (for the plane body :func:`dynamics.evaluate`,
+  :func:`jacobian.contact_jacobian`);
 * **width LANES** (:func:`advance_lanes`): soft disks sharing their integer parameters
   (:func:`lanes_fit`), whose right-hand sides, energies and contact Jacobians are computed
   for all lanes at once in SIMD vectors (lanes.py, lane_jacobian.py: the scalar functions'
@@ -38,12 +40,9 @@ from numba import njit, prange, types
 from numba.extending import overload
 
 from contractile_gym.physics.model import layout
-from contractile_gym.physics.model.drives import MODE_COUPLE, drive_mode
-from contractile_gym.physics.model.dynamics import INADMISSIBLE, evaluate
-from contractile_gym.physics.model.observation import stored_energy
+from contractile_gym.physics.solver import bodies
 from contractile_gym.physics.solver.block import (
     N_STEP_ROWS,
-    NM,
     ONE_LANE,
     R_D,
     R_MOM,
@@ -72,8 +71,6 @@ from contractile_gym.physics.solver.block import (
     count,
     from_rows,
     jacobian_to_rows,
-    moments_from_rows,
-    moments_to_rows,
     to_rows,
     token,
 )
@@ -98,7 +95,6 @@ from contractile_gym.physics.solver.integrator import (
     relaxed_time,
     trial_step,
 )
-from contractile_gym.physics.solver.jacobian import contact_jacobian
 from contractile_gym.physics.solver.step_phases import (
     admissible,
     assemble_jacobian,
@@ -147,18 +143,20 @@ def lanes_fit(iprm: np.ndarray) -> bool:
 
 # --- what only blocks of LANES bodies do, in vectors.  At width 1 these are compiled as
 # nothing (an overload chooses by the width's type), so that the scalar kernels neither
-# compile nor call the lane kernels.
+# compile nor call the lane kernels.  Only plane bodies have kernels in vectors.
 
-def _new_block(w):  # pragma: no cover - compiled code takes the overload
+def _new_block(w, kind):  # pragma: no cover - compiled code takes the overload
     raise NotImplementedError
 
 
 @overload(_new_block, inline="always")
-def _new_block_for(w):
+def _new_block_for(w, kind):
     if len(w) == 1:
-        return lambda w: np.zeros(N_STEP_ROWS)
+        return lambda w, kind: np.zeros(N_STEP_ROWS)
+    if not bodies.is_kind(kind, bodies.PLANE):
+        return None  # no lanes for this kind: a typing error, not wrong numbers
 
-    def lanes_block(w):
+    def lanes_block(w, kind):
         block = np.zeros(N_BLOCK_ROWS * LANES)
         block[R_DRIVE_KEY * LANES:(R_DRIVE_KEY + 1) * LANES] = np.nan  # no drive known yet
         return block
@@ -214,12 +212,13 @@ def _step_ndof_for(nd, li):
 # evaluated alone, the energy test): one array per kind with the lane first, so that a
 # lane's view is an index, not a reshape; the step's own numbers are rows of the block
 @njit(cache=True, error_model="numpy", inline="always")
-def _lane_scratch(w):
+def _lane_scratch(w, kind):
     n = count(w)
-    nq = layout.NQ
-    rows = np.zeros((7, n, layout.NY))  # (one allocation: a call of a single body is short)
+    nq = bodies.sizes(kind)[0]
+    # (one allocation: a call of a single body is short)
+    rows = np.zeros((7, n, bodies.state_size(kind)))
     return (rows[0], rows[1], rows[2], rows[3], rows[4], rows[5], rows[6],
-            np.zeros((n, nq, 2 * nq)), np.zeros((n, layout.NP)))
+            np.zeros((n, nq, 2 * nq)), np.zeros((n, bodies.sizes(kind)[2])))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -263,12 +262,13 @@ def _open_count(li, open_lanes):
 
 
 @njit(cache=True, error_model="numpy")
-def _start(w, lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h, counters,
+def _start(w, kind, lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h, counters,
            smooth_age, jac_smooth, block, lf, li, ys, counts, ages, sc):
     """Put body b into the lane at the start of its call; False if it cannot start
     (its status is then set)."""
+    ny = bodies.state_size(kind)
     y = ys[lane]
-    for i in range(layout.NY):
+    for i in range(ny):
         y[i] = state[b, i]
     for i in range(N_COUNTERS):
         counts[lane, i] = counters[b, i]
@@ -276,16 +276,16 @@ def _start(w, lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h, counter
     _zero_lane(sc, lane)
     yst, f, f0, ynew, fs0, fs, atol, jac_contact, prm_free = _views(sc, lane)
     li[lane, I_BODY] = b
-    li[lane, I_NDOF] = 3 if iprm[b, layout.I_RIGID] == 1 else 5
+    li[lane, I_NDOF] = bodies.ndof(kind, iprm[b])
     lf[lane, F_T] = t[b]
     lf[lane, F_T_END] = t_end[b]
     lf[lane, F_H] = h[b]
-    ok, moments, e_cur, ecap, e_mag = begin_call(t[b], t_end[b], h[b], y, prm[b], iprm[b],
-                                                 verts[b], drive[b], tol, atol, f0)
+    ok, moments, e_cur, ecap, e_mag = begin_call(kind, t[b], t_end[b], h[b], y, prm[b],
+                                                 iprm[b], verts[b], drive[b], tol, atol, f0)
     if not ok:
         li[lane, I_STATUS] = layout.STATUS_BAD_INPUT
         return False
-    moments_to_rows(w, block, S_MOM, lane, moments)
+    bodies.moments_to_rows(kind, w, block, S_MOM, lane, moments)
     lf[lane, F_E_CUR] = e_cur
     lf[lane, F_ECAP] = ecap
     lf[lane, F_EMAG] = e_mag
@@ -294,22 +294,22 @@ def _start(w, lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h, counter
     li[lane, I_FRESH] = 0
     li[lane, I_STATUS] = layout.STATUS_OK
     # the block's per-body rows, and an admissible state for the rounds it sits out
-    to_rows(w, block, R_Y, lane, y, layout.NY)
+    to_rows(w, block, R_Y, lane, y, ny)
     block[at(w, R_T, lane)] = t[b]
-    to_rows(w, block, S_Y0, lane, y, layout.NY)
-    to_rows(w, block, S_F0, lane, f0, layout.NY)
-    to_rows(w, block, S_ATOL, lane, atol, layout.NY)
-    to_rows(w, block, R_P, lane, prm[b], layout.NP)
-    to_rows(w, block, R_D, lane, drive[b], layout.ND)
+    to_rows(w, block, S_Y0, lane, y, ny)
+    to_rows(w, block, S_F0, lane, f0, ny)
+    to_rows(w, block, S_ATOL, lane, atol, ny)
+    to_rows(w, block, R_P, lane, prm[b], bodies.sizes(kind)[2])
+    to_rows(w, block, R_D, lane, drive[b], bodies.sizes(kind)[3])
     jacobian_to_rows(w, block, S_JS, lane, jac_smooth[b], li[lane, I_NDOF])
     return True
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _finish(lane, t, h, status, state, counters, smooth_age, lf, li, ys, counts, ages):
+def _finish(kind, lane, t, h, status, state, counters, smooth_age, lf, li, ys, counts, ages):
     """Write the lane's body back and free the lane."""
     b = li[lane, I_BODY]
-    for i in range(layout.NY):
+    for i in range(bodies.state_size(kind)):
         state[b, i] = ys[lane, i]
     for i in range(N_COUNTERS):
         counters[b, i] = counts[lane, i]
@@ -321,11 +321,12 @@ def _finish(lane, t, h, status, state, counters, smooth_age, lf, li, ys, counts,
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _evaluate(w, block, li, open_lanes, prm, iprm, verts, drive, sc):
+def _evaluate(w, kind, block, li, open_lanes, prm, iprm, verts, drive, sc):
     """The right-hand side at the block's states of the lanes whose step goes on (I_OK):
     in vectors for all lanes, or, when only a few need it (always at width 1), lane by lane
-    with dynamics.evaluate (the same numbers).  Returns whether it was in vectors (the
+    with the kind's right-hand side (the same numbers).  Returns whether it was in vectors (the
     block then holds what stored_energy_lanes needs)."""
+    ny = bodies.state_size(kind)
     need = _open_count(li, open_lanes)
     if need > FEW_LANES:  # (never at width 1)
         _rhs_in_vectors(w, block, iprm[0])
@@ -336,21 +337,21 @@ def _evaluate(w, block, li, open_lanes, prm, iprm, verts, drive, sc):
         b = li[lane, I_BODY]
         t = block[at(w, R_T, lane)]
         if count(w) == 1:  # the rows are the arrays
-            moments = evaluate(t, block[R_Y:R_Y + layout.NY], prm[b], iprm[b], verts[b],
-                               drive[b], block[R_YDOT:R_YDOT + layout.NY])
+            moments = bodies.rhs(kind, t, block[R_Y:R_Y + ny], prm[b], iprm[b], verts[b],
+                                 drive[b], block[R_YDOT:R_YDOT + ny])
         else:
             yst, f, f0, ynew, fs0, fs, atol, jac_contact, prm_free = _views(sc, lane)
-            from_rows(w, block, R_Y, lane, yst, layout.NY)  # (a stage value or the new state)
-            moments = evaluate(t, yst, prm[b], iprm[b], verts[b], drive[b], f)
-            to_rows(w, block, R_YDOT, lane, f, layout.NY)
-        moments_to_rows(w, block, R_MOM, lane, moments)
+            from_rows(w, block, R_Y, lane, yst, ny)  # (a stage value or the new state)
+            moments = bodies.rhs(kind, t, yst, prm[b], iprm[b], verts[b], drive[b], f)
+            to_rows(w, block, R_YDOT, lane, f, ny)
+        bodies.moments_to_rows(kind, w, block, R_MOM, lane, moments)
     return False
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _next_body(w, lane, next_body, order, t, t_end, state, prm, iprm, verts, drive, tol, h,
-               status, counters, max_steps, jac_smooth, smooth_age, block, lf, li, ys, counts,
-               ages, sc):
+def _next_body(w, kind, lane, next_body, order, t, t_end, state, prm, iprm, verts, drive, tol,
+               h, status, counters, max_steps, jac_smooth, smooth_age, block, lf, li, ys,
+               counts, ages, sc):
     """The lane's body for this step: its own, if it steps on, else the next one from the
     queue (its own written back first); NO_BODY once the queue is empty."""
     n = state.shape[0]
@@ -366,26 +367,27 @@ def _next_body(w, lane, next_body, order, t, t_end, state, prm, iprm, verts, dri
                 li[lane, I_STATUS] = layout.STATUS_STEP_TOO_SMALL
             else:
                 return li[lane, I_BODY]  # it steps on
-            _finish(lane, t, h, status, state, counters, smooth_age, lf, li, ys, counts,
+            _finish(kind, lane, t, h, status, state, counters, smooth_age, lf, li, ys, counts,
                     ages)
         b = claim_body(next_body, order)
         while b < n and status[b] != layout.STATUS_OK:
             b = claim_body(next_body, order)
         if b >= n:
             return NO_BODY  # the lane stays empty
-        if not _start(w, lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h,
+        if not _start(w, kind, lane, b, t, t_end, state, prm, iprm, verts, drive, tol, h,
                       counters, smooth_age, jac_smooth, block, lf, li, ys, counts, ages, sc):
-            _finish(lane, t, h, status, state, counters, smooth_age, lf, li, ys, counts,
+            _finish(kind, lane, t, h, status, state, counters, smooth_age, lf, li, ys, counts,
                     ages)
 
 
 @njit(cache=True, error_model="numpy")
-def _run(w, nd, next_body, order, fill, t, t_end, state, prm, iprm, verts, drive, tol,
+def _run(w, kind, nd, next_body, order, fill, t, t_end, state, prm, iprm, verts, drive, tol,
          control, h, status, counters, max_steps, jac_smooth, smooth_age, block, lf, li, ys,
          counts, ages, sc):
-    """Step bodies from the queue (in ``order``) in the block's lanes until the queue is
-    empty and every lane is done.  ``fill``: how many lanes to fill at the start (the
-    rest as bodies end); ``nd``: the phases' ndof (a token, or PER_BODY at width 1)."""
+    """Step bodies of the kind ``kind`` (solver/bodies.py) from the queue (in ``order``) in
+    the block's lanes until the queue is empty and every lane is done.  ``fill``: how many
+    lanes to fill at the start (the rest as bodies end); ``nd``: the phases' ndof (a token,
+    or PER_BODY at width 1)."""
     # borrowed: the caller holds all of these for the call (no reference counting)
     order = borrowed(order)
     t = borrowed(t)
@@ -407,7 +409,7 @@ def _run(w, nd, next_body, order, fill, t, t_end, state, prm, iprm, verts, drive
     counts = borrowed(counts)
     ages = borrowed(ages)
     sc = _borrow_scratch(sc)
-    ny = layout.NY
+    ny = bodies.state_size(kind)
     open_lanes = fill  # lanes that may take a body
     for lane in range(count(w)):
         li[lane, I_BODY] = NO_BODY
@@ -418,14 +420,14 @@ def _run(w, nd, next_body, order, fill, t, t_end, state, prm, iprm, verts, drive
         assemble = 0  # lanes whose Jacobian is summed from its parts
         couple = False  # the drive mode (one for all lanes that share their iprm)
         for lane in range(open_lanes):
-            b = _next_body(w, lane, next_body, order, t, t_end, state, prm, iprm, verts,
+            b = _next_body(w, kind, lane, next_body, order, t, t_end, state, prm, iprm, verts,
                            drive, tol, h, status, counters, max_steps, jac_smooth,
                            smooth_age, block, lf, li, ys, counts, ages, sc)
             li[lane, I_OK] = 0
             if b == NO_BODY:
                 continue
             busy += 1
-            couple = drive_mode(iprm[b, layout.I_DRIVE]) == MODE_COUPLE
+            couple = bodies.couple_driven(kind, iprm[b])
             yst, f, f0, ynew, fs0, fs, atol, jac_contact, prm_free = _views(sc, lane)
             ndof = li[lane, I_NDOF]
             tl = lf[lane, F_T]
@@ -441,15 +443,16 @@ def _run(w, nd, next_body, order, fill, t, t_end, state, prm, iprm, verts, drive
             block[at(w, S_SUM, lane)] = 0.0
             if li[lane, I_FRESH] == 0:  # the Jacobian at y: its parts, then their sum
                 age = ages[lane]
-                refresh_smooth_part(tl, ys[lane], prm[b], iprm[b], verts[b], drive[b], hg,
-                                    ndof, jac_smooth[b], ages[lane:lane + 1], prm_free, fs0,
-                                    yst, fs)
+                refresh_smooth_part(kind, tl, ys[lane], prm[b], iprm[b], verts[b], drive[b],
+                                    hg, ndof, jac_smooth[b], ages[lane:lane + 1], prm_free,
+                                    fs0, yst, fs)
                 if ages[lane] == 0 and age != 0:  # refreshed
                     jacobian_to_rows(w, block, S_JS, lane, jac_smooth[b], ndof)
                 block[at(w, S_SUM, lane)] = 1.0
                 assemble += 1
-                if contact_negligible(ys[lane], prm[b], iprm[b],
-                                      moments_from_rows(w, block, S_MOM, lane), hg):
+                if contact_negligible(kind, ys[lane], prm[b], iprm[b],
+                                      bodies.moments_from_rows(kind, w, block, S_MOM, lane),
+                                      hg):
                     block[at(w, S_NO_CONTACT, lane)] = 1.0  # in flight
                     li[lane, I_FRESH] = 1
                 else:
@@ -474,9 +477,10 @@ def _run(w, nd, next_body, order, fill, t, t_end, state, prm, iprm, verts, drive
                     b = li[lane, I_BODY]
                     ndof = li[lane, I_NDOF]
                     jac_contact = _views(sc, lane)[7]
-                    ok = contact_jacobian(ys[lane], prm[b], iprm[b], verts[b],
-                                          moments_from_rows(w, block, S_MOM, lane), ndof,
-                                          jac_contact)
+                    ok = bodies.contact_jacobian(
+                        kind, ys[lane], prm[b], iprm[b], verts[b],
+                        bodies.moments_from_rows(kind, w, block, S_MOM, lane), ndof,
+                        jac_contact)
                     jacobian_to_rows(w, block, S_JC, lane, jac_contact, ndof)
                 li[lane, I_FRESH] = ok
                 li[lane, I_OK] = ok
@@ -490,22 +494,22 @@ def _run(w, nd, next_body, order, fill, t, t_end, state, prm, iprm, verts, drive
         _mark_open(w, block, li)
         # 2. stages 1-3: the right-hand sides, then the increments
         if _open_count(li, open_lanes) > 0:
-            stage_increment(w, nds, block, 0)
-            stage_value(w, block, 1)
+            stage_increment(w, kind, nds, block, 0)
+            stage_value(w, kind, block, 1)
             for s in range(1, 4):
-                _evaluate(w, block, li, open_lanes, prm, iprm, verts, drive, sc)
-                admissible(w, block)
+                _evaluate(w, kind, block, li, open_lanes, prm, iprm, verts, drive, sc)
+                admissible(w, kind, block)
                 for lane in range(open_lanes):
                     if li[lane, I_OK] != 0:
                         li[lane, I_OK] = block[at(w, S_ADM, lane)] != 0.0
                 _mark_open(w, block, li)
                 if _open_count(li, open_lanes) == 0:
                     break  # every step here is rejected
-                stage_increment(w, nds, block, s)
+                stage_increment(w, kind, nds, block, s)
                 if s < 3:
-                    stage_value(w, block, s + 1)
+                    stage_value(w, kind, block, s + 1)
         # 3. the error test; where it passes, the new state goes into the block
-        error_estimate(w, block, tol, couple)
+        error_estimate(w, kind, block, tol, couple)
         passed = 0
         for lane in range(open_lanes):
             if li[lane, I_BODY] == NO_BODY:
@@ -525,8 +529,8 @@ def _run(w, nd, next_body, order, fill, t, t_end, state, prm, iprm, verts, drive
         # the new states' right-hand sides and, in vectors, their energies
         in_lanes = False
         if passed > 0:
-            in_lanes = _evaluate(w, block, li, open_lanes, prm, iprm, verts, drive, sc)
-            admissible(w, block)
+            in_lanes = _evaluate(w, kind, block, li, open_lanes, prm, iprm, verts, drive, sc)
+            admissible(w, kind, block)
             if in_lanes:
                 _energy_in_vectors(w, block, iprm[0])
         # 4. each lane: the new state's energy test, then accept or reject
@@ -534,18 +538,18 @@ def _run(w, nd, next_body, order, fill, t, t_end, state, prm, iprm, verts, drive
             b = li[lane, I_BODY]
             if b == NO_BODY:
                 continue
-            _conclude_step(w, lane, b, in_lanes, control, prm, iprm, verts, drive, block, lf,
-                           li, ys, counts, ages, sc)
+            _conclude_step(w, kind, lane, b, in_lanes, control, prm, iprm, verts, drive,
+                           block, lf, li, ys, counts, ages, sc)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _conclude_step(w, lane, b, in_lanes, control, prm, iprm, verts, drive, block, lf, li, ys,
-                   counts, ages, sc):
+def _conclude_step(w, kind, lane, b, in_lanes, control, prm, iprm, verts, drive, block, lf,
+                   li, ys, counts, ages, sc):
     """The lane's step after its error test: the new state's energy test (or, with
     CONTROL_RELAXATION, the step relaxed to close its energy balance), then accept (the
     new state and its derivative start the next step) or reject, and the next trial step
     (integrator.accepted_step, rejected_step)."""
-    ny = layout.NY
+    ny = bodies.state_size(kind)
     y = ys[lane]
     yst, f, f0, ynew, fs0, fs, atol, jac_contact, prm_free = _views(sc, lane)
     ok = li[lane, I_OK] != 0
@@ -564,15 +568,16 @@ def _conclude_step(w, lane, b, in_lanes, control, prm, iprm, verts, drive, block
             if in_lanes:
                 e_new = block[at(w, R_E, lane)]
             else:
-                e_new = stored_energy(tl + hh, ynew, prm[b], iprm[b], verts[b], drive[b])
+                e_new = bodies.energy(kind, tl + hh, ynew, prm[b], iprm[b], verts[b], drive[b])
             ok = math.isfinite(e_new)
         last = li[lane, I_LAST] != 0
         t_new = lf[lane, F_T_END] if last else tl + hh
         relaxed = False
-        moments = INADMISSIBLE
+        moments = bodies.inadmissible(kind)
         if ok and control == CONTROL_RELAXATION:
-            closed, gamma, e_new = relaxation(tl, hh, y, ynew, e_cur, e_new, prm[b], iprm[b],
-                                              verts[b], drive[b], lf[lane, F_EMAG], last, yst)
+            closed, gamma, e_new = relaxation(kind, tl, hh, y, ynew, e_cur, e_new, prm[b],
+                                              iprm[b], verts[b], drive[b], lf[lane, F_EMAG],
+                                              last, yst)
             if closed and gamma != 1.0:
                 t_new = relaxed_time(tl, hh, gamma, lf[lane, F_T_END], last)
                 closed = math.isfinite(t_new)
@@ -581,18 +586,18 @@ def _conclude_step(w, lane, b, in_lanes, control, prm, iprm, verts, drive, block
             elif gamma != 1.0:
                 # the relaxed state, and its own derivative for the next step's stage 0
                 relaxed = True
-                relaxed_state(y, ynew, gamma, ynew)
-                moments = evaluate(t_new, ynew, prm[b], iprm[b], verts[b], drive[b], f)
-                ok = admissible_rhs(moments, f)
+                relaxed_state(kind, y, ynew, gamma, ynew)
+                moments = bodies.rhs(kind, t_new, ynew, prm[b], iprm[b], verts[b], drive[b], f)
+                ok = admissible_rhs(kind, moments, f)
         elif ok:
-            err = energy_error(err, e_new, e_cur, y, ynew, hh, lf[lane, F_ECAP],
+            err = energy_error(kind, err, e_new, e_cur, y, ynew, hh, lf[lane, F_ECAP],
                                lf[lane, F_EMAG])
         if ok and err <= 1.0:
             if relaxed:
-                moments_to_rows(w, block, S_MOM, lane, moments)
+                bodies.moments_to_rows(kind, w, block, S_MOM, lane, moments)
                 to_rows(w, block, S_F0, lane, f, ny)
             else:
-                copy_rows(w, block, R_MOM, S_MOM, lane, NM)
+                copy_rows(w, block, R_MOM, S_MOM, lane, bodies.sizes(kind)[4])
                 copy_rows(w, block, R_YDOT, S_F0, lane, ny)
             lf[lane, F_E_CUR] = e_new
             li[lane, I_FRESH] = 0
@@ -617,60 +622,63 @@ def _conclude_step(w, lane, b, in_lanes, control, prm, iprm, verts, drive, block
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _worker(w, nd, next_body, order, fill, t, t_end, state, prm, iprm, verts, drive, tol,
-            control, h, status, counters, max_steps, jac_smooth, smooth_age):
+def _worker(w, kind, nd, next_body, order, fill, t, t_end, state, prm, iprm, verts, drive,
+            tol, control, h, status, counters, max_steps, jac_smooth, smooth_age):
     """One worker: a block of lanes fed from the queue ``next_body`` (its arrays allocated
     here, so that :func:`_run`'s borrowed views stay valid)."""
     n = count(w)
-    block = _new_block(w)
+    block = _new_block(w, kind)
     lf = np.zeros((n, NF))
     li = np.zeros((n, NIL), np.int64)
-    ys = np.zeros((n, layout.NY))
+    ys = np.zeros((n, bodies.state_size(kind)))
     counts = np.zeros((n, N_COUNTERS), np.int64)
     ages = np.zeros(n, np.int64)
-    sc = _lane_scratch(w)
-    _run(w, nd, next_body, order, min(max(fill, 1), n), t, t_end, state, prm, iprm, verts,
+    sc = _lane_scratch(w, kind)
+    _run(w, kind, nd, next_body, order, min(max(fill, 1), n), t, t_end, state, prm, iprm, verts,
          drive, tol, control, h, status, counters, max_steps, jac_smooth, smooth_age, block, lf,
          li, ys, counts, ages, sc)
 
 
 @njit(cache=True, error_model="numpy")
-def arrays_fit(t, t_end, state, prm, iprm, verts, drive, h, status, counters, jac_smooth,
-               smooth_age):
-    """Whether a batch's arrays have the shapes the kernels index without bounds checks."""
+def arrays_fit(kind, t, t_end, state, prm, iprm, verts, drive, h, status, counters,
+               jac_smooth, smooth_age):
+    """Whether a batch's arrays have the shapes the kernels index without bounds checks,
+    for bodies of the kind ``kind``."""
     n = state.shape[0]
-    return (state.shape[1] == layout.NY and prm.shape == (n, layout.NP)
+    nq, ng, n_prm, n_drive, nm = bodies.sizes(kind)
+    return (state.shape[1] == bodies.state_size(kind) and prm.shape == (n, n_prm)
             and iprm.shape == (n, layout.NI) and verts.shape[0] == n
-            and drive.shape == (n, layout.ND) and t.shape[0] == n and t_end.shape[0] == n
+            and drive.shape == (n, n_drive) and t.shape[0] == n and t_end.shape[0] == n
             and h.shape[0] == n and status.shape[0] == n
             and counters.shape == (n, N_COUNTERS)
-            and jac_smooth.shape == (n, layout.NQ, 2 * layout.NQ) and smooth_age.shape[0] == n)
+            and jac_smooth.shape == (n, nq, 2 * nq) and smooth_age.shape[0] == n)
 
 
 @njit(cache=True, error_model="numpy")
-def advance_serial(t, t_end, state, prm, iprm, verts, drive, tol, control, h, status, counters,
-                   max_steps, jac_smooth, smooth_age):
-    """Advance every body b from t[b] to t_end[b], one at a time (width 1, one thread);
-    returns the failed count (every body, untouched, if the arrays do not fit)."""
+def advance_serial(kind, t, t_end, state, prm, iprm, verts, drive, tol, control, h, status,
+                   counters, max_steps, jac_smooth, smooth_age):
+    """Advance every body b (of the kind ``kind``, a token of solver/bodies.py) from t[b]
+    to t_end[b], one at a time (width 1, one thread); returns the failed count (every
+    body, untouched, if the arrays do not fit)."""
     n = state.shape[0]
-    if not arrays_fit(t, t_end, state, prm, iprm, verts, drive, h, status, counters,
+    if not arrays_fit(kind, t, t_end, state, prm, iprm, verts, drive, h, status, counters,
                       jac_smooth, smooth_age):
         return n
-    _worker(ONE_LANE, PER_BODY, np.zeros(1, np.int64), np.arange(n), 1, t, t_end, state, prm,
+    _worker(ONE_LANE, kind, PER_BODY, np.zeros(1, np.int64), np.arange(n), 1, t, t_end, state, prm,
             iprm, verts, drive, tol, control, h, status, counters, max_steps, jac_smooth,
             smooth_age)
     return failed_count(status)
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
-def advance_parallel(t, t_end, state, prm, iprm, verts, drive, tol, control, h, status,
+def advance_parallel(kind, t, t_end, state, prm, iprm, verts, drive, tol, control, h, status,
                      counters, max_steps, jac_smooth, smooth_age, order):
     """:func:`advance_serial` over threads: each thread takes the next body from a shared
     counter (work_queue.py) rather than a fixed block of them, since the bodies' step counts
     in a call differ several-fold (an impact takes hundreds of steps), in ``order`` (a
     permutation of the bodies: work_queue.claim_order)."""
     n = state.shape[0]
-    if not arrays_fit(t, t_end, state, prm, iprm, verts, drive, h, status, counters,
+    if not arrays_fit(kind, t, t_end, state, prm, iprm, verts, drive, h, status, counters,
                       jac_smooth, smooth_age):
         return n
     next_body = np.zeros(1, np.int64)
@@ -678,20 +686,21 @@ def advance_parallel(t, t_end, state, prm, iprm, verts, drive, tol, control, h, 
     # find it empty (the thread count itself is not a constant numba can cache)
     for _ in prange(n):
         if next_body[0] < n:  # only a shortcut: the queue decides
-            _worker(ONE_LANE, PER_BODY, next_body, order, 1, t, t_end, state, prm, iprm, verts,
-                    drive, tol, control, h, status, counters, max_steps, jac_smooth,
+            _worker(ONE_LANE, kind, PER_BODY, next_body, order, 1, t, t_end, state, prm, iprm,
+                    verts, drive, tol, control, h, status, counters, max_steps, jac_smooth,
                     smooth_age)
     return failed_count(status)
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
-def advance_lanes(t, t_end, state, prm, iprm, verts, drive, tol, control, h, status,
+def advance_lanes(kind, t, t_end, state, prm, iprm, verts, drive, tol, control, h, status,
                   counters, max_steps, jac_smooth, smooth_age, order, lane_fill):
     """:func:`advance_parallel` in blocks of LANES lanes: the bodies must fit
-    (:func:`lanes_fit`).  ``lane_fill``: lanes a worker fills (1..LANES; bodies / threads
-    spreads a small batch over the threads)."""
+    (:func:`lanes_fit`: plane bodies, the one kind with kernels in vectors).
+    ``lane_fill``: lanes a worker fills (1..LANES; bodies / threads spreads a small batch
+    over the threads)."""
     n = state.shape[0]
-    if not arrays_fit(t, t_end, state, prm, iprm, verts, drive, h, status, counters,
+    if not arrays_fit(kind, t, t_end, state, prm, iprm, verts, drive, h, status, counters,
                       jac_smooth, smooth_age):
         return n
     fill = min(max(lane_fill, 1), LANES)
@@ -700,8 +709,8 @@ def advance_lanes(t, t_end, state, prm, iprm, verts, drive, tol, control, h, sta
     # find it empty
     for _ in prange((n + fill - 1) // fill):
         if next_body[0] < n:  # only a shortcut: the queue decides
-            _worker(WIDTH, SOFT, next_body, order, fill, t, t_end, state, prm, iprm, verts,
-                    drive, tol, control, h, status, counters, max_steps, jac_smooth,
+            _worker(WIDTH, kind, SOFT, next_body, order, fill, t, t_end, state, prm, iprm,
+                    verts, drive, tol, control, h, status, counters, max_steps, jac_smooth,
                     smooth_age)
     return failed_count(status)
 
