@@ -134,6 +134,23 @@ def _quadratic(m, c0, c, e0, e):
 ZERO_MOMENTS = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
+# --- which fields' moments a body needs: the one rule, for one body here and for the lanes'
+# bodies at once (speed/lanes.py).  Repulsion is always on.
+
+@njit(cache=True, error_model="numpy", inline="always")
+def field_on(beta):
+    """Whether a field with coefficient ``beta`` is present (an absent one's moments are
+    zeros, and are not computed)."""
+    return beta != 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def friction_shares_damping(nu_f, nu_d):
+    """Whether friction's moments are damping's: the same exponent gives the same numbers,
+    computed once."""
+    return nu_f == nu_d
+
+
 @njit(cache=True, error_model="numpy")
 def field_moments(prm, iprm, verts, dc, ax, ay):
     """``(m_rep, m_adh, m_damp, m_fric)``: boundary moments of each field's exponent.
@@ -145,26 +162,28 @@ def field_moments(prm, iprm, verts, dc, ax, ay):
         dmin, rho, ex, ey = disk_geometry(prm, dc, ax, ay)
         m_rep = _disk_moments(rad, dmin, rho, ex, ey, iprm[layout.I_NU_R])
         m_adh = m_damp = m_fric = ZERO_MOMENTS
-        if prm[layout.P_BETA_A] != 0.0:
+        if field_on(prm[layout.P_BETA_A]):
             m_adh = _disk_moments(rad, dmin, rho, ex, ey, iprm[layout.I_NU_A])
-        if prm[layout.P_BETA_D] != 0.0:
+        if field_on(prm[layout.P_BETA_D]):
             m_damp = _disk_moments(rad, dmin, rho, ex, ey, iprm[layout.I_NU_D])
-        if prm[layout.P_BETA_F] != 0.0:
-            if prm[layout.P_BETA_D] != 0.0 and iprm[layout.I_NU_F] == iprm[layout.I_NU_D]:
+        if field_on(prm[layout.P_BETA_F]):
+            if field_on(prm[layout.P_BETA_D]) and friction_shares_damping(
+                    iprm[layout.I_NU_F], iprm[layout.I_NU_D]):
                 m_fric = m_damp
             else:
                 m_fric = _disk_moments(rad, dmin, rho, ex, ey, iprm[layout.I_NU_F])
         return m_rep, m_adh, m_damp, m_fric
     m_rep = boundary_moments(prm, iprm, verts, dc, ax, ay, iprm[layout.I_NU_R])
     m_adh = ZERO_MOMENTS
-    if prm[layout.P_BETA_A] != 0.0:
+    if field_on(prm[layout.P_BETA_A]):
         m_adh = boundary_moments(prm, iprm, verts, dc, ax, ay, iprm[layout.I_NU_A])
     m_damp = ZERO_MOMENTS
-    if prm[layout.P_BETA_D] != 0.0:
+    if field_on(prm[layout.P_BETA_D]):
         m_damp = boundary_moments(prm, iprm, verts, dc, ax, ay, iprm[layout.I_NU_D])
     m_fric = ZERO_MOMENTS
-    if prm[layout.P_BETA_F] != 0.0:
-        if prm[layout.P_BETA_D] != 0.0 and iprm[layout.I_NU_F] == iprm[layout.I_NU_D]:
+    if field_on(prm[layout.P_BETA_F]):
+        if field_on(prm[layout.P_BETA_D]) and friction_shares_damping(iprm[layout.I_NU_F],
+                                                                      iprm[layout.I_NU_D]):
             m_fric = m_damp
         else:
             m_fric = boundary_moments(prm, iprm, verts, dc, ax, ay, iprm[layout.I_NU_F])
@@ -254,22 +273,23 @@ def contact_potential(prm, iprm, verts, p0, pm):
     if not min_distance(prm, iprm, verts, dc, a[0], a[1]) > 0.0:
         return math.inf
     kr = iprm[layout.I_NU_R]
-    w = repulsion_potential(prm, kr, boundary_moments(prm, iprm, verts, dc, a[0], a[1],
-                                                      kr - 1)[0])
-    if prm[layout.P_BETA_A] != 0.0:
+    w = repulsion_potential(prm[layout.P_ALPHA_R], prm[layout.P_BETA_R], kr,
+                            boundary_moments(prm, iprm, verts, dc, a[0], a[1], kr - 1)[0])
+    if field_on(prm[layout.P_BETA_A]):
         ka = iprm[layout.I_NU_A]
-        w -= adhesion_potential(prm, ka, boundary_moments(prm, iprm, verts, dc, a[0], a[1],
-                                                          ka - 1)[0])
+        w -= adhesion_potential(prm[layout.P_BETA_A], ka,
+                                boundary_moments(prm, iprm, verts, dc, a[0], a[1], ka - 1)[0])
     return w
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def repulsion_potential(prm, kr, i0):
-    """The potential of repulsion and adhesion's repulsive part, from I0 of d^-(kr-1)."""
-    return (prm[layout.P_ALPHA_R] + prm[layout.P_BETA_R]) / (kr - 1.0) * i0
+def repulsion_potential(alpha_r, beta_r, kr, i0):
+    """The potential of repulsion and adhesion's repulsive part, from I0 of d^-(kr-1) (in
+    the plane or in space)."""
+    return (alpha_r + beta_r) / (kr - 1.0) * i0
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def adhesion_potential(prm, ka, i0):
+def adhesion_potential(beta_a, ka, i0):
     """Minus the potential of adhesion's attraction, from I0 of d^-(ka-1)."""
-    return prm[layout.P_BETA_A] / (ka - 1.0) * i0
+    return beta_a / (ka - 1.0) * i0

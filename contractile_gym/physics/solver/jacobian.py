@@ -34,6 +34,8 @@ from contractile_gym.physics.model.boundary_integrals import circle_moments3
 from contractile_gym.physics.model.contact import (
     ZERO_MOMENTS,
     field_moments,
+    field_on,
+    friction_shares_damping,
     support_frame,
     wrench_from_moments,
 )
@@ -144,12 +146,13 @@ def _disk_slopes(prm, iprm, dmin, rho, a):
     e = nearest_direction(a)
     rep = _disk_field_slopes(rad, dmin, rho, e, iprm[layout.I_NU_R])
     adh = damp = fric = NO_SLOPES
-    if prm[layout.P_BETA_A] != 0.0:
+    if field_on(prm[layout.P_BETA_A]):
         adh = _disk_field_slopes(rad, dmin, rho, e, iprm[layout.I_NU_A])
-    if prm[layout.P_BETA_D] != 0.0:
+    if field_on(prm[layout.P_BETA_D]):
         damp = _disk_field_slopes(rad, dmin, rho, e, iprm[layout.I_NU_D])
-    if prm[layout.P_BETA_F] != 0.0:
-        if prm[layout.P_BETA_D] != 0.0 and iprm[layout.I_NU_F] == iprm[layout.I_NU_D]:
+    if field_on(prm[layout.P_BETA_F]):
+        if field_on(prm[layout.P_BETA_D]) and friction_shares_damping(iprm[layout.I_NU_F],
+                                                                      iprm[layout.I_NU_D]):
             fric = damp
         else:
             fric = _disk_field_slopes(rad, dmin, rho, e, iprm[layout.I_NU_F])

@@ -23,7 +23,11 @@ from numba import njit
 
 from contractile_gym.physics.model import layout
 from contractile_gym.physics.model.boundary_integrals import circle3_from
-from contractile_gym.physics.model.contact import support_frame
+from contractile_gym.physics.model.contact import (
+    field_on,
+    friction_shares_damping,
+    support_frame,
+)
 from contractile_gym.physics.model.dynamics import body_matrices
 from contractile_gym.physics.solver.block import R_P, S_JC, S_MOM, S_Y0, at, moments_from_rows
 from contractile_gym.physics.solver.jacobian import (
@@ -114,10 +118,10 @@ def _columns(block, k_rep, k_adh, k_damp, k_fric):
         rad = prm[layout.P_RADIUS]
         e = (block[at(WIDTH, J_GEO + 1, lane)], block[at(WIDTH, J_GEO + 2, lane)])
         rep = _field_slopes(block, lane, True, k_rep, J_C3, rad, e)
-        adh = _field_slopes(block, lane, prm[layout.P_BETA_A] != 0.0, k_adh, J_C3 + 4, rad, e)
-        damp = _field_slopes(block, lane, prm[layout.P_BETA_D] != 0.0, k_damp, J_C3 + 8, rad,
-                             e)
-        fric = _field_slopes(block, lane, prm[layout.P_BETA_F] != 0.0, k_fric, J_C3 + 12,
+        adh = _field_slopes(block, lane, field_on(prm[layout.P_BETA_A]), k_adh, J_C3 + 4, rad, e)
+        damp = _field_slopes(block, lane, field_on(prm[layout.P_BETA_D]), k_damp, J_C3 + 8,
+                             rad, e)
+        fric = _field_slopes(block, lane, field_on(prm[layout.P_BETA_F]), k_fric, J_C3 + 12,
                              rad, e)
         n = (prm[layout.P_NX], prm[layout.P_NY])
         ok, cols = jacobian_columns(y, prm, False, moments_from_rows(WIDTH, block, S_MOM, lane),
@@ -149,7 +153,7 @@ def _circle3_into(block, k, out):
 @njit(cache=True, error_model="numpy", inline="always")
 def _any_on(block, coefficient):
     for lane in range(LANES):
-        if block[at(WIDTH, R_P + coefficient, lane)] != 0.0:
+        if field_on(block[at(WIDTH, R_P + coefficient, lane)]):
             return True
     return False
 
@@ -168,7 +172,7 @@ def contact_jacobian_lanes(block, iprm):
     if _any_on(block, layout.P_BETA_A):
         _circle3_into(block, k_adh + 1, J_C3 + 4)
     # friction with damping's exponent: the same integrals (contact_jacobian shares them)
-    shared = k_fric == k_damp
+    shared = friction_shares_damping(k_fric, k_damp)
     fric_on = _any_on(block, layout.P_BETA_F)
     if _any_on(block, layout.P_BETA_D) or (shared and fric_on):
         _circle3_into(block, k_damp + 1, J_C3 + 8)

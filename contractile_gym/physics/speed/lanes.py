@@ -44,6 +44,8 @@ from contractile_gym.physics.model.contact import (
     adhesion_potential,
     disk_geometry,
     disk_moments_from,
+    field_on,
+    friction_shares_damping,
     repulsion_potential,
     support_frame,
 )
@@ -259,42 +261,43 @@ def _field(block, k):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _keep_field(block, row, beta_row):
-    """The R_FIELD moments into ``row`` where the lane's coefficient is not zero, else zeros."""
+    """The R_FIELD moments into ``row`` where the lane's field is on, else zeros."""
     for lane in range(LANES):
-        on = block[beta_row * LANES + lane] != 0.0
+        on = field_on(block[beta_row * LANES + lane])
         m = load_six(block, R_FIELD, lane)
         _put_six(block, row, lane, m if on else (0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _any_nonzero(block, row):
+def _any_on(block, beta_row):
+    """Whether the field is on in any lane (its moments are then computed for all)."""
     for lane in range(LANES):
-        if block[row * LANES + lane] != 0.0:
+        if field_on(block[beta_row * LANES + lane]):
             return True
     return False
 
 
 @njit(cache=True, error_model="numpy")
 def _moments(block, k_rep, k_adh, k_damp, k_fric):
-    """contact.field_moments of every lane (zeros for absent fields)."""
+    """contact.field_moments of every lane (zeros for absent fields), by its rule of which
+    fields are computed (contact.field_on, contact.friction_shares_damping)."""
     _field(block, k_rep)
     for lane in range(LANES):
         _put_six(block, M_REP, lane, load_six(block, R_FIELD, lane))
     beta_a = R_P + layout.P_BETA_A
     beta_d = R_P + layout.P_BETA_D
     beta_f = R_P + layout.P_BETA_F
-    if _any_nonzero(block, beta_a):
+    if _any_on(block, beta_a):
         _field(block, k_adh)
     _keep_field(block, M_ADH, beta_a)
-    # friction with damping's exponent shares its moments (the same numbers either way)
-    shared = k_fric == k_damp
-    if _any_nonzero(block, beta_d) or (shared and _any_nonzero(block, beta_f)):
+    shared = friction_shares_damping(k_fric, k_damp)
+    if _any_on(block, beta_d) or (shared and _any_on(block, beta_f)):
         _field(block, k_damp)
     _keep_field(block, M_DAMP, beta_d)
     if shared:
         _keep_field(block, M_FRIC, beta_f)
         return
-    if _any_nonzero(block, beta_f):
+    if _any_on(block, beta_f):
         _field(block, k_fric)
     _keep_field(block, M_FRIC, beta_f)
 
@@ -437,16 +440,17 @@ def stored_energy_lanes(block, iprm):
     _field(block, kr - 1)  # contact.contact_potential: I0 of d^-(nu-1)
     for lane in range(LANES):
         block[R_E * LANES + lane] = repulsion_potential(
-            load_params(block, lane), kr, block[R_FIELD * LANES + lane])
+            block[(R_P + layout.P_ALPHA_R) * LANES + lane],
+            block[(R_P + layout.P_BETA_R) * LANES + lane], kr, block[R_FIELD * LANES + lane])
     beta_a = R_P + layout.P_BETA_A
-    if _any_nonzero(block, beta_a):
+    if _any_on(block, beta_a):
         ka = iprm[layout.I_NU_A]
         _field(block, ka - 1)
         for lane in range(LANES):
             w = block[R_E * LANES + lane]
-            w_adh = w - adhesion_potential(load_params(block, lane), ka,
+            w_adh = w - adhesion_potential(block[beta_a * LANES + lane], ka,
                                            block[R_FIELD * LANES + lane])
-            block[R_E * LANES + lane] = w_adh if block[beta_a * LANES + lane] != 0.0 else w
+            block[R_E * LANES + lane] = w_adh if field_on(block[beta_a * LANES + lane]) else w
     if drive_mode(iprm[layout.I_DRIVE]) == MODE_PRESCRIBED:
         _energy_prescribed(block)
     else:
