@@ -245,3 +245,37 @@ def vsub(u, v):
 def vscale(v, s):
     """s v."""
     return (s * v[0], s * v[1], s * v[2])
+
+
+@njit(cache=True, error_model="numpy")
+def solve8(a):
+    """x with A x = b for the augmented 8x9 array a = [A | b], overwritten.
+
+    Gaussian elimination with partial pivoting: the one small dense solve of the 3-D
+    model (eq. (24) on the traceless directions, material3.contraction_rate3, where for
+    mu >> mu_v a diagonal entry can be small beside its column; the soft body's mass
+    matrix, dynamics3.soft_rhs3).  It runs on an array because the pivot rows are chosen
+    at run time, which immutable tuples can only express by rebuilding the whole matrix
+    at every step; the price is one small heap allocation per call.
+    """
+    n = 8
+    for k in range(n):
+        p = k
+        for i in range(k + 1, n):
+            if abs(a[i, k]) > abs(a[p, k]):
+                p = i
+        if p != k:
+            for j in range(k, n + 1):
+                t = a[k, j]
+                a[k, j] = a[p, j]
+                a[p, j] = t
+        for i in range(k + 1, n):
+            m = a[i, k] / a[k, k]
+            for j in range(k + 1, n + 1):
+                a[i, j] -= m * a[k, j]
+    for k in range(n - 1, -1, -1):
+        s = a[k, n]
+        for j in range(k + 1, n):
+            s -= a[k, j] * a[j, n]
+        a[k, n] = s / a[k, k]
+    return (a[0, n], a[1, n], a[2, n], a[3, n], a[4, n], a[5, n], a[6, n], a[7, n])

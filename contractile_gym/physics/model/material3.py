@@ -35,6 +35,7 @@ from contractile_gym.physics.model.linalg3 import (
     mm,
     mtm,
     scale,
+    solve8,
     sub,
     sym,
     transpose,
@@ -90,40 +91,6 @@ def _traceless(c):
 
 
 @njit(cache=True, error_model="numpy")
-def _solve8(a):
-    """x with A x = b for the augmented 8x9 array a = [A | b], overwritten.
-
-    Gaussian elimination with partial pivoting.  Pivoting is needed: for mu >> mu_v the
-    matrix is mu_v I + mu K with K singular on the X = F^-1 W F (W skew, 3 of the 8
-    directions), so a diagonal entry can be small beside its column.  It runs on a local
-    array because the pivot rows are chosen at run time, which immutable tuples can only
-    express by rebuilding the whole matrix at every step; the price is one small heap
-    allocation per call (the 3-D body is not in the allocation-free lane kernels yet).
-    """
-    n = 8
-    for k in range(n):
-        p = k
-        for i in range(k + 1, n):
-            if abs(a[i, k]) > abs(a[p, k]):
-                p = i
-        if p != k:
-            for j in range(k, n + 1):
-                t = a[k, j]
-                a[k, j] = a[p, j]
-                a[p, j] = t
-        for i in range(k + 1, n):
-            m = a[i, k] / a[k, k]
-            for j in range(k + 1, n + 1):
-                a[i, j] -= m * a[k, j]
-    for k in range(n - 1, -1, -1):
-        s = a[k, n]
-        for j in range(k + 1, n):
-            s -= a[k, j] * a[j, n]
-        a[k, n] = s / a[k, k]
-    return (a[0, n], a[1, n], a[2, n], a[3, n], a[4, n], a[5, n], a[6, n], a[7, n])
-
-
-@njit(cache=True, error_model="numpy")
 def contraction_rate3(f, lp, q, c1, mu, muv):
     """Solve eq. (24) for the traceless X = dG/dt G^-1 in couple mode.
 
@@ -148,7 +115,7 @@ def contraction_rate3(f, lp, q, c1, mu, muv):
             a[i, k] = mu * img[i]
         a[k, k] += muv
         a[k, 8] = b[k]
-    return _traceless(_solve8(a))
+    return _traceless(solve8(a))
 
 
 @njit(cache=True, error_model="numpy")
